@@ -1,0 +1,190 @@
+"""Load `grammar/mgfe.lark` once and answer "does this word sequence parse?" with memoisation.
+
+Lark's LALR parser sees one logical line at a time; its tokens are the line's words. Each word
+gets the first terminal (in `_CANDIDATE_ORDER`) that matches it whole *and* that the parser can
+accept at that point, which is what a contextual lexer does, one word at a time. The verdict
+depends only on the sequence of terminal sets the words match (the line's *shape*), so it is
+memoised on that: `p 1 2 3` and `p 4 5 6` cost one Lark parse between them.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import lark
+from lark.lexer import Lexer, Token
+
+_GRAMMAR_NAME = "mgfe.lark"
+
+# Level-1 terminals (whole-file lexing) are not word classes.
+_LEVEL1 = {"_EOL", "_CONT", "_BLANK", "COMMENT", "BLOCK_COMMENT", "LINE_WORD"}
+# Pattern terminals tried after the literal strings, most specific first.
+_CANDIDATE_ORDER = (
+    "PHF_TYPE", "TANGENT", "PRE_INFINITY", "POST_INFINITY", "CHANNEL_TYPE", "COORD",
+    "INT", "NUMBER", "NAME", "HOLE", "VREF", "WORD",
+)  # fmt: skip
+
+
+def grammar_text() -> str:
+    """The grammar as shipped in the wheel, or from the source checkout."""
+    packaged = resources.files("mgfe_lsp").joinpath("grammar", _GRAMMAR_NAME)
+    if packaged.is_file():
+        return packaged.read_text(encoding="utf-8")
+    return (Path(__file__).resolve().parents[2] / "grammar" / _GRAMMAR_NAME).read_text("utf-8")
+
+
+class _NoLexer(Lexer):
+    """Level 2 is fed word tokens by hand; Lark never lexes text there."""
+
+    def __init__(self, conf: object) -> None:
+        pass
+
+    def lex(self, data: str):  # pragma: no cover - never called
+        raise RuntimeError("the entity parser is fed tokens, not text")
+
+
+@dataclass(frozen=True, slots=True)
+class Shape:
+    """Lark's verdict on one logical line's shape."""
+
+    ok: bool
+    #: Terminal name chosen for each word (up to the error, when there is one).
+    roles: tuple[str, ...]
+    #: Index of the first word that cannot be accepted, or the word count if more were needed.
+    error_index: int = -1
+    #: Terminal names the parser would have accepted there ("$END" = end of line).
+    expected: tuple[str, ...] = ()
+
+
+class Grammar:
+    def __init__(self, text: str | None = None) -> None:
+        self.text = text if text is not None else grammar_text()
+        self.entity_parser = lark.Lark(
+            self.text, parser="lalr", start="entity", lexer=_NoLexer, maybe_placeholders=False
+        )
+        terminals = {t.name: t for t in self.entity_parser.terminals}
+        self.terminals = terminals
+        #: literal word -> terminal name (keywords, flags, "=").
+        self.literals: dict[str, str] = {
+            t.pattern.value: t.name
+            for t in terminals.values()
+            if t.name not in _LEVEL1 and isinstance(t.pattern, lark.lexer.PatternStr)
+        }
+        #: Literal terminals are labelled by their text in `Shape.roles` ("-t", "=", "p").
+        self._labels = {name: lit for lit, name in self.literals.items()}
+        self._patterns = [
+            (name, re.compile(terminals[name].pattern.to_regexp()))
+            for name in _CANDIDATE_ORDER
+            if name in terminals
+        ]
+        self._sig_ids: dict[tuple[str, ...], int] = {}
+        self._sigs: list[tuple[str, ...]] = []
+        self._word_sig: dict[str, int] = {}
+        self._verdicts: dict[tuple[int, ...], Shape] = {}
+        self._parse_table = self.entity_parser.parser.parser.parser.parse_table
+        self.entity_rules = sorted(
+            {str(r.origin.name) for r in self.entity_parser.rules if r.origin.name.startswith("e_")}
+        )
+
+    # -- words
+    def signature(self, word: str) -> int:
+        """Id of the set of terminals that match `word` whole (cached per word)."""
+        sid = self._word_sig.get(word)
+        if sid is not None:
+            return sid
+        cands: list[str] = []
+        lit = self.literals.get(word)
+        if lit is not None:
+            cands.append(lit)
+        for name, rx in self._patterns:
+            if rx.fullmatch(word):
+                cands.append(name)
+        key = tuple(cands)
+        sid = self._sig_ids.get(key)
+        if sid is None:
+            sid = len(self._sigs)
+            self._sig_ids[key] = sid
+            self._sigs.append(key)
+        if len(self._word_sig) > 200_000:  # numbers are endless; keep the cache bounded
+            self._word_sig.clear()
+        self._word_sig[word] = sid
+        return sid
+
+    def candidates(self, word: str) -> tuple[str, ...]:
+        return self._sigs[self.signature(word)]
+
+    # -- lines
+    def shape(self, words: list[str] | tuple[str, ...]) -> Shape:
+        sig = self.signature
+        key = tuple([sig(w) for w in words])
+        verdict = self._verdicts.get(key)
+        if verdict is None:
+            verdict = self._parse_shape(key)
+            self._verdicts[key] = verdict
+        return verdict
+
+    def _parse_shape(self, key: tuple[int, ...]) -> Shape:
+        ip = self.entity_parser.parse_interactive(None, start="entity")
+        states = self._parse_table.states
+        roles: list[str] = []
+        for i, sid in enumerate(key):
+            acceptable = states[ip.parser_state.position]
+            chosen = next((c for c in self._sigs[sid] if c in acceptable), None)
+            if chosen is None:
+                return Shape(False, tuple(roles), i, self._expected(acceptable))
+            ip.feed_token(Token(chosen, ""))
+            roles.append(self._labels.get(chosen, chosen))
+        acceptable = states[ip.parser_state.position]
+        if "$END" not in acceptable:
+            return Shape(False, tuple(roles), len(key), self._expected(acceptable))
+        ip.feed_eof()
+        return Shape(True, tuple(roles))
+
+    def _expected(self, acceptable: dict) -> tuple[str, ...]:
+        return tuple(sorted(t for t in acceptable if t == "$END" or t in self.terminals))
+
+    def describe(self, terminal: str) -> str:
+        """Human words for a terminal, for messages."""
+        if terminal == "$END":
+            return "the end of the line"
+        t = self.terminals.get(terminal)
+        if t is not None and isinstance(t.pattern, lark.lexer.PatternStr):
+            return f"`{t.pattern.value}`"
+        return _DESCRIPTIONS.get(terminal, terminal)
+
+    def enum_values(self, terminal: str) -> tuple[str, ...]:
+        """The alternatives of an enumeration terminal such as PHF_TYPE."""
+        body = self.terminals[terminal].pattern.value
+        inner = body[3:-1] if body.startswith("(?:") else body
+        return tuple(re.sub(r"\\(.)", r"\1", alt) for alt in inner.split("|"))
+
+
+_DESCRIPTIONS = {
+    "INT": "an integer",
+    "NUMBER": "a number",
+    "NAME": "a name (a letter, then visible ASCII characters)",
+    "HOLE": "a hole separator `-`",
+    "VREF": "a vertex name",
+    "WORD": "a name or path",
+    "PHF_TYPE": "a phase-function type (Isotropic, Schlick, Schlick2, Henyey-Greenstein)",
+    "TANGENT": "a tangent kind (TAN_LINEAR, TAN_FLAT, ...)",
+    "PRE_INFINITY": "a pre-infinity kind (PRE_CONSTANT, PRE_LINEAR, ...)",
+    "POST_INFINITY": "a post-infinity kind (POST_CONSTANT, POST_LINEAR, ...)",
+    "CHANNEL_TYPE": "a channel type (XTranslate ... ZScale)",
+    "COORD": "a curve coordinate ([X], [Y] or [Z])",
+}
+
+
+@lru_cache(maxsize=1)
+def default_grammar() -> Grammar:
+    return Grammar()
+
+
+@lru_cache(maxsize=1)
+def file_parser() -> lark.Lark:
+    """Lark over a whole file (level 1), used to cross-check the hand-written lexer."""
+    return lark.Lark(grammar_text(), parser="lalr", start="file", lexer="contextual")

@@ -1,0 +1,516 @@
+"""Text -> lossless tree: the level-1 lexer by hand, level 2 through the Lark grammar.
+
+`parse` never raises. It splits the text into physical lines (LF, CRLF and CR all end a line),
+joins backslash continuations into logical lines, splits each logical line into words exactly as
+mgflib does (blanks are ASCII space, tab, CR, LF, VT and FF) and asks the grammar for a verdict.
+Per-line results are cached on the logical line's text, so re-parsing an edited document only
+analyses the lines that changed.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from itertools import accumulate
+
+from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix, Rule, Severity
+from mgfe_lsp.entities import (
+    ENTITIES,
+    KEYWORDS,
+    MGFLIB_MAX_LINE_BYTES,
+    MGFLIB_MAX_WORDS,
+    XF_FOREIGN,
+    is_name,
+    is_number,
+)
+from mgfe_lsp.syntax.grammar import Grammar, Shape, default_grammar
+from mgfe_lsp.syntax.tree import Kind, Node, ParseResult, Word, blank_continuations
+
+# ------------------------------------------------------------------ rules (syntax family)
+
+UNKNOWN_ENTITY = Rule(
+    "MG101", "unknown-entity", Severity.ERROR,
+    "A line starts with a word that is not an MGF or MGFE keyword.",
+    """
+    Keywords are case-sensitive (`F` is not `f`). mgflib warns once about the first unknown
+    entity and ignores the line, so whatever it meant to define is silently lost. The message
+    suggests the closest keyword.
+    """,
+    bad="F a b c\n", good="f a b c\n", mgflib="warns about the first one, then ignores it",
+)  # fmt: skip
+COMMENT_WITHOUT_BLANK = Rule(
+    "MG102", "comment-without-blank", Severity.WARNING,
+    "`#` is directly followed by text, so the line is not a comment.",
+    "A comment is the entity `#`, which must be followed by a blank or the line end; `#text` "
+    "is an unknown entity called `#text`. The fix inserts the blank.",
+    bad="#red wall\n", good="# red wall\n", mgflib="warns `Unknown entity`",
+)  # fmt: skip
+MISSING_KEYWORD = Rule(
+    "MG103", "missing-keyword", Severity.ERROR,
+    "A line of numbers has no keyword (for example `0 0 0` where `p 0 0 0` was meant).",
+    "Inside a vertex definition three numbers are almost certainly a position; the fix adds "
+    "`p` when the line directly follows `v name =`.",
+    bad="v a =\n  0 0 0\n", good="v a =\n  p 0 0 0\n",
+)  # fmt: skip
+ARGUMENT_COUNT = Rule(
+    "MG104", "wrong-argument-count", Severity.ERROR,
+    "An entity has too few or too many arguments.",
+    "Each entity takes the arguments its usage line shows; the message names the missing "
+    "argument or the first extra word.",
+    bad="p 1 2\n", good="p 1 2 0\n", mgflib="EARGC (Wrong number of arguments)",
+)  # fmt: skip
+ARGUMENT_TYPE = Rule(
+    "MG105", "wrong-argument-type", Severity.ERROR,
+    "An argument has the wrong form: a non-number where a number is expected, an unknown "
+    "transform flag, a bad keyword value.",
+    "Numbers follow mgflib's `isflt`: an optional sign, digits with an optional point, an "
+    "optional exponent. `1e`, `0x10`, `inf`, `nan` and `1,5` are not numbers. Transform flags "
+    "must be spelled exactly (`-t`, not `-tx`).",
+    bad="p 1e 0 0\nxf -tx 1 2 3\n", good="p 1e0 0 0\nxf -t 1 2 3\n",
+    mgflib="ETYPE (Wrong argument type)",
+)  # fmt: skip
+INVALID_NAME = Rule(
+    "MG106", "invalid-name", Severity.ERROR,
+    "A new context or object name is not a valid MGF name.",
+    "Names are any number of leading underscores, then an ASCII letter, then visible ASCII "
+    "characters (mgflib's `isname`): `1abc`, `_1` and non-ASCII names are illegal.",
+    bad="v 1abc =\n", good="v abc1 =\n", mgflib="EILL (Illegal argument value)",
+)  # fmt: skip
+UNTERMINATED_BLOCK = Rule(
+    "MG107", "unterminated-block-comment", Severity.ERROR,
+    "A block comment `{` is never closed by a line starting with `}`.",
+    "Everything up to the end of the file is inside the comment, which is rarely intended.",
+    bad="{ old lamp\nsph c 1\n", good="{ old lamp\n}\nsph c 1\n",
+)  # fmt: skip
+UNMATCHED_BLOCK_END = Rule(
+    "MG108", "unmatched-block-comment-end", Severity.ERROR,
+    "A line starts with `}` but no block comment is open.",
+    bad="}\n", good="{ note\n}\n",
+)  # fmt: skip
+MGFE_IN_MGF = Rule(
+    "MG109", "mgfe-entity-in-mgf", Severity.ERROR,
+    "An MGFE-only entity appears in a plain MGF 2.0 file.",
+    "MGF readers such as mgflib and Radiance's mgf2rad do not know MGFE entities. Rename the "
+    "file to `.mgfe`, or set the dialect in the configuration.",
+    bad="# scene.mgf\nrectprism a b\n", good="# scene.mgfe\nrectprism a b\n",
+    mgflib="Unknown entity",
+)  # fmt: skip
+BACKSLASH_BLANK = Rule(
+    "MG110", "backslash-not-continuation", Severity.WARNING,
+    "A backslash at the end of a line is followed by blanks, so it does not continue the line.",
+    "Only a backslash directly before the line end continues a line; otherwise the backslash "
+    "is a word of its own (a vertex called `\\`, say).",
+    bad="f a b c \\ \n  d\n", good="f a b c \\\n  d\n",
+)  # fmt: skip
+CONTINUATION_AT_EOF = Rule(
+    "MG111", "continuation-at-end-of-file", Severity.WARNING,
+    "The last line ends with a continuation backslash but nothing follows.",
+    bad="f a b c \\\n", good="f a b c\n",
+)  # fmt: skip
+NUL_BYTE = Rule(
+    "MG112", "nul-byte", Severity.ERROR,
+    "The file contains a NUL byte.",
+    "mgflib stops reading the physical line at a NUL and loses the rest of it.",
+)  # fmt: skip
+UNDECODABLE = Rule(
+    "MG113", "undecodable-bytes", Severity.ERROR,
+    "The file is not valid UTF-8 (or ASCII) here; the bytes are kept as they are.",
+    "MGF is ASCII; names must be visible ASCII. mgfe keeps such bytes unchanged, but they can "
+    "only be part of words that no MGF reader accepts.",
+)  # fmt: skip
+LINE_TOO_LONG = Rule(
+    "MG701", "line-too-long-for-mgflib", Severity.WARNING,
+    "A logical line has 4095 bytes or more, which mgflib rejects (`Input line too long`).",
+    "mgflib (Radiance, MGF97) reads lines into a 4096-byte buffer; continuations count too. "
+    "Split long faces or spectra across several entities. LBNL's build allows 64000 bytes.",
+    mgflib="ELINE",
+)  # fmt: skip
+TOO_MANY_WORDS = Rule(
+    "MG702", "too-many-words-for-mgflib", Severity.WARNING,
+    "An entity has more than 1023 words, which mgflib rejects.",
+    mgflib="EARGC",
+)  # fmt: skip
+CRLF_CONTINUATION = Rule(
+    "MG703", "crlf-continuation", Severity.WARNING,
+    "A continuation backslash is followed by CRLF: mgfe joins the lines, mgflib does not.",
+    "mgflib checks only that the byte before LF is a backslash; in CRLF files it is CR, so the "
+    "backslash becomes a word and the next line a new entity. Save the file with LF endings.",
+    mgflib="does not continue the line",
+)  # fmt: skip
+CR_LINE_ENDINGS = Rule(
+    "MG704", "cr-line-endings", Severity.WARNING,
+    "The file uses bare CR line endings, which mgflib reads as one single line.",
+    "The MGF spec allows CR, but mgflib's `fgets` only ends lines at LF. Convert to LF.",
+)  # fmt: skip
+BYTE_ORDER_MARK = Rule(
+    "MG705", "byte-order-mark", Severity.WARNING,
+    "The file starts with a UTF-8 byte order mark.",
+    "mgflib glues the BOM to the first keyword, which becomes an unknown entity, so the first "
+    "definition is silently lost. mgfe ignores the BOM; remove it for other readers.",
+)  # fmt: skip
+
+# ------------------------------------------------------------------ lexing helpers
+
+_ODD = re.compile("[\x00\x1c-\x1f\x85\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000\ud800-\udfff]")
+_WORD_RE = re.compile(r"[^ \t\n\r\f\v]+")
+_PHYS_RE = re.compile(r"[^\r\n]*(?:\r\n|\r|\n)|[^\r\n]+\Z")
+_CONT_ENDS = ("\\\n", "\\\r\n", "\\\r")
+_BLANK_BACKSLASH = re.compile(r"(?:^|[ \t\f\v])(\\)[ \t\f\v]+(?:\r\n|\r|\n)?\Z")
+
+
+def physical_lines(text: str) -> list[str]:
+    """Physical lines with their terminators; LF, CRLF and CR all end a line."""
+    if "\r" not in text:
+        parts = text.split("\n")
+        lines = [p + "\n" for p in parts[:-1]]
+        if parts[-1]:
+            lines.append(parts[-1])
+        return lines
+    return _PHYS_RE.findall(text)
+
+
+def split_words(logical: str) -> list[str]:
+    """mgflib's word split of one logical line (continuations count as blanks)."""
+    body = blank_continuations(logical)
+    if _ODD.search(body):
+        return _WORD_RE.findall(body)
+    return body.split()
+
+
+# ------------------------------------------------------------------ per-line analysis
+
+# A local diagnostic: (rule, message, start, end, fix edits) with offsets relative to the line.
+_Local = tuple[Rule, str, int, int, tuple[Edit, ...] | None]
+
+
+class _LineInfo:
+    __slots__ = ("kind", "words", "shape", "local")
+
+    def __init__(
+        self, kind: Kind, words: tuple[str, ...], shape: Shape | None, local: tuple[_Local, ...]
+    ) -> None:
+        self.kind = kind
+        self.words = words
+        self.shape = shape
+        self.local = local
+
+
+_BLOCK_OPEN = "{"
+_BLOCK_CLOSE = "}"
+
+
+class Parser:
+    """Holds the grammar and the per-line cache (one per process is plenty)."""
+
+    def __init__(self, grammar: Grammar | None = None) -> None:
+        self.grammar = grammar or default_grammar()
+        self._cache: dict[str, _LineInfo] = {}
+
+    def parse(
+        self, source: str | bytes, *, path: str = "", dialect: str | None = None
+    ) -> ParseResult:
+        undecodable = False
+        if isinstance(source, bytes):
+            text = source.decode("utf-8", "surrogateescape")
+            undecodable = _has_surrogates(text)
+        else:
+            text = source
+        bom = text.startswith("\ufeff")
+        if bom:
+            text = text[1:]
+        if dialect is None:
+            dialect = "mgfe" if path.lower().endswith(".mgfe") else "mgf"
+        lines = physical_lines(text)
+        line_starts = [0, *accumulate(map(len, lines))]
+        if _ends_open(lines):
+            line_starts.pop()  # the last line has no terminator: no empty line after it
+        diags: list[Diagnostic] = []
+        nodes = self._assemble(text, lines, path, dialect, diags)
+        if bom:
+            diags.append(Diagnostic(BYTE_ORDER_MARK, "UTF-8 byte order mark", 0, 0, path))
+        if "\r" in text:
+            first_cr = next(
+                (i for i, ln in enumerate(lines) if ln.endswith("\r") and not ln.endswith("\r\n")),
+                None,
+            )
+            if first_cr is not None:
+                s = line_starts[first_cr]
+                diags.append(
+                    Diagnostic(
+                        CR_LINE_ENDINGS,
+                        "bare CR line ending: mgflib reads the whole file as one line",
+                        s + len(lines[first_cr]) - 1, s + len(lines[first_cr]), path,
+                    )
+                )  # fmt: skip
+        diags.sort(key=Diagnostic.sort_key)
+        return ParseResult(text, nodes, diags, line_starts, path, dialect, bom, undecodable)
+
+    # -- assembly: logical lines -> nodes (block comments and context-aware fixes live here)
+    def _assemble(
+        self, text: str, lines: list[str], path: str, dialect: str, diags: list[Diagnostic]
+    ) -> list[Node]:
+        cache = self._cache
+        analyse = self._analyse
+        nodes: list[Node] = []
+        append = nodes.append
+        n = len(lines)
+        i = 0
+        off = 0
+        block: Node | None = None  # the open block comment, if any
+        prev_entity: Node | None = None
+        mgf = dialect == "mgf"
+        while i < n:
+            first = lines[i]
+            j = i + 1
+            if first.endswith(_CONT_ENDS):
+                while j < n and lines[j - 1].endswith(_CONT_ENDS):
+                    j += 1
+                logical = "".join(lines[i:j])
+            else:
+                logical = first
+            info = cache.get(logical)
+            if info is None:
+                info = analyse(logical, j - i)
+                if len(cache) > 500_000:
+                    cache.clear()
+                cache[logical] = info
+            kw = info.words[0] if info.words else ""
+            if block is not None:
+                # Inside a block comment every line is comment text until a `}` line.
+                block.text += logical
+                block.nlines += j - i
+                if kw == _BLOCK_CLOSE:
+                    block = None
+            elif kw == _BLOCK_OPEN:
+                block = Node(Kind.BLOCK_COMMENT, off, logical, i, j - i, info.words)
+                append(block)
+                if mgf:
+                    diags.append(self._mgfe_in_mgf(off, logical, path))
+            else:
+                node = Node(info.kind, off, logical, i, j - i, info.words, info.shape)
+                append(node)
+                for rule, msg, s, e, edits in info.local:
+                    fix = (
+                        Fix(_fix_title(rule), tuple(Edit(e.start + off, e.end + off,
+                                                         e.new_text) for e in edits))
+                        if edits
+                        else None
+                    )
+                    diags.append(Diagnostic(rule, msg, off + s, off + e, path, fix=fix))
+                if info.kind is Kind.ENTITY:
+                    if mgf and ENTITIES[kw].dialect == "mgfe":
+                        diags.append(self._mgfe_in_mgf(off, logical, path))
+                    prev_entity = node
+                elif info.kind is Kind.ERROR:
+                    self._missing_keyword(node, prev_entity, path, diags)
+                    prev_entity = node
+            off += len(logical)
+            i = j
+        if block is not None:
+            ws = block.word_spans()
+            diags.append(
+                Diagnostic(
+                    UNTERMINATED_BLOCK,
+                    "block comment `{` is never closed: the rest of the file is commented out",
+                    ws[0].start, ws[0].end, path,
+                )
+            )  # fmt: skip
+        if n and lines[-1].endswith(_CONT_ENDS):
+            last = nodes[-1]
+            ws = last.word_spans()
+            bs = last.content_end() - 1
+            diags.append(
+                Diagnostic(
+                    CONTINUATION_AT_EOF, "continuation backslash on the last line",
+                    bs, bs + 1, path, fix=Fix("remove the backslash", (Edit(bs, bs + 1, ""),)),
+                )
+            ) if ws else None  # fmt: skip
+        return nodes
+
+    def _mgfe_in_mgf(self, off: int, logical: str, path: str) -> Diagnostic:
+        kw = split_words(logical)[0]
+        s = off + len(logical) - len(logical.lstrip(" \t\f\v"))
+        return Diagnostic(
+            MGFE_IN_MGF,
+            f"`{kw}` is an MGFE entity; MGF 2.0 readers do not know it (use a .mgfe file)",
+            s, s + len(kw), path,
+        )  # fmt: skip
+
+    def _missing_keyword(
+        self, node: Node, prev: Node | None, path: str, diags: list[Diagnostic]
+    ) -> None:
+        """`0 0 0` after `v name =`: a position without its `p` (a certain, safe fix)."""
+        words = node.words
+        if len(words) != 3 or not all(is_number(w) for w in words):
+            return
+        ws = node.word_spans()
+        for d in diags[::-1]:
+            if d.rule is UNKNOWN_ENTITY and d.start == ws[0].start:
+                diags.remove(d)
+                break
+        in_vertex = prev is not None and prev.keyword == "v" and len(prev.words) >= 3
+        fix = Fix("insert `p`", (Edit(ws[0].start, ws[0].start, "p "),)) if in_vertex else None
+        where = " inside a vertex definition" if in_vertex else ""
+        diags.append(
+            Diagnostic(
+                MISSING_KEYWORD,
+                f"three numbers without a keyword{where}: did you mean `p {' '.join(words)}`?",
+                ws[0].start, ws[-1].end, path, fix=fix,
+            )
+        )  # fmt: skip
+
+    # -- one logical line
+    def _analyse(self, logical: str, nphys: int) -> _LineInfo:
+        words = split_words(logical)
+        local: list[_Local] = []
+        if len(logical) >= MGFLIB_MAX_LINE_BYTES:
+            nbytes = len(logical.encode("utf-8", "surrogateescape"))
+            if nbytes >= MGFLIB_MAX_LINE_BYTES:
+                end = len(logical.rstrip("\r\n"))
+                local.append((LINE_TOO_LONG, f"logical line of {nbytes} bytes (mgflib's limit "
+                              f"is {MGFLIB_MAX_LINE_BYTES - 1})", 0, end, None))  # fmt: skip
+        if _ODD.search(logical):
+            self._odd_chars(logical, local)
+        if nphys > 1 and "\\\r\n" in logical:
+            k = logical.index("\\\r\n")
+            local.append((CRLF_CONTINUATION, "continuation before CRLF: mgflib does not join "
+                          "these lines", k, k + 1, None))  # fmt: skip
+        if words and words[-1] == "\\" and _BLANK_BACKSLASH.search(logical):
+            k = logical.rstrip("\r\n").rstrip(" \t\f\v").rindex("\\")
+            tail = len(logical.rstrip("\r\n"))
+            local.append((BACKSLASH_BLANK, "blanks after the backslash: it does not continue "
+                          "the line and is read as a word", k, tail,
+                          (Edit(k + 1, tail, ""),)))  # fmt: skip
+        if not words:
+            return _LineInfo(Kind.BLANK, (), None, tuple(local))
+        kw = words[0]
+        if kw == "#":
+            return _LineInfo(Kind.COMMENT, tuple(words), None, tuple(local))
+        if kw in (_BLOCK_OPEN, _BLOCK_CLOSE):
+            if kw == _BLOCK_CLOSE:
+                s = len(logical) - len(logical.lstrip(" \t\f\v"))
+                local.append((UNMATCHED_BLOCK_END, "`}` closes no block comment", s, s + 1, None))
+            return _LineInfo(Kind.COMMENT, tuple(words), None, tuple(local))
+        if len(words) > MGFLIB_MAX_WORDS:
+            local.append((TOO_MANY_WORDS, f"{len(words)} words (mgflib's limit is "
+                          f"{MGFLIB_MAX_WORDS})", 0, len(logical.rstrip("\r\n")), None))  # fmt: skip
+        shape = self.grammar.shape(words)
+        if shape.ok:
+            return _LineInfo(Kind.ENTITY, tuple(words), shape, tuple(local))
+        local.append(self._syntax_error(logical, words, shape))
+        return _LineInfo(Kind.ERROR, tuple(words), shape, tuple(local))
+
+    def _odd_chars(self, logical: str, local: list[_Local]) -> None:
+        nul = logical.find("\x00")
+        if nul >= 0:
+            local.append((NUL_BYTE, "NUL byte: mgflib ignores the rest of this line", nul,
+                          nul + 1, None))  # fmt: skip
+        m = re.search("[\ud800-\udfff]+", logical)
+        if m:
+            local.append((UNDECODABLE, f"{len(m.group())} byte(s) that are not UTF-8",
+                          m.start(), m.end(), None))  # fmt: skip
+
+    def _syntax_error(self, logical: str, words: list[str], shape: Shape) -> _Local:
+        ws = [
+            Word(m.group(), m.start(), m.end())
+            for m in _WORD_RE.finditer(blank_continuations(logical))
+        ]
+        g = self.grammar
+        k = shape.error_index
+        if k == 0:
+            return _unknown_entity(ws[0])
+        kw = words[0]
+        ent = ENTITIES[kw]
+        usage = f"usage: {ent.usage()}"
+        expected = [e for e in shape.expected if e != "$END"]
+        if k >= len(words):
+            what = _one_of(g, expected)
+            arg = _arg_name(kw, k)
+            what = f"{arg} ({what})" if arg else what
+            return (ARGUMENT_COUNT, f"`{kw}` is missing {what}; {usage}", ws[-1].start,
+                    ws[-1].end, None)  # fmt: skip
+        word = ws[k]
+        if not expected:
+            hint = " (MGF has no end-of-line comments)" if word.text.startswith("#") else ""
+            return (ARGUMENT_COUNT, f"too many arguments: unexpected `{word.text}`{hint}; {usage}",
+                    word.start, ws[-1].end, None)  # fmt: skip
+        if "NAME" in expected and not is_name(word.text) and not any(
+            e in g.candidates(word.text) for e in expected
+        ):
+            return (INVALID_NAME, f"`{word.text}` is not a valid name: a name is a letter "
+                    "(after any underscores) followed by visible ASCII characters",
+                    word.start, word.end, None)  # fmt: skip
+        extra = ""
+        if kw in ("xf", "i", "ies") and word.text in XF_FOREIGN:
+            extra = f" ({XF_FOREIGN[word.text]})"
+        elif kw in ("xf", "i", "ies") and word.text.startswith("-"):
+            extra = " (flags are -t -rx -ry -rz -s -mx -my -mz -i -a)"
+        arg = _arg_name(kw, k)
+        found = f"found `{word.text}`"
+        label = f" for {arg}" if arg else ""
+        return (ARGUMENT_TYPE, f"expected {_one_of(g, expected)}{label}, {found}{extra}; {usage}",
+                word.start, word.end, None)  # fmt: skip
+
+
+def _has_surrogates(text: str) -> bool:
+    return re.search("[\udc80-\udcff]", text) is not None
+
+
+def _ends_open(lines: list[str]) -> bool:
+    """True when the text does not end with a line terminator (the last line is open)."""
+    return bool(lines) and not lines[-1].endswith(("\n", "\r"))
+
+
+def _one_of(g: Grammar, expected: list[str]) -> str:
+    names = [g.describe(e) for e in expected]
+    if len(names) > 4:
+        return f"one of {', '.join(names[:4])}, ..."
+    return " or ".join(names)
+
+
+def _arg_name(keyword: str, index: int) -> str:
+    """The argument name at word `index` when every form agrees on it."""
+    names = set()
+    for form in ENTITIES[keyword].forms:
+        pos = 1
+        for a in form:
+            if a.repeat != "1":
+                break
+            if pos == index:
+                names.add(a.name)
+            pos += 1
+    return names.pop() if len(names) == 1 else ""
+
+
+def _unknown_entity(word: Word) -> _Local:
+    w = word.text
+    if w.startswith("#"):
+        return (COMMENT_WITHOUT_BLANK, f"`{w}` is not a comment: `#` must be followed by a blank",
+                word.start, word.end, (Edit(word.start + 1, word.start + 1, " "),))  # fmt: skip
+    lower = [k for k in KEYWORDS if k.lower() == w.lower()]
+    hint = ""
+    if lower:
+        hint = f"; keywords are case-sensitive: did you mean `{lower[0]}`?"
+    else:
+        close = difflib.get_close_matches(w, sorted(KEYWORDS), n=1, cutoff=0.75)
+        if close:
+            hint = f"; did you mean `{close[0]}`?"
+    return (UNKNOWN_ENTITY, f"unknown entity `{w}`{hint}", word.start, word.end, None)
+
+
+def _fix_title(rule: Rule) -> str:
+    return {
+        COMMENT_WITHOUT_BLANK: "insert a blank after `#`",
+        BACKSLASH_BLANK: "remove the blanks after the backslash",
+    }.get(rule, f"fix {rule.name}")
+
+
+_default: Parser | None = None
+
+
+def parse(source: str | bytes, *, path: str = "", dialect: str | None = None) -> ParseResult:
+    """Parse MGF/MGFE text (or bytes) into a lossless tree with syntax diagnostics."""
+    global _default
+    if _default is None:
+        _default = Parser()
+    return _default.parse(source, path=path, dialect=dialect)
