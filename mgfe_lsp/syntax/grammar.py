@@ -60,6 +60,9 @@ class Shape:
     expected: tuple[str, ...] = ()
 
 
+_NOT_GENERIC = Shape(False, (), -2)
+
+
 class Grammar:
     def __init__(self, text: str | None = None) -> None:
         self.text = text if text is not None else grammar_text()
@@ -84,6 +87,19 @@ class Grammar:
         self._sig_ids: dict[tuple[str, ...], int] = {}
         self._sigs: list[tuple[str, ...]] = []
         self._word_sig: dict[str, int] = {}
+        self._numeric: dict[tuple[str, int], Shape] = {}
+        self._feature_sig: dict[tuple[bool, bool, bool, bool], int] = {}
+        self._name = re.compile(terminals["NAME"].pattern.to_regexp())
+        #: Words whose terminal set is not fixed by the features used in `signature`.
+        self._special = set(self.literals) | {
+            v for name in _CANDIDATE_ORDER[:6] if name in terminals for v in self.enum_values(name)
+        }
+        self._number = re.compile(terminals["NUMBER"].pattern.to_regexp())
+        self._int = re.compile(terminals["INT"].pattern.to_regexp())
+        blank = r"[ \t\n\r\f\v]"
+        self._all_numbers = re.compile(
+            rf"{blank}*[^ \t\n\r\f\v]+(?:{blank}+(?:{self._number.pattern}))+{blank}*\Z"
+        )
         self._verdicts: dict[tuple[int, ...], Shape] = {}
         self._parse_table = self.entity_parser.parser.parser.parser.parse_table
         self.entity_rules = sorted(
@@ -96,6 +112,30 @@ class Grammar:
         sid = self._word_sig.get(word)
         if sid is not None:
             return sid
+        if word in self._special:
+            sid = self._full_signature(word)
+        else:
+            # An ordinary word (not a keyword, flag or enumeration value) matches a terminal set
+            # fixed by four features; numbers are endless, so they are not cached one by one.
+            # A property test checks this shortcut against the full computation.
+            is_num = self._number.fullmatch(word) is not None
+            feature = (
+                is_num,
+                is_num and self._int.fullmatch(word) is not None,
+                not is_num and self._name.fullmatch(word) is not None,
+                word[0] == "-",
+            )
+            sid = self._feature_sig.get(feature)
+            if sid is None:
+                sid = self._feature_sig[feature] = self._full_signature(word)
+            if is_num:
+                return sid
+        if len(self._word_sig) > 100_000:
+            self._word_sig.clear()
+        self._word_sig[word] = sid
+        return sid
+
+    def _full_signature(self, word: str) -> int:
         cands: list[str] = []
         lit = self.literals.get(word)
         if lit is not None:
@@ -109,16 +149,24 @@ class Grammar:
             sid = len(self._sigs)
             self._sig_ids[key] = sid
             self._sigs.append(key)
-        if len(self._word_sig) > 200_000:  # numbers are endless; keep the cache bounded
-            self._word_sig.clear()
-        self._word_sig[word] = sid
         return sid
 
     def candidates(self, word: str) -> tuple[str, ...]:
         return self._sigs[self.signature(word)]
 
     # -- lines
-    def shape(self, words: list[str] | tuple[str, ...]) -> Shape:
+    def shape(self, words: list[str] | tuple[str, ...], body: str | None = None) -> Shape:
+        """The verdict for one logical line's words (`body`: its text, for the fast path)."""
+        if body is not None and len(words) > 1 and self._all_numbers.match(body):
+            # `p 1 2 3`: every argument is a number. When the grammar would pick the same
+            # terminal for any number at each position, the verdict depends only on the keyword
+            # and the count, and no word needs classifying.
+            key = (words[0], len(words))
+            verdict = self._numeric.get(key)
+            if verdict is None:
+                verdict = self._numeric[key] = self._numeric_shape(words)
+            if verdict is not _NOT_GENERIC:
+                return verdict
         sig = self.signature
         key = tuple([sig(w) for w in words])
         verdict = self._verdicts.get(key)
@@ -126,6 +174,25 @@ class Grammar:
             verdict = self._parse_shape(key)
             self._verdicts[key] = verdict
         return verdict
+
+    def _numeric_shape(self, words: list[str] | tuple[str, ...]) -> Shape:
+        ip = self.entity_parser.parse_interactive(None, start="entity")
+        states = self._parse_table.states
+        lit = self.literals.get(words[0])
+        if lit is None or lit not in states[ip.parser_state.position]:
+            return _NOT_GENERIC
+        ip.feed_token(Token(lit, ""))
+        variants = [self._sigs[self._full_signature(v)] for v in ("1", "-1", "1.5", "-1.5")]
+        for _ in words[1:]:
+            acceptable = states[ip.parser_state.position]
+            chosen = {next((c for c in v if c in acceptable), None) for v in variants}
+            if len(chosen) != 1:
+                return _NOT_GENERIC
+            (only,) = chosen
+            if only is None:
+                break
+            ip.feed_token(Token(only, ""))
+        return self._parse_shape(tuple(self.signature(w) for w in words))
 
     def _parse_shape(self, key: tuple[int, ...]) -> Shape:
         ip = self.entity_parser.parse_interactive(None, start="entity")

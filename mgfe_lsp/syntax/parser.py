@@ -361,16 +361,20 @@ class Parser:
 
     # -- one logical line
     def _analyse(self, logical: str, nphys: int) -> _LineInfo:
-        words = split_words(logical)
         local: list[_Local] = []
+        body = blank_continuations(logical)
+        odd = _ODD.search(logical) is not None
+        if odd:
+            self._odd_chars(logical, local)
+            words = _WORD_RE.findall(body)
+        else:
+            words = body.split()
         if len(logical) >= MGFLIB_MAX_LINE_BYTES:
             nbytes = len(logical.encode("utf-8", "surrogateescape"))
             if nbytes >= MGFLIB_MAX_LINE_BYTES:
                 end = len(logical.rstrip("\r\n"))
                 local.append((LINE_TOO_LONG, f"logical line of {nbytes} bytes (mgflib's limit "
                               f"is {MGFLIB_MAX_LINE_BYTES - 1})", 0, end, None))  # fmt: skip
-        if _ODD.search(logical):
-            self._odd_chars(logical, local)
         if nphys > 1 and "\\\r\n" in logical:
             k = logical.index("\\\r\n")
             local.append((CRLF_CONTINUATION, "continuation before CRLF: mgflib does not join "
@@ -394,7 +398,7 @@ class Parser:
         if len(words) > MGFLIB_MAX_WORDS:
             local.append((TOO_MANY_WORDS, f"{len(words)} words (mgflib's limit is "
                           f"{MGFLIB_MAX_WORDS})", 0, len(logical.rstrip("\r\n")), None))  # fmt: skip
-        shape = self.grammar.shape(words)
+        shape = self.grammar.shape(words, None if odd else body)
         if shape.ok:
             return _LineInfo(Kind.ENTITY, tuple(words), shape, tuple(local))
         local.append(self._syntax_error(logical, words, shape))

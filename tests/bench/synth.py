@@ -1,0 +1,26 @@
+"""Generator of the synthetic benchmark scene: `v name =` / `p x y z` / ... / `f a b c d`."""
+
+from __future__ import annotations
+
+import random
+
+
+def synthetic_scene(lines: int = 100_000, seed: int = 1) -> str:
+    """About `lines` lines of valid MGF: materials, vertices with positions, quads."""
+    rng = random.Random(seed)
+    out: list[str] = ["# synthetic benchmark scene", "m grey =", "  c", "  rd .5", ""]
+    quad = 0
+    while len(out) < lines:
+        names = []
+        x0, y0 = rng.uniform(-50, 50), rng.uniform(-50, 50)
+        for k, (dx, dy) in enumerate(((0, 0), (1, 0), (1, 1), (0, 1))):
+            name = f"v{quad}.{k}"
+            names.append(name)
+            out.append(f"v {name} =")
+            out.append(f"\tp {x0 + dx:.4f} {y0 + dy:.4f} {rng.uniform(0, 3):.3f}")
+        out.append("f " + " ".join(names))
+        quad += 1
+        if quad % 500 == 0:
+            out.append(f"# block {quad // 500}")
+            out.append("m grey")
+    return "\n".join(out[:lines]) + "\n"
