@@ -103,7 +103,7 @@ _REQUIRED = {
     "LM-63-2019": ("TEST", "TESTLAB", "ISSUEDATE", "MANUFAC"),
 }
 _MAX_LINE = 256  # LM-63-2002's limit, and ies2rad's buffer
-_MAX_ERRORS = 100  # keep a broken file from flooding the editor
+_MAX_ERRORS = 100  # per severity: keep a broken file from flooding the editor
 
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")
 _TOKEN = re.compile(r"[^\s,]+")
@@ -130,15 +130,14 @@ class _Reader:
         self.pos = 0
         self.last_line = last_line
         self.problems = problems
-        self.errors = 0
+        self.counts: dict[str, int] = {}
 
     def report(self, message: str, tok: _Token | None, severity: Severity = "error") -> None:
-        if severity == "error":
-            self.errors += 1
-            if self.errors > _MAX_ERRORS:
-                return
-            if self.errors == _MAX_ERRORS:
-                message = f"{message} (further errors not shown)"
+        seen = self.counts[severity] = self.counts.get(severity, 0) + 1
+        if seen > _MAX_ERRORS:
+            return
+        if seen == _MAX_ERRORS:
+            message = f"{message} (further {severity}s not shown)"
         line = tok.line if tok else self.last_line
         self.problems.append(IesProblem(message, line, tok.column if tok else None, severity))
 

@@ -311,3 +311,11 @@ def test_never_raises_on_mutated_files(edits):
         assert all(1 <= p.line <= len(text.splitlines()) + 1 for p in result)
     else:
         assert len(result.candela) == len(result.horizontal_angles)
+
+
+def test_problem_flood_is_capped():
+    # 300 vertical angles all equal: one "repeat" warning each, capped; the file still parses.
+    data = "1 1 1 300 1 1 1 0 0 0\n1 1 0\n" + "0 " * 300 + "\n0\n" + "1 " * 300
+    f = ok(parse_ies("TILT=NONE\n" + data))
+    repeats = [p for p in f.problems if "repeat" in p.message]
+    assert len(repeats) == 100 and "not shown" in repeats[-1].message
