@@ -80,30 +80,54 @@ def torus_mesh_volume(major: float, minor: float, nu: int, nv: int) -> float:
     return polygon_area_ratio(nu) * polygon_area_ratio(nv) * 2.0 * math.pi**2 * major * minor**2
 
 
+#: Counts are computed in floats and capped here before becoming integers.
+_N_CAP = 1e18
+
+
+def _need_circle(r: float, tol: float) -> float:
+    """n with r(1 - cos(pi/n)) = tol, via 1 - cos x = 2 sin^2(x/2) (stable for tiny tol)."""
+    ratio = tol / r
+    if ratio >= 1.0:
+        return 3.0
+    s = math.sqrt(ratio / 2.0)
+    return _N_CAP if s == 0 else min(_N_CAP, math.pi / (2.0 * math.asin(s)))
+
+
+def _need_sphere(r: float, tol: float) -> float:
+    """n with r sin^2(pi/n) = tol."""
+    ratio = tol / r
+    if ratio >= 1.0:
+        return 4.0
+    s = math.sqrt(ratio)
+    return _N_CAP if s == 0 else min(_N_CAP, math.pi / math.asin(s))
+
+
+def _check_tol(tol: float) -> None:
+    if not (tol > 0 and math.isfinite(tol)):
+        raise ValueError(f"tolerance must be positive and finite, got {tol!r}")
+
+
 def segments_for(
     radius: float, tol: float, *, n_min: int = 8, n_max: int = 1024, multiple: int = 4
 ) -> int:
     """Smallest n (a multiple of `multiple`, within the clamps) with sagitta <= tol."""
+    _check_tol(tol)
     r = abs(radius)
-    if not (tol > 0 and math.isfinite(tol)):
-        raise ValueError(f"tolerance must be positive and finite, got {tol!r}")
     if r == 0 or not math.isfinite(r):
-        return n_min
-    n = 3.0 if tol >= r else math.pi / math.acos(1.0 - tol / r)
-    return _clamp(_ceil_to(max(n, 3.0), multiple), n_min, n_max, multiple)
+        return _clamp(n_min, n_min, n_max, multiple)
+    return _clamp(_ceil_to(max(_need_circle(r, tol), 3.0), multiple), n_min, n_max, multiple)
 
 
 def sphere_segments_for(
     radius: float, tol: float, *, n_min: int = 8, n_max: int = 1024, multiple: int = 4
 ) -> int:
     """Smallest n (around; n/2 bands) with r*sin^2(pi/n) <= tol."""
+    _check_tol(tol)
     r = abs(radius)
-    if not (tol > 0 and math.isfinite(tol)):
-        raise ValueError(f"tolerance must be positive and finite, got {tol!r}")
     if r == 0 or not math.isfinite(r):
-        return n_min
-    n = 4.0 if tol >= r else math.pi / math.asin(math.sqrt(tol / r))
-    return _clamp(_ceil_to(max(n, 4.0), multiple), n_min, n_max, multiple)
+        return _clamp(n_min, n_min, n_max, multiple)
+    multiple = max(2, multiple + multiple % 2)  # n/2 bands need an even n
+    return _clamp(_ceil_to(max(_need_sphere(r, tol), 4.0), multiple), n_min, n_max, multiple)
 
 
 def torus_segments_for(

@@ -1,0 +1,169 @@
+"""Public entry points: `check_primitives` for the linter, `mesh_scene` for export/render.
+
+Both run the same pipeline: analytic checks per primitive (no mesh), then planning of the
+segment counts for the whole scene from the tolerance (no mesh either), then either the
+cached watertight confirmation of every solid (check) or the actual tessellation (mesh).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mgfe_lsp.diagnostics import Diagnostic
+from mgfe_lsp.geometry.checks import analyse, diag
+from mgfe_lsp.geometry.confirm import DEFAULT_CACHE, ConfirmCache
+from mgfe_lsp.geometry.plan import Planned, plan
+from mgfe_lsp.geometry.shapes import Shape
+from mgfe_lsp.geometry.tessellate import Mesh, build_local, place
+from mgfe_lsp.geometry.tolerance import Tolerance, as_tolerance
+from mgfe_lsp.semantics.scene import MaterialState, Primitive
+
+
+def _analyse_all(
+    prims: Iterable[Primitive], dialect_closed: bool | None
+) -> tuple[list[Primitive], list[tuple[int, Primitive, Shape]], list[Diagnostic]]:
+    prim_list = list(prims)
+    items: list[tuple[int, Primitive, Shape]] = []
+    out: list[Diagnostic] = []
+    for i, prim in enumerate(prim_list):
+        shape, found = analyse(prim, dialect_closed)
+        out.extend(found)
+        if shape is not None:
+            items.append((i, prim, shape))
+    return prim_list, items, out
+
+
+def check_primitives(
+    prims: Iterable[Primitive],
+    *,
+    dialect_closed: bool | None = None,
+    tolerance: Tolerance | float | None = None,
+    cache: ConfirmCache | None = None,
+) -> list[Diagnostic]:
+    """Geometry diagnostics for a scene's primitives (analytic checks, plan, confirmation).
+
+    `dialect_closed`: None trusts each `Primitive.closed`; True reads cyl/cone as closed
+    solids (MGFE), False as open tubes (MGF). `tolerance`: a `Tolerance`, a float (absolute
+    deviation in world units) or None (1e-3 of the scene diagonal); it decides the planned
+    resolution, which is checked against clamps, the triangle budget and the hard limit.
+    Solids are confirmed watertight once per normalised shape through `cache`.
+    """
+    tol = as_tolerance(tolerance)
+    cache = DEFAULT_CACHE if cache is None else cache
+    _, items, out = _analyse_all(prims, dialect_closed)
+    _, planned_diags = plan(items, tol)
+    out.extend(planned_diags)
+    for _, prim, shape in items:
+        if not shape.solid:
+            continue
+        result = cache.confirm(shape)
+        if not result.ok:
+            assert result.rule is not None
+            out.append(diag(result.rule, prim, f"{prim.keyword}: {result.reason}"))
+    out.sort(key=Diagnostic.sort_key)
+    return out
+
+
+@dataclass
+class SceneMesh:
+    """A tessellated scene in world coordinates.
+
+    Unpacks as `V, F, material = mesh_scene(...)`. `material[i]` indexes `materials`
+    (distinct `MaterialState`s in order of first use; None for primitives without one);
+    `primitive[i]` is the index of face i's source primitive in the input order (for
+    analytic normals and picking).
+    """
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    material: np.ndarray
+    materials: list[MaterialState | None] = field(default_factory=list)
+    primitive: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        return iter((self.vertices, self.faces, self.material))
+
+
+def _material_key(m: MaterialState | None) -> tuple | None:
+    return None if m is None else dataclasses.astuple(m)
+
+
+def mesh_planned(p: Planned) -> Mesh:
+    """World-space mesh of one planned primitive."""
+    local = build_local(p.shape, p.segments)
+    return place(local, np.asarray(p.prim.transform, dtype=np.float64), p.prim.mirrored)
+
+
+def mesh_scene(
+    prims: Iterable[Primitive],
+    tolerance: Tolerance | float | None = None,
+    *,
+    dialect_closed: bool | None = None,
+) -> SceneMesh:
+    """Tessellate every valid primitive and concatenate them in world coordinates.
+
+    Invalid primitives are left out and explained in `.diagnostics`. Faces (`f`, `fh`)
+    that use the same MGF vertex at the same world position share a mesh vertex, so a
+    polyhedron written as faces comes out connected.
+    """
+    tol = as_tolerance(tolerance)
+    _, items, out = _analyse_all(prims, dialect_closed)
+    planned, plan_diags = plan(items, tol)
+    out.extend(plan_diags)
+
+    verts: list[np.ndarray] = []
+    faces: list[np.ndarray] = []
+    mats: list[np.ndarray] = []
+    owners: list[np.ndarray] = []
+    materials: list[MaterialState | None] = []
+    mat_index: dict[tuple | None, int] = {}
+    shared: dict[tuple, int] = {}
+    count = 0
+    for p in planned:
+        mesh = mesh_planned(p)
+        if p.shape.kind == "face":
+            assert p.shape.poly is not None
+            # Weld by (name, exact world position) across faces.
+            remap = np.empty(len(mesh.vertices), dtype=np.int64)
+            fresh = []
+            for k, (name, pt) in enumerate(zip(p.shape.poly.names, mesh.vertices, strict=True)):
+                key = (name, pt.tobytes())
+                idx = shared.get(key)
+                if idx is None:
+                    idx = count + len(fresh)
+                    shared[key] = idx
+                    fresh.append(pt)
+                remap[k] = idx
+            new_v = np.array(fresh).reshape(-1, 3)
+            new_f = remap[mesh.faces]
+        else:
+            new_v = mesh.vertices
+            new_f = mesh.faces + count
+        key = _material_key(p.prim.material)
+        if key not in mat_index:
+            mat_index[key] = len(materials)
+            materials.append(p.prim.material)
+        verts.append(new_v)
+        faces.append(new_f)
+        mats.append(np.full(len(new_f), mat_index[key], dtype=np.int64))
+        owners.append(np.full(len(new_f), p.index, dtype=np.int64))
+        count += len(new_v)
+    if not faces:
+        empty_i = np.zeros(0, dtype=np.int64)
+        return SceneMesh(
+            np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), empty_i, [], empty_i, out
+        )
+    out.sort(key=Diagnostic.sort_key)
+    return SceneMesh(
+        np.vstack(verts),
+        np.vstack(faces).astype(np.int64),
+        np.concatenate(mats),
+        materials,
+        np.concatenate(owners),
+        out,
+    )

@@ -1,0 +1,150 @@
+"""Watertight confirmation of solids with manifold3d, once per normalised shape.
+
+Topology does not depend on resolution, so each solid is confirmed at the smallest segment
+count that exercises every face type of its construction (a sphere needs 3 bands for its
+quad band, a horn torus an even tube count), scaled to unit size and centred. The verdict
+is cached on the shape normalised by translation, rotation and scale (`Shape.key`): 500
+identical cylinders anywhere in the scene pay for one confirmation.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass, field
+
+import manifold3d as m3
+import numpy as np
+
+from mgfe_lsp.diagnostics import Rule, Severity
+from mgfe_lsp.geometry.shapes import Shape
+from mgfe_lsp.geometry.tessellate import Mesh, Segments, build
+
+NOT_WATERTIGHT = Rule(
+    "MG631",
+    "not-watertight",
+    Severity.ERROR,
+    "The tessellated solid is not a closed 2-manifold (manifold3d rejects or alters it).",
+    explanation="""
+    Every closed primitive (sph, torus, prism, rectprism, and cyl/cone in MGFE) is built
+    and handed to manifold3d in double precision: the status must be NoError, the mesh
+    non-empty, no triangle may be collapsed, there must be one connected component and its
+    genus must be the expected one (0; 1 for a torus; the number of holes for a prism).
+    A failure names the check that failed.
+    """,
+    bad="# a prism base whose seam does not match up\nprism a b c d e f e 1\n",
+    good="prism a b c d 1\n",
+)
+WRONG_ORIENTATION = Rule(
+    "MG632",
+    "wrong-orientation",
+    Severity.ERROR,
+    "The tessellated solid's signed volume disagrees with its declared orientation.",
+    explanation="""
+    Positive sizes must give a positive volume (outward normals), negative ones a negative
+    volume (inward). manifold3d accepts an inside-out mesh, so the sign is checked
+    separately.
+    """,
+    bad="# a solid whose triangles come out inside-out\n",
+    good="sph c 1\n",
+)
+
+#: The smallest counts that show every face type of each construction.
+CONFIRM_SEGMENTS = {
+    "sph": Segments(6),  # two pole fans and one quad band
+    "cone": Segments(3),
+    "torus": Segments(3, 4),  # even tube count so a horn torus has its axis ring
+    "box": Segments(),
+    "prism": Segments(),
+}
+
+
+@dataclass(frozen=True)
+class Confirmation:
+    ok: bool
+    rule: Rule | None = None
+    reason: str = ""
+    triangles: int = 0
+    volume: float = 0.0
+    genus: tuple[int, ...] = ()
+
+
+def expected_genus(shape: Shape) -> int:
+    if shape.kind == "torus":
+        return 0 if shape.params["horn"] else 1
+    if shape.kind == "prism":
+        assert shape.poly is not None
+        return len(shape.poly.contours) - 1
+    return 0
+
+
+def confirm_mesh(mesh: Mesh, sign: int, genus: int) -> Confirmation:
+    """Run manifold3d's checks on one mesh (in double precision)."""
+    v = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
+    f = np.ascontiguousarray(mesh.faces, dtype=np.uint64)
+    man = m3.Manifold(m3.Mesh64(v, f))
+    status = man.status()
+    ntri = len(f)
+    if status != m3.Error.NoError:
+        return Confirmation(False, NOT_WATERTIGHT, f"manifold3d status {status.name}", ntri)
+    if man.is_empty():
+        return Confirmation(False, NOT_WATERTIGHT, "manifold3d collapsed the mesh to nothing", ntri)
+    if man.num_tri() != ntri:
+        lost = f"{ntri} triangles became {man.num_tri()} (degenerate ones collapsed)"
+        return Confirmation(False, NOT_WATERTIGHT, lost, ntri)
+    vol = float(man.volume())
+    parts = man.decompose()
+    genera = tuple(int(p.genus()) for p in parts)
+    if len(parts) != 1:
+        return Confirmation(False, NOT_WATERTIGHT, f"{len(parts)} components", ntri, vol, genera)
+    if genera[0] != genus:
+        reason = f"genus {genera[0]}, expected {genus}"
+        return Confirmation(False, NOT_WATERTIGHT, reason, ntri, vol, genera)
+    if vol == 0 or (vol > 0) != (sign > 0):
+        want = "positive" if sign > 0 else "negative"
+        reason = f"volume {vol:.3g}, expected {want}"
+        return Confirmation(False, WRONG_ORIENTATION, reason, ntri, vol, genera)
+    return Confirmation(True, None, "", ntri, vol, genera)
+
+
+def confirm_shape(shape: Shape) -> Confirmation:
+    """Build the normalised shape at its confirmation resolution and check it (uncached)."""
+    mesh = build(shape, CONFIRM_SEGMENTS[shape.kind])
+    lo, hi = shape.bounds()
+    centre = 0.5 * (lo + hi)
+    unit = Mesh((mesh.vertices - centre) / shape.size, mesh.faces)
+    return confirm_mesh(unit, shape.sign, expected_genus(shape))
+
+
+@dataclass
+class ConfirmCache:
+    """LRU cache of confirmations keyed on `Shape.key()`."""
+
+    maxsize: int = 8192
+    hits: int = 0
+    misses: int = 0
+    _store: OrderedDict = field(default_factory=OrderedDict, repr=False)
+
+    def confirm(self, shape: Shape) -> Confirmation:
+        key = shape.key()
+        found = self._store.get(key)
+        if found is not None:
+            self.hits += 1
+            self._store.move_to_end(key)
+            return found
+        self.misses += 1
+        result = confirm_shape(shape)
+        self._store[key] = result
+        if len(self._store) > self.maxsize:
+            self._store.popitem(last=False)
+        return result
+
+    def clear(self) -> None:
+        self._store.clear()
+        self.hits = self.misses = 0
+
+    def __len__(self) -> int:
+        return len(self._store)
+
+
+#: The process-wide cache used when the caller does not pass one.
+DEFAULT_CACHE = ConfirmCache()

@@ -1,0 +1,206 @@
+"""Turn a `Tolerance` into segment counts for a whole scene, within clamps and a budget.
+
+Planning is analytic: triangle counts are predicted from the formulas in
+`tessellate.predicted_triangles`, so a tolerance that would need billions of triangles is
+refused before anything is allocated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mgfe_lsp.diagnostics import Diagnostic, Rule, Severity
+from mgfe_lsp.geometry.checks import diag
+from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
+from mgfe_lsp.geometry.tessellate import Segments, predicted_triangles
+from mgfe_lsp.geometry.tolerance import (
+    HARD_TRIANGLE_LIMIT,
+    Tolerance,
+    circle_error,
+    segments_for,
+    sphere_error,
+    sphere_segments_for,
+    torus_error,
+    torus_segments_for,
+)
+from mgfe_lsp.semantics.scene import Primitive
+
+TOLERANCE_CLAMPED = Rule(
+    "MG641",
+    "tolerance-clamped",
+    Severity.INFO,
+    "Meeting the tolerance would need more segments than n_max; n_max is used instead.",
+    explanation="""
+    The segment count is derived from the tolerance (the chord sagitta r(1-cos(pi/n))) and
+    clamped to [n_min, n_max]. When the clamp bites, the real deviation is larger than the
+    tolerance; the message gives it.
+    """,
+    bad="# a 1 km sphere with a 1e-6 absolute tolerance\nsph c 1000\n",
+    good="# the same sphere with a relative tolerance (1e-3 of the scene)\nsph c 1000\n",
+)
+TRIANGLE_BUDGET = Rule(
+    "MG642",
+    "triangle-budget",
+    Severity.INFO,
+    "The scene would exceed its triangle budget at this tolerance; the tolerance is coarsened.",
+    explanation="""
+    Every tolerance in the scene is multiplied by the smallest common factor that brings
+    the predicted triangle count under the budget (default 2 million). Reported on the
+    primitive that needed the most triangles.
+    """,
+)
+TESSELLATION_REFUSED = Rule(
+    "MG643",
+    "tessellation-refused",
+    Severity.ERROR,
+    "Tessellating this would allocate more than the hard triangle limit; it is refused.",
+    explanation="""
+    Meshes above 20 million triangles (about 0.7 GB of vertices and faces) are never
+    allocated: very large segment counts get the process killed by the operating system
+    with no exception. Loosen the tolerance or lower n_max.
+    """,
+)
+
+
+@dataclass
+class Planned:
+    index: int  # position in the caller's primitive list
+    prim: Primitive
+    shape: Shape
+    segments: Segments
+    triangles: int
+    eps_local: float
+    error_local: float  # closed-form deviation at the chosen counts (local units)
+    clamped: bool
+
+
+def _linear_scale(prim: Primitive) -> tuple[float, float]:
+    sv = np.linalg.svd(np.asarray(prim.transform, dtype=np.float64)[:3, :3], compute_uv=False)
+    return float(sv[0]), float(sv[-1])
+
+
+def world_bounds(prim: Primitive, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = shape.bounds()
+    c = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+    placement = shape.placement(np.asarray(prim.transform, dtype=np.float64))
+    w = c @ placement[:3, :3].T + placement[:3, 3]
+    return w.min(axis=0), w.max(axis=0)
+
+
+def choose_segments(shape: Shape, eps: float, tol: Tolerance) -> tuple[Segments, float, bool]:
+    """Counts for `eps` (local units), the resulting closed-form error, and whether clamped."""
+    p = shape.params
+    kw = {"n_min": tol.n_min, "n_max": tol.n_max}
+    free = {"n_min": tol.n_min, "n_max": 1 << 62}
+    if shape.kind == "sph":
+        n = sphere_segments_for(p["r"], eps, **kw)
+        clamped = n >= tol.n_max - 3 and sphere_segments_for(p["r"], eps, **free) > n
+        return Segments(n), sphere_error(p["r"], n), clamped
+    if shape.kind in ("cone", "ring"):
+        # The rim sagitta bounds both directions of the deviation (facets lie closer).
+        r = max(p["r1"], p["r2"]) if shape.kind == "cone" else p["rmax"]
+        n = segments_for(r, eps, **kw)
+        clamped = n >= tol.n_max - 3 and segments_for(r, eps, **free) > n
+        return Segments(n), circle_error(r, n), clamped
+    if shape.kind == "torus":
+        nu, nv = torus_segments_for(p["R"], p["r"], eps, **kw)
+        clamped = False
+        if max(nu, nv) >= tol.n_max - 3:
+            fu, fv = torus_segments_for(p["R"], p["r"], eps, **free)
+            clamped = fu > nu or fv > nv
+        return Segments(nu, nv), torus_error(p["R"], p["r"], nu, nv), clamped
+    return Segments(), 0.0, False
+
+
+def plan(
+    items: list[tuple[int, Primitive, Shape]], tol: Tolerance
+) -> tuple[list[Planned], list[Diagnostic]]:
+    """Segment counts for every shape, honouring n_min/n_max, the budget and the hard limit."""
+    out: list[Diagnostic] = []
+    if not items:
+        return [], out
+    diagonal = 0.0
+    if tol.mode == "relative":
+        bounds = [world_bounds(p, s) for _, p, s in items]
+        lo = np.min([b[0] for b in bounds], axis=0)
+        hi = np.max([b[1] for b in bounds], axis=0)
+        diagonal = float(np.linalg.norm(hi - lo))
+    base_eps = []
+    for _, prim, shape in items:
+        smax, _ = _linear_scale(prim)
+        centre = None
+        radius = 0.0
+        if tol.mode == "pixels" and tol.eye is not None:
+            lo, hi = world_bounds(prim, shape)
+            centre = 0.5 * (lo + hi)
+            radius = ellipsoid_radius(shape) * smax
+        base_eps.append(tol.world_eps(diagonal, centre, radius) / smax)
+
+    def run(factor: float) -> list[Planned]:
+        res = []
+        for (i, prim, shape), eps in zip(items, base_eps, strict=True):
+            seg, err, clamped = choose_segments(shape, eps * factor, tol)
+            ntri = predicted_triangles(shape, seg)
+            res.append(Planned(i, prim, shape, seg, ntri, eps * factor, err, clamped))
+        return res
+
+    planned = run(1.0)
+    total = sum(p.triangles for p in planned)
+    budget = min(tol.budget, HARD_TRIANGLE_LIMIT)
+    if total > budget:
+        # Bisect the common factor on a log scale: triangle counts only fall as it grows.
+        lo_f, hi_f = 0.0, 40.0  # log2 of the factor
+        while sum(p.triangles for p in run(2.0**hi_f)) > budget and hi_f < 200:
+            hi_f *= 2
+        for _ in range(40):
+            mid = 0.5 * (lo_f + hi_f)
+            if sum(p.triangles for p in run(2.0**mid)) > budget:
+                lo_f = mid
+            else:
+                hi_f = mid
+        factor = 2.0**hi_f
+        coarse = run(factor)
+        worst = max(planned, key=lambda p: p.triangles)
+        new_total = sum(p.triangles for p in coarse)
+        out.append(
+            diag(
+                TRIANGLE_BUDGET,
+                worst.prim,
+                f"the scene needs {total:,} triangles at this tolerance (budget {budget:,}); "
+                f"tolerance scaled by {factor:.3g} to {new_total:,} triangles",
+            )
+        )
+        planned = coarse
+    for p in planned:
+        if p.clamped:
+            out.append(
+                diag(
+                    TOLERANCE_CLAMPED,
+                    p.prim,
+                    f"{p.shape.keyword}: clamped to n_max={tol.n_max}; deviation "
+                    f"{p.error_local:.3g} instead of {p.eps_local:.3g} (local units)",
+                )
+            )
+    kept: list[Planned] = []
+    running = 0
+    refused = 0
+    for p in planned:
+        if p.triangles > HARD_TRIANGLE_LIMIT or running + p.triangles > HARD_TRIANGLE_LIMIT:
+            refused += 1
+            if p.triangles > HARD_TRIANGLE_LIMIT or refused == 1:
+                out.append(
+                    diag(
+                        TESSELLATION_REFUSED,
+                        p.prim,
+                        f"{p.shape.keyword} would need {p.triangles:,} triangles "
+                        f"(scene so far {running:,}; limit {HARD_TRIANGLE_LIMIT:,}): refused",
+                    )
+                )
+            continue
+        running += p.triangles
+        kept.append(p)
+    return kept, out

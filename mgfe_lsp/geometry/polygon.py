@@ -1,0 +1,325 @@
+"""Planar polygons with seams and holes: analysis before any triangle is made.
+
+MGF writes a face with holes either as `fh` (separate contours) or as one `f` whose outline
+runs into each hole and back along the same edge (a seam). Vertices are identified by their
+MGF name, then by position, so a seam edge is recognised as the pair (a, b), (b, a) and
+removed; what is left are the contours. Everything is decided in a frame centred on the
+polygon and scaled to unit size, so the thresholds are relative and nothing underflows.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import manifold3d as m3
+import numpy as np
+
+#: Relative thresholds (the polygon is scaled to unit extent first).
+AREA_EPS = 1e-12
+WELD_EPS = 1e-12
+PLANAR_WARN = 1e-3
+CROSS_EPS = 1e-12
+
+
+@dataclass
+class PolygonAnalysis:
+    """Result of `analyse_polygon`; `issues` are (kind, message) pairs, kinds below.
+
+    kinds: "repeated" (dropped consecutive duplicates), "degenerate" (zero area or a contour
+    with fewer than 3 vertices), "self-intersecting", "holes" (a contour outside the outline,
+    nested or touching), "hole-direction" (a hole going the outline's way; reversed),
+    "non-planar" (out-of-plane / extent above PLANAR_WARN).
+    """
+
+    origin: np.ndarray  # (3,) centroid of the distinct points, local coordinates
+    axes: np.ndarray  # (3, 3) rows x, y, z of the frame; z is the unit Newell normal
+    extent: float  # max distance of a point from the origin
+    points: np.ndarray  # (P, 3) distinct points in frame coordinates (unscaled)
+    names: list[str]  # one MGF name per distinct point
+    contours: list[np.ndarray]  # outline first (CCW about z), then holes (CW)
+    area: float  # net area (outline minus holes), frame units
+    planarity: float  # max |z| / extent
+    min_edge: float
+    issues: list[tuple[str, str]] = field(default_factory=list)
+    #: The distinct points exactly as written (local coordinates), for exact placement.
+    local_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    @property
+    def ok(self) -> bool:
+        bad = {"degenerate", "self-intersecting", "holes"}
+        return not any(kind in bad for kind, _ in self.issues)
+
+
+def _frame(normal: np.ndarray, first_edge: np.ndarray) -> np.ndarray:
+    z = normal / np.linalg.norm(normal)
+    x = first_edge - np.dot(first_edge, z) * z
+    if np.linalg.norm(x) < 1e-9:
+        # Pick any axis not parallel to z.
+        x = np.eye(3)[int(np.argmin(np.abs(z)))]
+        x = x - np.dot(x, z) * z
+    x = x / np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z])
+
+
+def newell(points: np.ndarray) -> np.ndarray:
+    """Twice the vector area of the closed polygon (the sum of edge cross products)."""
+    nxt = np.roll(points, -1, axis=0)
+    return np.cross(points, nxt).sum(axis=0)
+
+
+def _signed_area_2d(xy: np.ndarray) -> float:
+    x, y = xy[:, 0], xy[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _split_seams(seq: list[int]) -> list[list[int]]:
+    """Remove edges traversed both ways and walk what is left into closed contours."""
+    edges = [(seq[i], seq[(i + 1) % len(seq)]) for i in range(len(seq))]
+    alive = [True] * len(edges)
+    for i, (a, b) in enumerate(edges):
+        if not alive[i]:
+            continue
+        for j in range(len(edges)):
+            if j != i and alive[j] and edges[j] == (b, a):
+                alive[i] = alive[j] = False
+                break
+    contours: list[list[int]] = []
+    remaining = [i for i in range(len(edges)) if alive[i]]
+    used = set()
+    for start in remaining:
+        if start in used:
+            continue
+        contour = []
+        i = start
+        while i not in used:
+            used.add(i)
+            contour.append(edges[i][0])
+            end = edges[i][1]
+            # Prefer the next live edge in written order that starts where this one ends.
+            candidates = [j for j in remaining if j not in used and edges[j][0] == end]
+            if not candidates:
+                break
+            later = [j for j in candidates if j > i]
+            i = later[0] if later else candidates[0]
+        contours.append(contour)
+    return contours
+
+
+def _segments_cross(p: np.ndarray, q: np.ndarray, adjacent: np.ndarray) -> np.ndarray:
+    """Pairwise test of 2-D segments p[i]->q[i]; True where two segments meet improperly.
+
+    Non-adjacent segments may not touch at all; adjacent ones (sharing one endpoint in
+    contour order) may not fold back over each other.
+    """
+    d = q - p
+
+    def orient(a0, a1, b):
+        return (a1[:, None, 0] - a0[:, None, 0]) * (b[None, :, 1] - a0[:, None, 1]) - (
+            a1[:, None, 1] - a0[:, None, 1]
+        ) * (b[None, :, 0] - a0[:, None, 0])
+
+    o1 = orient(p, q, p)  # o1[i, j]: side of p[j] w.r.t. segment i
+    o2 = orient(p, q, q)
+    eps = CROSS_EPS
+    proper = ((o1 > eps) & (o2 < -eps) | (o1 < -eps) & (o2 > eps)) & (
+        (o1.T > eps) & (o2.T < -eps) | (o1.T < -eps) & (o2.T > eps)
+    )
+
+    def on_segment(o, pt):
+        # pt[j] collinear with segment i and within its extent (endpoints included).
+        t = ((pt[None, :, :] - p[:, None, :]) * d[:, None, :]).sum(-1)
+        dd = (d * d).sum(-1)[:, None]
+        return (np.abs(o) <= eps) & (t >= -eps) & (t <= dd + eps)
+
+    touch = on_segment(o1, p) | on_segment(o2, q)
+    touch = touch | touch.T
+    bad = proper | touch
+    np.fill_diagonal(bad, False)
+    # Adjacent segments share an endpoint, so they always "touch": only a fold-back counts.
+    ii, jj = np.nonzero(adjacent)
+    if len(ii):
+        bad[ii, jj] = bad[jj, ii] = False
+        # a->b followed by b->c folds back when c is collinear and on the a side.
+        a_vec = -d[ii]
+        c_vec = d[jj]
+        cross = a_vec[:, 0] * c_vec[:, 1] - a_vec[:, 1] * c_vec[:, 0]
+        dot = (a_vec * c_vec).sum(-1)
+        fold = (np.abs(cross) <= eps) & (dot > 0)
+        bad[ii[fold], jj[fold]] = bad[jj[fold], ii[fold]] = True
+    return bad
+
+
+def _point_in_polygon(pt: np.ndarray, xy: np.ndarray) -> bool:
+    x, y = pt
+    xs, ys = xy[:, 0], xy[:, 1]
+    xn, yn = np.roll(xs, -1), np.roll(ys, -1)
+    crosses = (ys > y) != (yn > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xi = xs + (y - ys) * (xn - xs) / (yn - ys)
+    return bool(np.count_nonzero(crosses & (x < xi)) % 2)
+
+
+def analyse_polygon(
+    names: list[str],
+    points: np.ndarray,
+    holes: list[int] | None = None,
+) -> PolygonAnalysis:
+    """Identify vertices, split seams/holes into contours and test simplicity and planarity.
+
+    `names`/`points` are the vertices as written; `holes` (for `fh`) gives the index where
+    each hole contour starts. The outline is CCW about the returned frame's z axis.
+    """
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    issues: list[tuple[str, str]] = []
+    origin0 = pts.mean(axis=0)
+    extent0 = float(np.max(np.linalg.norm(pts - origin0, axis=1))) if len(pts) else 0.0
+    scale = extent0 if extent0 > 0 else 1.0
+    unit = (pts - origin0) / scale
+
+    # Identify by name, then weld distinct names at the same position.
+    index_of: dict[str, int] = {}
+    uniq: list[np.ndarray] = []
+    uniq_names: list[str] = []
+    written: list[np.ndarray] = []
+    ids: list[int] = []
+    for name, p, orig in zip(names, unit, pts, strict=True):
+        k = index_of.get(name)
+        if k is None:
+            for j, q in enumerate(uniq):
+                if np.max(np.abs(q - p)) <= WELD_EPS:
+                    k = j
+                    break
+            if k is None:
+                k = len(uniq)
+                uniq.append(p)
+                uniq_names.append(name)
+                written.append(orig)
+            index_of[name] = k
+        ids.append(k)
+
+    bounds = [0, *(holes or []), len(ids)]
+    raw_contours = [ids[bounds[i] : bounds[i + 1]] for i in range(len(bounds) - 1)]
+    cleaned: list[list[int]] = []
+    for c in raw_contours:
+        dedup = [k for i, k in enumerate(c) if k != c[i - 1]] if len(c) > 1 else list(c)
+        if len(dedup) < len(c):
+            dropped = len(c) - len(dedup)
+            issues.append(("repeated", f"{dropped} repeated consecutive vertex(es) dropped"))
+        cleaned.append(dedup)
+
+    upts = np.array(uniq) if uniq else np.zeros((0, 3))
+    # Newell normal of the written order: seams cancel, holes subtract.
+    # Newell normal of the outline as written: for a seam polygon seams cancel and holes
+    # subtract; for `fh` the holes are separate contours and do not take part.
+    normal = newell(upts[cleaned[0]]) if len(cleaned[0]) >= 3 else np.zeros(3)
+    nlen = float(np.linalg.norm(normal))
+    first_edge = upts[cleaned[0][1]] - upts[cleaned[0][0]] if len(cleaned[0]) >= 2 else None
+    if nlen <= 2 * AREA_EPS or first_edge is None:
+        axes = np.eye(3)
+        issues.append(("degenerate", "the polygon has zero area (collinear or cancelling)"))
+        frame_pts = upts
+        return PolygonAnalysis(
+            origin0, axes, extent0, frame_pts * scale, uniq_names, [], 0.0, 0.0, 0.0, issues
+        )
+    axes = _frame(normal, first_edge)
+    fp = upts @ axes.T  # unit-scaled frame coordinates
+    planarity = float(np.max(np.abs(fp[:, 2]))) if len(fp) else 0.0
+    if planarity > PLANAR_WARN:
+        issues.append(
+            ("non-planar", f"vertices leave the plane by {planarity:.3g} of the polygon size")
+        )
+
+    if holes:
+        contours = cleaned
+    else:
+        contours = _split_seams(cleaned[0])
+    contours = [c for c in contours if len(c) > 0]
+    if any(len(c) < 3 for c in contours) or not contours:
+        issues.append(("degenerate", "a contour has fewer than 3 distinct vertices"))
+        return PolygonAnalysis(
+            origin0, axes, extent0, fp * scale, uniq_names, [], 0.0, planarity, 0.0, issues
+        )
+
+    xy = fp[:, :2]
+    areas = [_signed_area_2d(xy[c]) for c in contours]
+    outer = int(np.argmax(np.abs(areas)))
+    order = [outer] + [i for i in range(len(contours)) if i != outer]
+    contours = [contours[i] for i in order]
+    areas = [areas[i] for i in order]
+    if areas[0] < 0:  # cannot happen for the Newell frame unless holes outweigh the outline
+        contours[0] = contours[0][::-1]
+        areas[0] = -areas[0]
+    for i in range(1, len(contours)):
+        if areas[i] > 0:
+            if holes:
+                issues.append(("hole-direction", f"hole {i} runs the outline's way; reversed"))
+                contours[i] = contours[i][::-1]
+                areas[i] = -areas[i]
+            else:
+                issues.append(("holes", "a seam joins a second region instead of a hole"))
+    if any(abs(a) <= AREA_EPS for a in areas):
+        issues.append(("degenerate", "a contour has zero area (collinear vertices)"))
+
+    # Edges of all contours, with adjacency in contour order.
+    p_list, q_list, owner = [], [], []
+    for ci, c in enumerate(contours):
+        for i in range(len(c)):
+            p_list.append(c[i])
+            q_list.append(c[(i + 1) % len(c)])
+            owner.append(ci)
+    e_p, e_q = np.array(p_list), np.array(q_list)
+    m = len(e_p)
+    adjacent = np.zeros((m, m), dtype=bool)
+    start = 0
+    for c in contours:
+        k = len(c)
+        idx = np.arange(start, start + k)
+        adjacent[idx, np.roll(idx, -1)] = True
+        start += k
+    seen: dict[int, int] = {}
+    shared = False
+    for c in contours:
+        for k in c:
+            if k in seen:
+                shared = True
+            seen[k] = 1
+    bad = _segments_cross(xy[e_p], xy[e_q], adjacent)
+    if shared or bad.any():
+        issues.append(("self-intersecting", "edges cross or touch (the polygon is not simple)"))
+    elif len(contours) > 1:
+        outline = xy[contours[0]]
+        for i, c in enumerate(contours[1:], start=1):
+            if not _point_in_polygon(xy[c[0]], outline):
+                issues.append(("holes", f"contour {i} lies outside the outline"))
+            elif any(_point_in_polygon(xy[c[0]], xy[o]) for o in contours[1:] if o is not c):
+                issues.append(("holes", f"hole {i} lies inside another hole"))
+
+    edges = xy[e_q] - xy[e_p]
+    min_edge = float(np.min(np.linalg.norm(edges, axis=1))) * scale
+    return PolygonAnalysis(
+        origin=origin0,
+        axes=axes,
+        extent=extent0,
+        points=fp * scale,
+        names=uniq_names,
+        contours=[np.asarray(c, dtype=np.int64) for c in contours],
+        area=float(sum(areas)) * scale * scale,
+        planarity=planarity,
+        min_edge=min_edge,
+        issues=issues,
+        local_points=np.array(written),
+    )
+
+
+def triangulate(points2d: np.ndarray, contours: list[np.ndarray]) -> np.ndarray:
+    """Triangles (CCW) over the outline minus the holes, indexing `points2d`.
+
+    Uses manifold3d's triangulator, which keeps every input vertex (collinear ones too), so
+    the caps of a prism meet its walls edge for edge.
+    """
+    if len(contours) == 1 and len(contours[0]) == 3:
+        return contours[0].reshape(1, 3).copy()
+    polys = [np.ascontiguousarray(points2d[c], dtype=np.float64) for c in contours]
+    tris = np.asarray(m3.triangulate(polys), dtype=np.int64).reshape(-1, 3)
+    lookup = np.concatenate(contours)
+    return lookup[tris]
