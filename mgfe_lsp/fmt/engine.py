@@ -1,0 +1,257 @@
+"""The formatting engine: lay out and render a parsed document node by node, then check it.
+
+Every node of the lossless tree gets a replacement text (a "piece"); nodes the formatter must
+not touch (malformed lines under `force`, `fmt: off` regions, block comments, nodes outside a
+requested range) keep their text byte for byte. Joining the pieces gives the result, and the
+pieces give minimal edits for free.
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+from dataclasses import dataclass
+
+from mgfe_lsp.diagnostics import Diagnostic, Severity
+from mgfe_lsp.entities import MGFLIB_MAX_LINE_BYTES
+from mgfe_lsp.fmt.layout import levels
+from mgfe_lsp.fmt.numbers import normalize_number
+from mgfe_lsp.fmt.options import FormatOptions
+from mgfe_lsp.fmt.safety import SyntaxErrorsFound, assert_equivalent
+from mgfe_lsp.syntax.parser import parse, physical_lines
+from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
+
+_BLANKS = " \t\f\v"
+#: Leading blanks and blank-only continuation lines before a comment's `#`.
+_LEAD = re.compile(r"(?:[ \t\f\v]|\\(?:\r\n|\r|\n))*")
+_FMT_OFF = ("#", "mgfe:", "fmt:", "off")
+_FMT_ON = ("#", "mgfe:", "fmt:", "on")
+_NUMBER_ROLES = frozenset({"NUMBER", "INT"})
+_FLAG_GROUPED = frozenset({"xf", "i", "ies"})
+
+
+def dominant_eol(text: str) -> str:
+    """The most frequent line terminator (ties prefer LF, then CRLF); LF for none."""
+    crlf = text.count("\r\n")
+    cr = text.count("\r") - crlf
+    lf = text.count("\n") - crlf
+    best = max(lf, crlf, cr)
+    if best == 0 or lf == best:
+        return "\n"
+    return "\r\n" if crlf == best else "\r"
+
+
+def syntax_errors(result: ParseResult) -> list[Diagnostic]:
+    return [d for d in result.diagnostics if d.effective_severity >= Severity.ERROR]
+
+
+def malformed(result: ParseResult, diagnostics: list[Diagnostic]) -> set[int]:
+    """Indices of ERROR nodes and of nodes an error diagnostic points into."""
+    bad = {i for i, n in enumerate(result.nodes) if n.kind is Kind.ERROR}
+    starts = [n.start for n in result.nodes]
+    for d in diagnostics:
+        lo = max(bisect.bisect_right(starts, d.start) - 1, 0)
+        hi = max(bisect.bisect_right(starts, max(d.start, d.end - 1)) - 1, lo)
+        bad.update(range(lo, min(hi + 1, len(starts))))
+    return bad
+
+
+def fmt_off_nodes(nodes: list[Node]) -> set[int]:
+    """Nodes from `# mgfe: fmt: off` through the next `# mgfe: fmt: on` (or the end)."""
+    out: set[int] = set()
+    off = False
+    for i, n in enumerate(nodes):
+        if n.kind is Kind.COMMENT:
+            if not off and n.words == _FMT_OFF:
+                off = True
+            elif off and n.words == _FMT_ON:
+                out.add(i)
+                off = False
+                continue
+        if off:
+            out.add(i)
+    return out
+
+
+def strip_comment_lead(text: str) -> str:
+    return text[_LEAD.match(text).end() :]
+
+
+@dataclass(slots=True)
+class Rendered:
+    result: ParseResult
+    pieces: list[str]
+    prefix: str  # the byte order mark, if any
+
+    @property
+    def text(self) -> str:
+        return self.prefix + "".join(self.pieces)
+
+
+class _Renderer:
+    def __init__(self, options: FormatOptions, eol: str) -> None:
+        self.o = options
+        self.eol = eol
+        self.unit = options.indent_unit
+        self.cols = options.indent_columns
+        # mgflib does not join `\` + CRLF, so CRLF files never get new continuations.
+        self.wrap = eol != "\r\n"
+
+    def comment(self, node: Node, level: int) -> str:
+        lines = physical_lines(strip_comment_lead(node.text))
+        last = len(lines) - 1
+        out = [self.unit * level]
+        for j, ln in enumerate(lines):
+            body = ln.rstrip("\r\n")
+            if j == last:
+                body = _guard(body.rstrip(_BLANKS))
+            out.append(body + self.eol)
+        return "".join(out)
+
+    def entity(self, node: Node, level: int) -> str:
+        words = node.words
+        if self.o.normalize_numbers:
+            words = (
+                tuple(
+                    normalize_number(w) if r in _NUMBER_ROLES else w
+                    for w, r in zip(words, node.roles, strict=False)
+                )
+                + words[len(node.roles) :]
+            )
+        indent = self.unit * level
+        flat = " ".join(words)
+        col0 = level * self.cols
+        if not self.wrap or len(words) <= 2 or col0 + len(flat) <= self.o.width:
+            piece = indent + _guard(flat) + self.eol
+        else:
+            piece = self._wrapped(words, node.roles, indent, col0)
+        if len(piece) * 4 >= MGFLIB_MAX_LINE_BYTES and _nbytes(piece) >= MGFLIB_MAX_LINE_BYTES:
+            # Never push a line over mgflib's limit that was under it: unwrap, else leave it.
+            if _nbytes(node.text) < MGFLIB_MAX_LINE_BYTES:
+                piece = indent + _guard(flat) + self.eol
+                if _nbytes(piece) >= MGFLIB_MAX_LINE_BYTES:
+                    piece = node.text
+        return piece
+
+    def _wrapped(
+        self, words: tuple[str, ...], roles: tuple[str, ...], indent: str, col0: int
+    ) -> str:
+        kw = words[0]
+        groups = _units(words, roles)
+        hang = indent + " " * (len(kw) + 1)
+        hang_cols = col0 + len(kw) + 1
+        width = self.o.width
+        lines: list[str] = []
+        cur = [kw, groups[0]]
+        cur_cols = col0 + len(kw) + 1 + len(groups[0])
+        for k in range(1, len(groups)):
+            g = groups[k]
+            room = 2 if k + 1 < len(groups) else 0  # the " \" of a line that continues
+            if cur_cols + 1 + len(g) + room <= width:
+                cur.append(g)
+                cur_cols += 1 + len(g)
+            else:
+                lines.append(" ".join(cur))
+                cur = [g]
+                cur_cols = hang_cols + len(g)
+        lines.append(" ".join(cur))
+        cont = " \\" + self.eol
+        return indent + (cont + hang).join(lines[:-1]) + cont + hang + _guard(lines[-1]) + self.eol
+
+    def blank(self) -> str:
+        return self.eol
+
+
+def _guard(body: str) -> str:
+    """A line that must not continue cannot end with a backslash: keep a blank after it."""
+    return body + " " if body.endswith("\\") else body
+
+
+def _nbytes(s: str) -> int:
+    return len(s.encode("utf-8", "surrogateescape"))
+
+
+def _units(words: tuple[str, ...], roles: tuple[str, ...]) -> list[str]:
+    """Arguments that stay together on one line when wrapping (cmix pairs, xf flag groups)."""
+    kw, args = words[0], words[1:]
+    if kw == "cmix":
+        return [" ".join(args[k : k + 2]) for k in range(0, len(args), 2)]
+    if kw in _FLAG_GROUPED:
+        out: list[list[str]] = []
+        flag_open = False
+        for w, r in zip(args, roles[1:], strict=False):
+            is_flag = r.startswith("-") and r == w
+            if is_flag or not flag_open:
+                out.append([w])
+                flag_open = is_flag
+            else:
+                out[-1].append(w)
+        return [" ".join(g) for g in out]
+    return list(args)
+
+
+def render(
+    result: ParseResult, options: FormatOptions, *, span: tuple[int, int] | None = None
+) -> Rendered:
+    """Pieces for every node. `span` (node indices, end excluded) limits what is touched.
+
+    Raises `SyntaxErrorsFound` when a node to be formatted is malformed and `force` is off.
+    """
+    nodes = result.nodes
+    lo, hi = span if span is not None else (0, len(nodes))
+    errors = syntax_errors(result)
+    keep = malformed(result, errors) if errors or result.undecodable else set()
+    if span is not None:
+        errors = [d for d in errors if any(lo <= i < hi for i in malformed(result, [d]))]
+        keep_in = {i for i in keep if lo <= i < hi}
+    else:
+        keep_in = keep
+    if (errors or keep_in) and not options.force:
+        raise SyntaxErrorsFound(errors)
+    keep |= fmt_off_nodes(nodes)
+    lv = levels(nodes)
+    r = _Renderer(options, dominant_eol(result.text))
+    pieces: list[str] = []
+    run: list[int] = []  # the current run of formattable blank lines
+    cap = options.max_blank_lines
+
+    def flush(at_end: bool) -> None:
+        at_start = bool(run) and run[0] == 0
+        allowed = 0 if at_start or at_end else cap
+        for n_, idx in enumerate(run):
+            pieces[idx] = r.blank() if n_ < allowed else ""
+        run.clear()
+
+    for i, node in enumerate(nodes):
+        text = node.text
+        if i < lo or i >= hi or i in keep or node.kind is Kind.BLOCK_COMMENT:
+            if run:
+                flush(False)
+            pieces.append(text)
+            continue
+        kind = node.kind
+        if kind is Kind.BLANK:
+            run.append(i)
+            pieces.append("")
+            continue
+        if run:
+            flush(False)
+        if kind is Kind.ENTITY:
+            pieces.append(r.entity(node, lv[i]))
+        elif kind is Kind.COMMENT:
+            pieces.append(r.comment(node, lv[i]))
+        else:  # pragma: no cover - ERROR nodes are always kept
+            pieces.append(text)
+    if run:
+        flush(True)
+    return Rendered(result, pieces, "\ufeff" if result.bom else "")
+
+
+def check(rendered: Rendered, options: FormatOptions) -> str:
+    """The new text, after proving it holds the same entities and comments (one extra parse)."""
+    result = rendered.result
+    new = rendered.text
+    if new != result.to_text():
+        again = parse(new, path=result.path, dialect=result.dialect)
+        assert_equivalent(result, again, numbers=options.normalize_numbers)
+    return new
