@@ -18,7 +18,7 @@ from mgfe_lsp.fmt.layout import levels
 from mgfe_lsp.fmt.numbers import normalize_number
 from mgfe_lsp.fmt.options import FormatOptions
 from mgfe_lsp.fmt.safety import SyntaxErrorsFound, assert_equivalent
-from mgfe_lsp.syntax.parser import parse, physical_lines
+from mgfe_lsp.syntax.parser import CRLF_CONTINUATION, parse, physical_lines
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 
 _BLANKS = " \t\f\v"
@@ -207,8 +207,10 @@ def render(
     else:
         keep_in = keep
     if (errors or keep_in) and not options.force:
-        raise SyntaxErrorsFound(errors)
+        raise SyntaxErrorsFound(errors, result)
     keep |= fmt_off_nodes(nodes)
+    # mgfe joins `\` + CRLF, mgflib does not: rewrapping would decide between the two readings.
+    keep |= malformed(result, [d for d in result.diagnostics if d.rule is CRLF_CONTINUATION])
     lv = levels(nodes)
     r = _Renderer(options, dominant_eol(result.text))
     pieces: list[str] = []

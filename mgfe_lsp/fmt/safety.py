@@ -20,8 +20,10 @@ class FormatError(Exception):
 class SyntaxErrorsFound(FormatError):
     """The text has syntax errors and `force` was not given."""
 
-    def __init__(self, diagnostics: list[Diagnostic]) -> None:
+    def __init__(self, diagnostics: list[Diagnostic], result: ParseResult | None = None) -> None:
         self.diagnostics = diagnostics
+        #: The parse of the refused text (for positions), when known.
+        self.result = result
         super().__init__(f"{len(diagnostics)} syntax error(s); not formatted (use force)")
 
 

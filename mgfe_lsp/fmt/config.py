@@ -1,0 +1,96 @@
+"""Formatter configuration files: `mgfe.toml` (`[format]`) or `pyproject.toml`
+(`[tool.mgfe.format]`), the closest one to each formatted file winning."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+from mgfe_lsp.fmt.options import FormatOptions
+
+#: Keys a configuration may set (`force` is a command-line decision, never a file's).
+KEYS = ("indent", "width", "max_blank_lines", "normalize_numbers")
+
+
+class ConfigError(Exception):
+    """A configuration file that cannot be read or holds a bad value."""
+
+
+def _table(path: Path) -> dict[str, Any] | None:
+    """The format table of a config file; None when a pyproject.toml does not configure mgfe."""
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+        raise ConfigError(f"{path}: {e}") from e
+    if path.name == "pyproject.toml":
+        tool = data.get("tool", {}).get("mgfe")
+        if tool is None:
+            return None
+        table = tool.get("format", {}) if isinstance(tool, dict) else None
+    else:
+        table = data.get("format", {})
+    if not isinstance(table, dict):
+        raise ConfigError(f"{path}: the format settings must be a table")
+    return table
+
+
+def settings(path: Path) -> dict[str, Any]:
+    """Validated settings of one config file (keys as in `FormatOptions`)."""
+    table = _table(path) or {}
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        name = key.replace("-", "_")
+        if name not in KEYS:
+            raise ConfigError(f"{path}: unknown format setting `{key}` (known: {', '.join(KEYS)})")
+        out[name] = value
+    try:
+        FormatOptions(**out)
+    except (TypeError, ValueError) as e:
+        raise ConfigError(f"{path}: {e}") from e
+    if "normalize_numbers" in out and not isinstance(out["normalize_numbers"], bool):
+        raise ConfigError(f"{path}: normalize_numbers must be true or false")
+    return out
+
+
+def find_config(start: Path) -> Path | None:
+    """The closest `mgfe.toml`, or `pyproject.toml` with a `[tool.mgfe]` table, at or above
+    `start` (a directory). In one directory `mgfe.toml` wins."""
+    for d in (start, *start.parents):
+        candidate = d / "mgfe.toml"
+        if candidate.is_file():
+            return candidate
+        candidate = d / "pyproject.toml"
+        if candidate.is_file() and _table(candidate) is not None:
+            return candidate
+    return None
+
+
+class ConfigCache:
+    """Per-directory lookups, so formatting a tree reads each config file once."""
+
+    def __init__(self, explicit: Path | None = None) -> None:
+        self.explicit = explicit
+        self._found: dict[Path, Path | None] = {}
+        self._settings: dict[Path, dict[str, Any]] = {}
+
+    def for_file(self, file: Path) -> tuple[Path | None, dict[str, Any]]:
+        if self.explicit is not None:
+            cfg: Path | None = self.explicit
+        else:
+            d = file.resolve().parent
+            if d not in self._found:
+                self._found[d] = find_config(d)
+            cfg = self._found[d]
+        if cfg is None:
+            return None, {}
+        if cfg not in self._settings:
+            self._settings[cfg] = settings(cfg)
+        return cfg, self._settings[cfg]
+
+
+def options_with(base: dict[str, Any], overrides: dict[str, Any]) -> FormatOptions:
+    merged = {**base, **{k: v for k, v in overrides.items() if v is not None}}
+    known = {f.name for f in fields(FormatOptions)}
+    return FormatOptions(**{k: v for k, v in merged.items() if k in known})
