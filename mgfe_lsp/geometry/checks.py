@@ -22,7 +22,7 @@ from mgfe_lsp.semantics.scene import Primitive
 FTINY = 1e-6
 #: Smallest feature / largest world coordinate before float64 visibly loses the shape.
 PRECISION_WARN = 1e-8
-PRECISION_ERROR = 1e-11
+PRECISION_ERROR = 1e-13
 #: The same for float32 consumers (GPU rasterisers, embree, manifold3d's float Mesh).
 FLOAT32_INFO = 1e-5
 #: Squares and cubes of sizes outside this range under- or overflow float64.
@@ -211,7 +211,7 @@ PRECISION_LOSS = Rule(
     explanation="""
     Float64 has about 16 significant digits: a 1e-6 detail at 1e9 keeps only a handful of
     distinct coordinate values, and mesh libraries collapse it with no error. Warned below a
-    ratio of 1e-8, an error (the primitive is not meshed) below 1e-11. Model in local
+    ratio of 1e-8, an error (the primitive is not meshed) below 1e-13. Model in local
     coordinates and move the whole object with `xf -t`.
     """,
     bad="v c =\n\tp 1e9 0 0\nsph c 1e-6\n",
