@@ -65,6 +65,17 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def overrides_from(args: argparse.Namespace) -> dict[str, object]:
+    """Options given on the command line (None: not given, the configuration decides)."""
+    return {
+        "indent": args.indent,
+        "width": args.width,
+        "max_blank_lines": args.max_blank_lines,
+        "normalize_numbers": args.normalize_numbers,
+        "force": args.force or None,
+    }
+
+
 def _err(msg: str) -> None:
     print(msg, file=sys.stderr)
 
@@ -189,13 +200,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.config is not None and not args.config.is_file():
         _err(f"mgfe-fmt: error: configuration file {args.config} not found")
         return ERROR
-    overrides = {
-        "indent": args.indent,
-        "width": args.width,
-        "max_blank_lines": args.max_blank_lines,
-        "normalize_numbers": args.normalize_numbers,
-        "force": args.force or None,
-    }
+    overrides = overrides_from(args)
     configs = ConfigCache(args.config.resolve() if args.config else None)
 
     def options_for(path: Path) -> FormatOptions:

@@ -214,6 +214,7 @@ def render(
     lv = levels(nodes)
     r = _Renderer(options, dominant_eol(result.text))
     pieces: list[str] = []
+    formatted: list[bool] = []
     run: list[int] = []  # the current run of formattable blank lines
     cap = options.max_blank_lines
 
@@ -230,7 +231,9 @@ def render(
             if run:
                 flush(False)
             pieces.append(text)
+            formatted.append(False)
             continue
+        formatted.append(True)
         kind = node.kind
         if kind is Kind.BLANK:
             run.append(i)
@@ -246,7 +249,23 @@ def render(
             pieces.append(text)
     if run:
         flush(True)
+    _unmerge(pieces, formatted)
     return Rendered(result, pieces, "\ufeff" if result.bom else "")
+
+
+def _unmerge(pieces: list[str], formatted: list[bool]) -> None:
+    """In mixed line endings, a line ending in CR followed by one starting with LF would read
+    as a single CRLF: give the formatted side of such a seam a CRLF of its own."""
+    prev = -1
+    for i, p in enumerate(pieces):
+        if not p:
+            continue
+        if prev >= 0 and p[0] == "\n" and pieces[prev].endswith("\r"):
+            if formatted[prev]:
+                pieces[prev] += "\n"
+            else:
+                pieces[i] = "\r" + p
+        prev = i
 
 
 def check(rendered: Rendered, options: FormatOptions) -> str:
