@@ -10,12 +10,14 @@ memoised on that: `p 1 2 3` and `p 4 5 6` cost one Lark parse between them.
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
 import lark
+from lark.exceptions import UnexpectedToken
 from lark.lexer import Lexer, Token
 
 _GRAMMAR_NAME = "mgfe.lark"
@@ -203,15 +205,19 @@ class Grammar:
             chosen = next((c for c in self._sigs[sid] if c in acceptable), None)
             if chosen is None:
                 return Shape(False, tuple(roles), i, self._expected(acceptable))
-            ip.feed_token(Token(chosen, ""))
+            try:
+                ip.feed_token(Token(chosen, ""))
+            except UnexpectedToken as e:
+                # LALR may reduce on a lookahead it then cannot shift.
+                return Shape(False, tuple(roles), i, self._expected(e.expected))
             roles.append(self._labels.get(chosen, chosen))
-        acceptable = states[ip.parser_state.position]
-        if "$END" not in acceptable:
-            return Shape(False, tuple(roles), len(key), self._expected(acceptable))
-        ip.feed_eof()
+        try:
+            ip.feed_eof()
+        except UnexpectedToken as e:
+            return Shape(False, tuple(roles), len(key), self._expected(e.expected))
         return Shape(True, tuple(roles))
 
-    def _expected(self, acceptable: dict) -> tuple[str, ...]:
+    def _expected(self, acceptable: Iterable[str]) -> tuple[str, ...]:
         return tuple(sorted(t for t in acceptable if t == "$END" or t in self.terminals))
 
     def describe(self, terminal: str) -> str:

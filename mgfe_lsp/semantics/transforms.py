@@ -1,0 +1,185 @@
+"""The `xf` transform grammar turned into matrices, with its rules.
+
+mgflib composes flags in order with row vectors (`p' = p·M1·M2…`); we use column vectors, so a
+line's matrix is `Mk···M2·M1`. Nested transforms: the enclosed one applies first
+(`world = outer @ inner`). `-i N` repeats the flags after it N times; `-a N` makes N instances,
+instance k applying its group k times; the last `-a` on a line varies fastest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mgfe_lsp.diagnostics import Rule, Severity
+
+ZERO_SCALE = Rule(
+    "MG301", "zero-scale", Severity.ERROR,
+    "A transform scales by zero (`-s 0`), which collapses the geometry.",
+    "mgflib rejects it. A negative scale is allowed: it reflects through the origin and flips "
+    "the face orientation.",
+    bad="xf -s 0\n", good="xf -s 2\n", mgflib="ETYPE",
+)  # fmt: skip
+ARRAY_COUNT = Rule(
+    "MG302", "bad-array-count", Severity.ERROR,
+    "`-a N` needs a positive integer instance count.",
+    "mgflib reads the count with `atoi` and never checks it: `-a 0`, `-a -3` and `-a x` give "
+    "one instance and `-a` with no count crashes it. The spec requires a positive integer.",
+    bad="xf -a 0 -t 1 0 0\n", good="xf -a 3 -t 1 0 0\n", mgflib="accepts (crashes on `xf -a`)",
+)  # fmt: skip
+TOO_MANY_ARRAYS = Rule(
+    "MG303", "too-many-array-dimensions", Severity.ERROR,
+    "More than 8 `-a` flags on one transform.",
+    "mgflib allows at most 8 array dimensions per `xf` (`XF_MAXDIM`) and reports "
+    "`Out of memory` for a ninth. Nest transforms instead.",
+    mgflib="EMEM",
+)  # fmt: skip
+REPEAT_COUNT = Rule(
+    "MG304", "non-positive-repeat", Severity.WARNING,
+    "`-i N` with N ≤ 0 applies the flags after it zero times.",
+    bad="xf -i 0 -rz 90\n", good="xf -i 1 -rz 90\n",
+)  # fmt: skip
+ARRAY_EXPLOSION = Rule(
+    "MG305", "array-too-large", Severity.ERROR,
+    "An array (with the arrays around it) makes more instances than mgfe expands.",
+    "mgfe expands at most `max_instances` instances (10000 by default) for geometry checks and "
+    "exports; the rest are not checked. mgflib's counters are 16-bit, so counts above 32767 "
+    "also overflow there.",
+)  # fmt: skip
+
+
+@dataclass(slots=True)
+class XfIssue:
+    rule: Rule
+    message: str
+    word: int  # index of the offending word on the line
+
+
+@dataclass(slots=True)
+class Xform:
+    """The transform of one `xf` line (or an include's transform words)."""
+
+    #: One (matrix, instance index) per array instance; a single entry when there is no array.
+    instances: list[tuple[np.ndarray, tuple[int, ...]]]
+    #: Product of the scale factors, with −1 per mirror (mgflib's `sca` before abs()).
+    scale: float
+    is_array: bool
+    issues: list[XfIssue]
+
+    @property
+    def mirrored(self) -> bool:
+        return self.scale < 0
+
+
+def _rot(axis: int, degrees: float) -> np.ndarray:
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    m = np.eye(4)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
+    return m
+
+
+def _flag_matrix(flag: str, nums: list[float]) -> tuple[np.ndarray, float]:
+    m = np.eye(4)
+    if flag == "-t":
+        m[:3, 3] = nums
+        return m, 1.0
+    if flag in ("-rx", "-ry", "-rz"):
+        return _rot("xyz".index(flag[2]), nums[0]), 1.0
+    if flag == "-s":
+        m[:3, :3] *= nums[0]
+        return m, nums[0]
+    axis = "xyz".index(flag[2])  # -mx -my -mz
+    m[axis, axis] = -1.0
+    return m, -1.0
+
+
+def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_instances: int
+                ) -> Xform:  # fmt: skip
+    """Matrices for transform words (already accepted by the grammar; `roles` from the parse)."""
+    issues: list[XfIssue] = []
+    # Split into groups: (count kind, count, word index, [(flag, nums)]).
+    groups: list[list] = [["once", 1, -1, []]]
+    i = 0
+    n = len(words)
+    while i < n:
+        flag = roles[i]
+        if flag in ("-i", "-a"):
+            count = int(words[i + 1])
+            if flag == "-a" and count <= 0:
+                issues.append(XfIssue(ARRAY_COUNT, f"`-a {words[i + 1]}`: the instance count must "
+                                      "be a positive integer", i + 1))  # fmt: skip
+                count = 1
+            if flag == "-i" and count <= 0:
+                issues.append(XfIssue(REPEAT_COUNT, f"`-i {words[i + 1]}` applies the flags after "
+                                      "it zero times", i + 1))  # fmt: skip
+            groups.append([flag, count, i, []])
+            i += 2
+            continue
+        arity = {"-t": 3, "-mx": 0, "-my": 0, "-mz": 0}.get(flag, 1)
+        nums = [float(w) for w in words[i + 1 : i + 1 + arity]]
+        if flag == "-s" and nums[0] == 0:
+            issues.append(XfIssue(ZERO_SCALE, "`-s 0` scales the geometry to nothing", i + 1))
+            nums = [1.0]
+        groups[-1][3].append((flag, nums))
+        i += 1 + arity
+    arrays = [g for g in groups if g[0] == "-a"]
+    if len(arrays) > 8:
+        issues.append(XfIssue(TOO_MANY_ARRAYS, f"{len(arrays)} `-a` flags: mgflib allows at most "
+                              "8 array dimensions per transform", arrays[8][2]))  # fmt: skip
+    # Matrix and scale of each group applied once.
+    scale = 1.0
+    gm: list[np.ndarray] = []
+    for g in groups:
+        m = np.eye(4)
+        s = 1.0
+        for flag, nums in g[3]:
+            fm, fs = _flag_matrix(flag, nums)
+            m = fm @ m
+            s *= fs
+        gm.append(m)
+        reps = g[1] if g[0] != "-a" else 1
+        if g[0] == "-i":
+            scale *= s ** max(reps, 0)
+        else:
+            scale *= s
+    total = 1
+    for g in arrays:
+        total *= g[1]
+    if total > max_instances:
+        where = arrays[0][2] if arrays else 0
+        issues.append(XfIssue(ARRAY_EXPLOSION, f"the array makes {total} instances; mgfe expands "
+                              f"the first {max_instances}", where))  # fmt: skip
+    instances: list[tuple[np.ndarray, tuple[int, ...]]] = []
+    for index in _indices([g[1] for g in arrays], max_instances):
+        m = np.eye(4)
+        ai = 0
+        for g, g_m in zip(groups, gm, strict=True):
+            if g[0] == "once":
+                k = 1
+            elif g[0] == "-i":
+                k = max(g[1], 0)
+            else:
+                k = index[ai]
+                ai += 1
+            if k:
+                m = np.linalg.matrix_power(g_m, k) @ m
+        instances.append((m, index))
+    # Mirroring per instance depends on k only through -s/-m powers; mgflib uses the k=0 sign
+    # for arrays too, because `sca` is computed from the instance's own flags. Keep the first.
+    return Xform(instances, scale, bool(arrays), issues)
+
+
+def _indices(counts: list[int], cap: int) -> list[tuple[int, ...]]:
+    out: list[tuple[int, ...]] = [()]
+    for c in counts:
+        out = [t + (k,) for t in out for k in range(c)]
+        if len(out) > cap:
+            out = out[:cap]
+    return out
+
+
+def is_mirroring(m: np.ndarray) -> bool:
+    return bool(np.linalg.det(m[:3, :3]) < 0)

@@ -1,0 +1,684 @@
+"""Value checks of the semantic checker, entity by entity (the rules are in rules.py).
+
+Each function takes the running `Checker`, the entity's node and its words. They read and write
+the checker's current contexts exactly as mgflib's context handlers do (copying the current
+colour into a material component, resetting on `=`), and report what is out of range.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from mgfe_lsp.diagnostics import Related, Severity
+from mgfe_lsp.semantics import colour
+from mgfe_lsp.semantics import rules as R
+from mgfe_lsp.semantics.scene import MediumState, Vertex
+from mgfe_lsp.syntax.tree import Node
+
+if TYPE_CHECKING:
+    from mgfe_lsp.semantics.checker import Checker
+
+FTINY = 1e-6
+
+# ------------------------------------------------------------------ colours
+
+
+def _set_colour(ch: Checker, xy: tuple[float, float], spectral: bool) -> None:
+    c = ch.current["colour"]
+    c.xy = xy  # type: ignore[attr-defined]
+    c.spectral = spectral  # type: ignore[attr-defined]
+
+
+def cxy(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    x, y = float(words[1]), float(words[2])
+    if x < 0 or y < 0 or x + y > 1:
+        ch.at_node(node, R.ILLEGAL_VALUE, f"cxy {words[1]} {words[2]}: x and y must be ≥ 0 with "
+                   "x + y ≤ 1")  # fmt: skip
+        return
+    if y == 0:
+        ch.at_word(node, 2, R.CXY_LOCUS, "y = 0 has no luminance (translators divide by y)")
+    elif not colour.in_spectrum_locus(x, y):
+        ch.at_node(node, R.CXY_LOCUS, f"({words[1]}, {words[2]}) lies outside the spectrum locus")
+    _set_colour(ch, (x, y), False)
+
+
+def cspec(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    lmin, lmax = float(words[1]), float(words[2])
+    vals = [float(w) for w in words[3:]]
+    problems = colour.cspec_problems(lmin, lmax, vals)
+    if problems:
+        ch.at_node(node, R.ILLEGAL_VALUE, "cspec: " + "; ".join(problems))
+        return
+    if lmin < 380 or lmax > 780:
+        ch.at_node(node, R.CSPEC_RANGE, f"cspec {words[1]}–{words[2]} nm reaches outside "
+                   "380–780 nm; those samples are dropped")  # fmt: skip
+    bug = colour.mgflib_cspec_bug(lmin, lmax, vals)
+    if bug:
+        ch.at_node(node, R.CSPEC_MGFLIB, bug)
+    try:
+        _set_colour(ch, colour.cspec_to_xy(lmin, lmax, vals), True)
+    except ValueError:
+        pass
+
+
+def cct(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    t = float(words[1])
+    if t < 1000:
+        ch.at_word(node, 1, R.ILLEGAL_VALUE, f"cct {words[1]}: the temperature must be ≥ 1000 K")
+        return
+    _set_colour(ch, colour.cct_to_xy(t), True)
+
+
+def cmix(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    pairs = []
+    names: list[str] = []
+    ok = True
+    for i in range(1, len(words), 2):
+        w, name = float(words[i]), words[i + 1]
+        d = ch.lookup("colour", name, node, i + 1)
+        if d is None:
+            ok = False
+            continue
+        names.append(name)
+        pairs.append((w, d.value.xy, d.value.spectral))  # type: ignore[attr-defined]
+    total = sum(float(words[i]) for i in range(1, len(words), 2))
+    if total <= 0:
+        ch.at_node(node, R.ILLEGAL_VALUE, f"cmix weights sum to {total:g}; the sum must be > 0")
+        return
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        ch.at_node(node, R.CMIX_STYLE, f"colour {', '.join(f'`{n}`' for n in dup)} appears twice")
+    if len({p[2] for p in pairs}) > 1:
+        ch.at_node(node, R.CMIX_STYLE, "mixes spectral and CIE xy colours")
+    if ok:
+        try:
+            _set_colour(ch, colour.cmix_xy(pairs), any(p[2] for p in pairs))
+        except ValueError:
+            pass
+
+
+# ------------------------------------------------------------------ materials
+
+_UNIT = {"rd", "td", "rs", "ts"}
+
+
+def material_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    kw = words[0]
+    mat = ch.current["material"]
+    st = mat.state  # type: ignore[attr-defined]
+    if kw == "sides":
+        n = int(words[1])
+        if n not in (1, 2):
+            ch.at_word(node, 1, R.ILLEGAL_VALUE, f"sides {words[1]}: must be 1 or 2")
+            return
+        st.sides = n
+        return
+    a = float(words[1])
+    if kw == "ir":
+        if a <= FTINY:
+            ch.at_word(node, 1, R.ILLEGAL_VALUE, f"ir {words[1]}: the real part must be > 0")
+            return
+        st.nr, st.ni = a, float(words[2])
+        return
+    if kw in _UNIT and not 0 <= a <= 1:
+        ch.at_word(node, 1, R.ILLEGAL_VALUE, f"{kw} {words[1]}: must be within [0, 1]")
+        return
+    if kw == "ed" and a < 0:
+        ch.at_word(node, 1, R.ILLEGAL_VALUE, f"ed {words[1]}: emittance must be ≥ 0")
+        return
+    if kw in ("rs", "ts"):
+        rough = float(words[2])
+        if rough < 0:
+            ch.at_word(node, 2, R.ILLEGAL_VALUE, f"roughness {words[2]} must be ≥ 0")
+            return
+        if rough > 0.2:
+            ch.at_word(node, 2, R.ROUGHNESS, f"roughness {words[2]} is unusually high (> 0.2)")
+        setattr(st, f"{kw}_a", rough)
+    # The current colour is copied into the component (by value, as mgflib does).
+    cdef = ch.current_def["colour"]
+    if cdef is not None:
+        cdef.used = True
+    xy = ch.current["colour"].xy  # type: ignore[attr-defined]
+    setattr(st, kw, a)
+    if kw == "rd":
+        st.rd_xy = xy
+    elif kw == "ed":
+        st.ed_xy = xy
+    ws = node.word_spans()
+    mat.where[kw] = (ch.path, ws[0].start, ws[-1].end)  # type: ignore[attr-defined]
+    mat.checked = False  # type: ignore[attr-defined]
+
+
+def check_material_use(ch: Checker, node: Node) -> None:
+    """rd + td + rs + ts < 1, checked when geometry first uses the material (as mgf2rad does)."""
+    mat = ch.current["material"]
+    d = ch.current_def["material"]
+    if d is not None:
+        d.used = True
+    if mat.checked:  # type: ignore[attr-defined]
+        return
+    mat.checked = True  # type: ignore[attr-defined]
+    st = mat.state  # type: ignore[attr-defined]
+    total = st.rd + st.td + st.rs + st.ts
+    if total < 1 or st.ed > 0.1 and total <= 1:
+        return
+    where = mat.where  # type: ignore[attr-defined]
+    last = max((k for k in _UNIT if k in where), key=lambda k: where[k][1], default=None)
+    if last is None:
+        return
+    path, s, e = where[last]
+    name = ch.current_name["material"]
+    label = f"material `{name}`" if name else "the unnamed material"
+    parts = " + ".join(f"{k} {getattr(st, k):g}" for k in ("rd", "td", "rs", "ts") if getattr(st, k))
+    ws = node.word_spans()
+    related = (Related(ch.path, ws[0].start, ws[-1].end, "used here"),)
+    if total > 1:
+        ch.report(R.REFLECTANCE_SUM, f"{label}: {parts} = {total:g} > 1 (not energy conserving)",
+                  s, e, path=path, related=related)  # fmt: skip
+    else:
+        ch.report(R.REFLECTANCE_SUM, f"{label}: {parts} = 1; the spec asks for a sum below 1",
+                  s, e, path=path, related=related, severity=Severity.WARNING)  # fmt: skip
+
+
+# ------------------------------------------------------------------ geometry
+
+
+def _vertices(ch: Checker, node: Node, indices: list[int]) -> list[Vertex] | None:
+    out: list[Vertex] = []
+    ok = True
+    vdefs = ch.defs["vertex"]
+    words = node.words
+    for i in indices:
+        name = words[i]
+        d = vdefs.get(name)
+        if d is None:
+            ch.lookup("vertex", name, node, i)
+            ok = False
+            continue
+        d.used = True
+        v = d.value
+        out.append(Vertex(name, v.point, v.normal))  # type: ignore[attr-defined]
+    return out if ok else None
+
+
+def _round0(x: float) -> float:
+    return 0.0 if abs(x) <= FTINY else x
+
+
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _dot(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _norm(a) -> float:
+    return math.sqrt(_dot(a, a))
+
+
+def _area_normal(points) -> tuple[float, float, float]:
+    """mgflib's prism normal: Σ (v_i − v_1) × (v_{i+1} − v_1) (twice the vector area)."""
+    p0 = points[0]
+    nx = ny = nz = 0.0
+    for a, b in zip(points[1:], points[2:], strict=False):
+        c = _cross(_sub(a, p0), _sub(b, p0))
+        nx, ny, nz = nx + c[0], ny + c[1], nz + c[2]
+    return (nx, ny, nz)
+
+
+def _dialect(ch: Checker) -> str:
+    return ch.file_stack[-1].parse.dialect
+
+
+def _medium_active(ch: Checker) -> bool:
+    return ch.current_name["mpm"] is not None or ch.current["mpm"].touched  # type: ignore[attr-defined]
+
+
+def medium_state(ch: Checker) -> MediumState | None:
+    if not _medium_active(ch):
+        return None
+    m = ch.current["mpm"]
+    p = ch.current["phf"]
+    return MediumState(
+        ch.current_name["mpm"], m.albedo, m.em, m.kt, m.ktgridfile, m.albedogridfile,  # type: ignore[attr-defined]
+        ch.current_name["phf"], p.type,  # type: ignore[attr-defined]
+        *(p.params.get(k, (0.0,))[0] for k in ("k", "l", "r")),  # type: ignore[attr-defined]
+    )  # fmt: skip
+
+
+def _use_medium(ch: Checker, node: Node, closed: bool) -> None:
+    if not _medium_active(ch):
+        return
+    for space in ("mpm", "phf"):
+        d = ch.current_def[space]
+        if d is not None:
+            d.used = True
+    _check_phf_use(ch)
+    if not closed:
+        kw = node.words[0]
+        why = " (open in MGF 2.0 files; closed in .mgfe)" if kw in ("cyl", "cone") else ""
+        ch.at_word(node, 0, R.MEDIUM_OPEN, f"a participating medium is selected but `{kw}` does "
+                   f"not enclose a volume{why}")  # fmt: skip
+
+
+_PHF_USES = {"Isotropic": (), "Henyey-Greenstein": ("k",), "Schlick": ("k",),
+             "Schlick2": ("k", "l", "r")}  # fmt: skip
+
+
+def _check_phf_use(ch: Checker) -> None:
+    p = ch.current["phf"]
+    if p.checked:  # type: ignore[attr-defined]
+        return
+    p.checked = True  # type: ignore[attr-defined]
+    uses = _PHF_USES.get(p.type, ())  # type: ignore[attr-defined]
+    for k, (_, path, s, e) in p.params.items():  # type: ignore[attr-defined]
+        if k not in uses:
+            ch.report(R.PHF_IGNORED, f"`{k}` is ignored by a {p.type} phase function",  # type: ignore[attr-defined]
+                      s, e, path=path)  # fmt: skip
+
+
+def geometry(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    kw = words[0]
+    if kw == "fullspace":
+        if not _medium_active(ch):
+            ch.at_word(node, 0, R.NO_MEDIUM, "`fullspace` with no participating medium selected")
+        _use_medium(ch, node, True)
+        ch.emit(node, kw, [], [], True)
+        return
+    check_material_use(ch, node)
+    roles = node.roles
+    dialect = _dialect(ch)
+    if kw in ("f", "fh"):
+        idx = [i for i in range(1, len(words)) if roles[i] == "VREF"]
+        holes = []
+        k = 0
+        for i in range(1, len(words)):
+            if roles[i] == "HOLE":
+                if k and (not holes or holes[-1] != k):
+                    holes.append(k)
+            else:
+                k += 1
+        holes = [h for h in holes if h < len(idx)]
+        verts = _vertices(ch, node, idx)
+        _use_medium(ch, node, False)
+        if verts is None:
+            return
+        _face_checks(ch, node, verts, holes)
+        ch.emit(node, kw, verts, [], False, holes)
+        return
+    if kw == "sph":
+        verts = _vertices(ch, node, [1])
+        r = float(words[2])
+        if _round0(r) == 0:
+            ch.at_word(node, 2, R.DEGENERATE, "a sphere of radius 0")
+            return
+        _use_medium(ch, node, True)
+        if verts:
+            ch.emit(node, kw, verts, [r], True)
+        return
+    if kw in ("cyl", "cone"):
+        if kw == "cyl":
+            verts = _vertices(ch, node, [1, 3])
+            r1 = r2 = _round0(float(words[2]))
+            ri = (2, 2)
+        else:
+            verts = _vertices(ch, node, [1, 3])
+            r1, r2 = _round0(float(words[2])), _round0(float(words[4]))
+            ri = (2, 4)
+        closed = dialect == "mgfe"
+        if r1 == 0 and r2 == 0:
+            ch.at_word(node, ri[0], R.DEGENERATE, f"a {kw} with zero radius" if kw == "cyl" else
+                       "both cone radii are zero")  # fmt: skip
+            return
+        if r1 * r2 < 0:
+            ch.at_node(node, R.DEGENERATE, "cone radii of opposite signs (both must be ≥ 0, or "
+                       "both ≤ 0 for inward normals)")  # fmt: skip
+            return
+        if verts is None:
+            return
+        if _norm(_sub(verts[0].point, verts[1].point)) <= FTINY:
+            ch.at_node(node, R.DEGENERATE, f"the two ends of the {kw} coincide"
+                       + ("; use `ring` for a flat annulus" if kw == "cone" else ""))
+            return
+        if kw == "cone" and r1 == r2:
+            ch.at_node(node, R.EQUAL_RADII, "equal radii: write `cyl "
+                       f"{words[1]} {words[2]} {words[3]}`")  # fmt: skip
+        _use_medium(ch, node, closed)
+        ch.emit(node, kw, verts, [r1, r2], closed)
+        return
+    if kw == "prism":
+        verts = _vertices(ch, node, list(range(1, len(words) - 1)))
+        length = float(words[-1])
+        if abs(length) <= FTINY:
+            ch.at_word(node, len(words) - 1, R.DEGENERATE, "prism length is zero")
+            return
+        _use_medium(ch, node, True)
+        if verts is None:
+            return
+        n = _area_normal([v.point for v in verts])
+        if _norm(n) <= FTINY * FTINY:
+            ch.at_node(node, R.DEGENERATE, "the prism base has no area (collinear, repeated or "
+                       "self-cancelling vertices)")  # fmt: skip
+            return
+        ch.emit(node, kw, verts, [length], True)
+        return
+    if kw in ("ring", "torus"):
+        verts = _vertices(ch, node, [1])
+        rmin, rmax = _round0(float(words[2])), float(words[3])
+        if verts is not None and verts[0].normal is None:
+            ch.at_word(node, 1, R.MISSING_NORMAL, f"centre vertex `{words[1]}` of the {kw} has no "
+                       "normal")  # fmt: skip
+            return
+        if kw == "ring":
+            if rmin < 0 or rmax <= rmin:
+                ch.at_node(node, R.DEGENERATE, f"ring radii {words[2]} {words[3]}: need 0 ≤ rmin "
+                           "< rmax")  # fmt: skip
+                return
+            _use_medium(ch, node, False)
+        else:
+            s = math.copysign(1.0, rmin) if rmin != 0 else math.copysign(1.0, rmax)
+            if rmin == 0 and rmax == 0 or s * (rmax - rmin) <= 0:
+                ch.at_node(node, R.DEGENERATE, f"torus radii {words[2]} {words[3]}: need 0 ≤ rmin "
+                           "< rmax (outward) or rmax < rmin ≤ 0 (inward)")  # fmt: skip
+                return
+            _use_medium(ch, node, True)
+        if verts:
+            ch.emit(node, kw, verts, [rmin, rmax], kw == "torus")
+        return
+    if kw == "rectprism":
+        verts = _vertices(ch, node, [1, 2])
+        _use_medium(ch, node, True)
+        if verts is None:
+            return
+        lo, hi = verts[0].point, verts[1].point
+        bad = [a for a, x, y in zip("xyz", lo, hi, strict=True) if not x < y]
+        if bad:
+            ch.at_node(node, R.RECTPRISM, f"pmin `{words[1]}` is not below pmax `{words[2]}` in "
+                       + ", ".join(bad))  # fmt: skip
+            return
+        ch.emit(node, kw, verts, [], True)
+
+
+def _face_checks(ch: Checker, node: Node, verts: list[Vertex], holes: list[int]) -> None:
+    names = [v.name for v in verts]
+    contours = []
+    bounds = [0, *holes, len(verts)]
+    for a, b in zip(bounds, bounds[1:], strict=False):
+        contours.append(verts[a:b])
+    for cont in contours:
+        cn = [v.name for v in cont]
+        if len(set(cn)) < 3:
+            ch.at_node(node, R.FACE_REPEATS, "a face needs at least three distinct vertices")
+            return
+        for a, b in zip(cn, cn[1:] + cn[:1], strict=True):
+            if a == b:
+                ch.at_node(node, R.FACE_REPEATS, f"vertex `{a}` repeats next to itself")
+                return
+    pts = [v.point for v in verts]
+    # Newell normal and planarity of the outline.
+    outline = pts[: holes[0]] if holes else pts
+    nx = ny = nz = 0.0
+    for (x1, y1, z1), (x2, y2, z2) in zip(outline, outline[1:] + outline[:1], strict=True):
+        nx += (y1 - y2) * (z1 + z2)
+        ny += (z1 - z2) * (x1 + x2)
+        nz += (x1 - x2) * (y1 + y2)
+    ln = math.sqrt(nx * nx + ny * ny + nz * nz)
+    size = max(_norm(_sub(p, outline[0])) for p in outline)
+    if ln <= 1e-12 * max(size * size, 1e-300):
+        ch.at_node(node, R.FACE_REPEATS, "the face has zero area (its vertices are collinear)")
+        return
+    if len(set(names)) > 3:
+        n = (nx / ln, ny / ln, nz / ln)
+        c = tuple(sum(p[i] for p in outline) / len(outline) for i in range(3))
+        dev = max(abs(_dot(_sub(p, c), n)) for p in pts)
+        if dev > 1e-3 * size:
+            ch.at_node(node, R.NON_PLANAR, f"the face is not planar: a vertex is {dev:.3g} off its "
+                       f"plane ({dev / size:.1%} of its size)")  # fmt: skip
+
+
+# ------------------------------------------------------------------ includes and files
+
+
+def check_ies(ch: Checker, node: Node, target: str) -> None:
+    from mgfe_lsp.semantics.ies import parse_ies
+
+    text = ch.loader.read_text(target)
+    if text is None:
+        return
+    result = parse_ies(text)
+    if isinstance(result, list):
+        errors = [p for p in result if p.severity == "error"]
+        if errors:
+            first = errors[0]
+            more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+            ch.at_word(node, 1, R.BAD_IES, f"{node.words[1]}:{first.line}: {first.message}{more}",
+                       related=(Related(target, 0, 0, "the IES file"),))  # fmt: skip
+
+
+def _grid(ch: Checker, node: Node, kind: str) -> str | None:
+    from mgfe_lsp.semantics.gridfile import parse_grid
+
+    target = ch._file_ref(node, 1, "grid")
+    if target is None:
+        return None
+    text = ch.loader.read_text(target)
+    if text is None:
+        return None
+    result = parse_grid(text, kind)
+    if isinstance(result, list):
+        errors = [p for p in result if p.severity == "error"]
+        if errors:
+            first = errors[0]
+            ch.at_word(node, 1, R.BAD_GRID, f"{node.words[1]}:{first.line}: {first.message}",
+                       related=(Related(target, 0, 0, "the grid file"),))  # fmt: skip
+    return target
+
+
+# ------------------------------------------------------------------ MGFE fields
+
+_FIELD_SPACE = {
+    "type": "phf", "k": "phf", "l": "phf", "r": "phf",
+    "albedo": "mpm", "em": "mpm", "kt": "mpm", "ktgridfile": "mpm", "albedogridfile": "mpm",
+    "eye": "cam", "center": "cam", "up": "cam", "view": "cam",
+    "in": "pcurve", "out": "pcurve", "deg": "curve", "knt": "curve",
+}  # fmt: skip
+
+
+def mgfe_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    kw = words[0]
+    if kw == "cvs":
+        _cvs(ch, node, words)
+        return
+    space = _FIELD_SPACE[kw]
+    val = ch.current[space]
+    ws = node.word_spans()
+    where = (ch.path, ws[0].start, ws[-1].end)
+    if space == "phf":
+        if kw == "type":
+            val.type = words[1]  # type: ignore[attr-defined]
+            val.type_where = where  # type: ignore[attr-defined]
+        else:
+            x = float(words[1])
+            ok = 0 <= x <= 1 if kw == "r" else abs(x) < 1
+            if not ok:
+                ch.at_word(node, 1, R.PHF_RANGE, f"{kw} {words[1]}: " +
+                           ("must be within [0, 1]" if kw == "r" else "|" + kw + "| must be < 1"))
+                return
+            val.params[kw] = (x, *where)  # type: ignore[attr-defined]
+        val.checked = False  # type: ignore[attr-defined]
+        return
+    if space == "mpm":
+        val.touched = True  # type: ignore[attr-defined]
+        cdef = ch.current_def["colour"]
+        if cdef is not None:
+            cdef.used = True
+        if kw in ("ktgridfile", "albedogridfile"):
+            setattr(val, kw, _grid(ch, node, "kt" if kw == "ktgridfile" else "albedo"))
+            return
+        x = float(words[1])
+        if x < 0 or kw == "albedo" and x > 1:
+            ch.at_word(node, 1, R.MEDIUM_RANGE, f"{kw} {words[1]}: " +
+                       ("must be within [0, 1]" if kw == "albedo" else "must be ≥ 0"))
+            return
+        setattr(val, kw, x)
+        return
+    if space == "cam":
+        nums = tuple(float(w) for w in words[1:])
+        setattr(val, kw, nums)
+        val.where[kw] = where  # type: ignore[attr-defined]
+        if kw == "view":
+            bad = [w for w, x in zip(words[1:], nums, strict=True) if not 0 < x < 180]
+            if bad:
+                ch.at_node(node, R.CAMERA, f"aperture {', '.join(bad)}: must be within (0°, 180°)")
+        name = ch.current_name["cam"] or ""
+        ch.cameras[name] = val  # type: ignore[assignment]
+        if val.eye and val.center and kw in ("eye", "center", "up"):  # type: ignore[attr-defined]
+            _check_camera(ch, node, val)
+        return
+    if ch.current_name[space] is None and ch.curve_focus != space:
+        ch.at_word(node, 0, R.UNNAMED_CONTEXT_CHANGE, f"`{kw}` sets a field of the unnamed "
+                   f"{space}: no {space} is current")  # fmt: skip
+    if kw in ("in", "out"):
+        setattr(val, "pre" if kw == "in" else "post", words[1])
+    elif kw == "deg":
+        d = int(words[1])
+        if d < 1:
+            ch.at_word(node, 1, R.NURBS_DEGREE, f"degree {words[1]}: must be ≥ 1")
+            return
+        val.deg = d  # type: ignore[attr-defined]
+        val.where["deg"] = where  # type: ignore[attr-defined]
+        _check_nurbs(ch, val)
+    elif kw == "knt":
+        knots = [float(w) for w in words[1:]]
+        for i, (a, b) in enumerate(zip(knots, knots[1:], strict=False)):
+            if b < a:
+                ch.at_word(node, i + 2, R.NURBS_KNOTS, f"knot {words[i + 2]} is below the one "
+                           f"before it ({words[i + 1]}): knots must not decrease")  # fmt: skip
+                return
+        val.knots = knots  # type: ignore[attr-defined]
+        val.where["knt"] = where  # type: ignore[attr-defined]
+        _check_nurbs(ch, val)
+
+
+def _check_camera(ch: Checker, node: Node, cam) -> None:
+    d = _sub(cam.center, cam.eye)
+    if _norm(d) <= FTINY:
+        ch.at_node(node, R.CAMERA, "the eye and the centre of interest coincide")
+        return
+    if cam.up is not None:
+        if _norm(cam.up) <= FTINY:
+            ch.at_node(node, R.CAMERA, "the up vector is zero")
+        elif _norm(_cross(d, cam.up)) <= 1e-9 * _norm(d) * _norm(cam.up):
+            ch.at_node(node, R.CAMERA, "the up vector is parallel to the view direction")
+
+
+def _check_nurbs(ch: Checker, val) -> None:
+    if val.deg is None or val.knots is None or val.cvs is None:
+        return
+    need = len(val.cvs) + val.deg + 1
+    if len(val.knots) != need:
+        path, s, e = val.where.get("knt", val.where.get("deg"))
+        ch.report(R.NURBS_KNOTS, f"{len(val.knots)} knots, but {len(val.cvs)} control points of "
+                  f"degree {val.deg} need {need}", s, e, path=path)  # fmt: skip
+
+
+def _cvs(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    focus = ch.curve_focus
+    if not focus:
+        ch.at_word(node, 0, R.UNNAMED_CONTEXT_CHANGE, "`cvs` outside a curve or pcurve")
+        return
+    want, other = ("pv", "cv") if focus == "pcurve" else ("cv", "pv")
+    names: list[str] = []
+    xs: list[tuple[float, int]] = []
+    for i, name in enumerate(words[1:], 1):
+        d = ch.defs[want].get(name)
+        if d is None:
+            if name in ch.defs[other]:
+                ch.at_word(node, i, R.CVS_KIND, f"`{name}` is a {other}; a {focus} lists "
+                           f"{want} points")  # fmt: skip
+            else:
+                ch.lookup(want, name, node, i)
+            continue
+        d.used = True
+        names.append(name)
+        if want == "pv" and d.value.values:  # type: ignore[attr-defined]
+            xs.append((d.value.values[0], i))  # type: ignore[attr-defined]
+    for (a, _), (b, i) in zip(xs, xs[1:], strict=False):
+        if not b > a:
+            ch.at_word(node, i, R.PCURVE_KEYS, f"keyframe `{words[i]}` at x = {b:g} does not come "
+                       f"after the previous one (x = {a:g})")  # fmt: skip
+            break
+    val = ch.current[focus]
+    val.cvs = names  # type: ignore[attr-defined]
+    if focus == "curve":
+        ws = node.word_spans()
+        val.where.setdefault("knt", (ch.path, ws[0].start, ws[-1].end))  # type: ignore[attr-defined]
+        _check_nurbs(ch, val)
+
+
+def point_entity(ch: Checker, node: Node, words: tuple[str, ...], space: str) -> None:
+    """`cv`/`pv`: a context form, `cv x y z w` (current point) or `cv id = x y z w`."""
+    roles = node.roles
+    if len(words) > 1 and roles[1] == "NUMBER":
+        values = words[1:]
+        target = ch.current[space]
+    elif len(words) > 4:
+        ws = node.word_spans()
+        if words[1].startswith("_"):
+            ch.at_word(node, 1, R.RESERVED_NAME, f"`{words[1]}`: names starting with `_` are "
+                       "reserved")  # fmt: skip
+        target = ch._define(space, words[1], type(ch.current[space])(), node, ws[1].start,
+                            ws[1].end).value
+        values = words[3:]
+    else:
+        ch._context(node, words)
+        return
+    vals = tuple(float(w) if r == "NUMBER" else w for w, r in
+                 zip(values, roles[len(words) - len(values):], strict=True))  # fmt: skip
+    if space == "cv" and vals[3] <= 0:
+        ch.at_word(node, len(words) - 1, R.CV_WEIGHT, f"weight {values[3]}: must be > 0")
+    target.values = vals  # type: ignore[attr-defined]
+
+
+def texture(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    roles = node.roles
+    n = len(words)
+    if n == 4 and roles[2] == "NUMBER":
+        first = 1
+    elif n == 6:
+        ws = node.word_spans()
+        ch._define("texture", words[1], type(ch.current["texture"])(), node, ws[1].start, ws[1].end)
+        first = 3
+    else:
+        ch._context(node, words)
+        return
+    ch._file_ref(node, first, "texture")
+    for i in (first + 1, first + 2):
+        if float(words[i]) <= 0:
+            ch.at_word(node, i, R.ILLEGAL_VALUE, f"texture size {words[i]}: must be > 0")
+    ch.current["texture"].values = tuple(words[first:])  # type: ignore[attr-defined]
+
+
+def channel(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+    roles = node.roles
+    ws = node.word_spans()
+    rest = list(range(3, len(words)))
+    if len(words) > 4 and roles[4] == "COORD":
+        ch.lookup("curve", words[3], node, 3)
+        rest = rest[2:]
+    for i in rest:
+        if words[i] in ("[X]", "[Y]", "[Z]"):
+            ch.at_word(node, i, R.CHANNEL_SHAPE, f"coordinate {words[i]} without a motion-path "
+                       "curve before it")  # fmt: skip
+            continue
+        ch.lookup("pcurve", words[i], node, i)
+    if not rest:
+        ch.at_node(node, R.CHANNEL_SHAPE, "the channel names no keyframe curve (pcurve)")
+    fs = ch.file_stack[-1]
+    ch.channels.append((ch.path, ws[1].start, ws[1].end, words, roles, fs.chain))
