@@ -22,7 +22,7 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
-from mgfe_lsp.entities import ENTITIES
+from mgfe_lsp.entities import ENTITIES, is_name
 from mgfe_lsp.semantics import rules as R
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.loader import Loader, norm
@@ -290,6 +290,8 @@ class Checker:
         listener = self.listener
         for node in parse.nodes:
             if node.kind is not Kind.ENTITY:
+                if node.kind is Kind.ERROR:
+                    self._recover(node)
                 continue
             words = node.words
             h = handlers.get(words[0])
@@ -300,6 +302,28 @@ class Checker:
         self._close_file(fs)
         self.file_stack.pop()
         return True
+
+    def _recover(self, node: Node) -> None:
+        """Keep going after a syntax error without a cascade of follow-on errors.
+
+        A broken `xf`/`o` still opens its context (so its closing line matches), and a broken
+        `v name = ...` still defines `name` (so later references to it are not reported again).
+        """
+        words = node.words
+        kw = words[0]
+        if kw not in ENTITIES or len(words) < 2:
+            return
+        ws = node.word_spans()
+        if kw in ("xf", "o"):
+            self.frames.append(_Frame(kw, self.path, ws[0].start, ws[-1].end, world=self.world,
+                                      mirrored=self.mirrored, name=words[1]))  # fmt: skip
+            if kw == "o":
+                self.object_names.setdefault(words[1], (self.path, ws[1].start, ws[1].end))
+        elif kw in SPACES and len(words) >= 3 and words[2] == "=" and is_name(words[1]):
+            space = SPACES[kw]
+            if words[1] not in self.defs[space]:
+                d = self._define(space, words[1], _FACTORY[space](), node, ws[1].start, ws[1].end)
+                d.used = True
 
     def _close_file(self, fs: _FileState) -> None:
         included = len(self.file_stack) > 1
@@ -399,7 +423,8 @@ class Checker:
                 ) -> Definition:  # fmt: skip
         prev = self.defs[space].get(name)
         path = self.path
-        if prev is not None and (prev.path, prev.start) != (path, start):
+        # Vertices are routinely redefined (rad2mgf output, array bodies): not worth a note.
+        if prev is not None and space != "vertex" and (prev.path, prev.start) != (path, start):
             self.report(R.REDEFINITION, f"{_SPACE_LABEL[space]} `{name}` is redefined", start, end,
                         related=(Related(prev.path, prev.start, prev.end, "previous definition"),))
         d = Definition(space, name, path, start, end, value, in_root=len(self.file_stack) == 1)

@@ -176,7 +176,7 @@ INCLUDE_DEPTH = Rule(
     "MG405", "include-too-deep", E, "Includes nest deeper than the limit (32).",
 )  # fmt: skip
 PATH_PORTABILITY = Rule(
-    "MG406", "non-portable-path", I, "A path is not portable: backslashes, a drive letter, upper "
+    "MG406", "non-portable-path", H, "A path is not portable: backslashes, a drive letter, upper "
     "case, blanks, or names longer than ISO-9660 8.3.",
     "The spec asks for `/` separators, lower case and 8.3 names (directories of at most 8 "
     "characters); mgflib paths are limited to 95 characters.",

@@ -142,6 +142,13 @@ CR_LINE_ENDINGS = Rule(
     "The file uses bare CR line endings, which mgflib reads as one single line.",
     "The MGF spec allows CR, but mgflib's `fgets` only ends lines at LF. Convert to LF.",
 )  # fmt: skip
+CONTINUED_COMMENT = Rule(
+    "MG114", "continued-comment", Severity.WARNING,
+    "A comment ends with a backslash, so the next line is part of the comment too.",
+    "A backslash continues every logical line, comments included: the entity on the next line "
+    "is silently commented out.", bad="# lamp \\\nsph c 1\n", good="# lamp\nsph c 1\n",
+    mgflib="comments the next line out too",
+)  # fmt: skip
 BYTE_ORDER_MARK = Rule(
     "MG705", "byte-order-mark", Severity.WARNING,
     "The file starts with a UTF-8 byte order mark.",
@@ -389,6 +396,11 @@ class Parser:
             return _LineInfo(Kind.BLANK, (), None, tuple(local))
         kw = words[0]
         if kw == "#":
+            if nphys > 1:
+                first = logical.split("\n", 1)[0].split("\r", 1)[0]
+                k = len(first) - 1
+                local.append((CONTINUED_COMMENT, "this comment ends with `\\`, so the next line "
+                              "is commented out too", k, k + 1, None))  # fmt: skip
             return _LineInfo(Kind.COMMENT, tuple(words), None, tuple(local))
         if kw in (_BLOCK_OPEN, _BLOCK_CLOSE):
             if kw == _BLOCK_CLOSE:
