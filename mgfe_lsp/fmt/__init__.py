@@ -9,6 +9,7 @@ against the input (`UnsafeFormatError`); catch `FormatError` to handle both.
 from __future__ import annotations
 
 import bisect
+import re
 
 from mgfe_lsp.diagnostics import Edit
 from mgfe_lsp.fmt.engine import Rendered, check, render
@@ -100,17 +101,51 @@ def format_edits(
     base = len(rendered.prefix)
     edits: list[Edit] = []
     for node, piece in zip(rendered.result.nodes, rendered.pieces, strict=True):
-        old = node.text
-        if piece == old:
-            continue
-        # Trim what did not change so an edit covers only the changed characters.
-        p = 0
-        m = min(len(old), len(piece))
-        while p < m and old[p] == piece[p]:
-            p += 1
-        s = 0
-        while s < m - p and old[-1 - s] == piece[-1 - s]:
-            s += 1
-        start = base + node.start + p
-        edits.append(Edit(start, base + node.end - s, piece[p : len(piece) - s]))
+        if piece != node.text:
+            edits.extend(_line_edits(node.text, piece, base + node.start))
     return edits
+
+
+# Blanks, line ends and continuations: all the formatter changes besides respelled numbers.
+_GAP = re.compile(r"(?:[ \t\f\v\r\n]|\\(?:\r\n|\r|\n))+")
+
+
+def _tokens(s: str) -> list[str]:
+    """Blank runs and words, alternating: blanks, word, blanks, ..., blanks (the first and
+    last blank run may be empty)."""
+    out: list[str] = []
+    pos = 0
+    for m in _GAP.finditer(s):
+        if m.start() > 0:
+            if not out:
+                out.append("")
+            out.append(s[pos : m.start()])
+        out.append(m.group())
+        pos = m.end()
+    if pos < len(s):
+        if not out:
+            out.append("")
+        out += [s[pos:], ""]
+    return out or [""]
+
+
+def _line_edits(old: str, new: str, offset: int) -> list[Edit]:
+    """Edits turning one node's text into its piece: per blank run or word when both split
+    alike (so cursors and markers on unchanged words stay put), else one trimmed edit."""
+    a, b = _tokens(old), _tokens(new)
+    if len(a) == len(b):
+        edits = []
+        pos = offset
+        for x, y in zip(a, b, strict=True):
+            if x != y:
+                edits.append(Edit(pos, pos + len(x), y))
+            pos += len(x)
+        return edits
+    p = 0
+    m = min(len(old), len(new))
+    while p < m and old[p] == new[p]:
+        p += 1
+    s = 0
+    while s < m - p and old[-1 - s] == new[-1 - s]:
+        s += 1
+    return [Edit(offset + p, offset + len(old) - s, new[p : len(new) - s])]
