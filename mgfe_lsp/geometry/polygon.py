@@ -50,6 +50,18 @@ class PolygonAnalysis:
         return not any(kind in bad for kind, _ in self.issues)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product without np.cross's per-call overhead."""
+    return np.stack(
+        [
+            a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+            a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+            a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0],
+        ],
+        axis=-1,
+    )
+
+
 def _frame(normal: np.ndarray, first_edge: np.ndarray) -> np.ndarray:
     z = normal / np.linalg.norm(normal)
     x = first_edge - np.dot(first_edge, z) * z
@@ -58,13 +70,13 @@ def _frame(normal: np.ndarray, first_edge: np.ndarray) -> np.ndarray:
         x = np.eye(3)[int(np.argmin(np.abs(z)))]
         x = x - np.dot(x, z) * z
     x = x / np.linalg.norm(x)
-    return np.stack([x, np.cross(z, x), z])
+    return np.stack([x, _cross(z, x), z])
 
 
 def newell(points: np.ndarray) -> np.ndarray:
     """Twice the vector area of the closed polygon (the sum of edge cross products)."""
-    nxt = np.roll(points, -1, axis=0)
-    return np.cross(points, nxt).sum(axis=0)
+    nxt = np.concatenate([points[1:], points[:1]])
+    return _cross(points, nxt).sum(axis=0)
 
 
 def _signed_area_2d(xy: np.ndarray) -> float:
@@ -176,26 +188,26 @@ def analyse_polygon(
     scale = extent0 if extent0 > 0 else 1.0
     unit = (pts - origin0) / scale
 
-    # Identify by name, then weld distinct names at the same position.
+    # Identify by name, then weld distinct names at the same position. The closeness
+    # matrix is computed once; the loop itself runs on Python lists (polygons are small).
+    close = (np.abs(unit[:, None, :] - unit[None, :, :]).max(axis=2) <= WELD_EPS).tolist()
     index_of: dict[str, int] = {}
-    uniq: list[np.ndarray] = []
+    first_of_point: list[int] = []  # written position of each distinct point's first use
     uniq_names: list[str] = []
-    written: list[np.ndarray] = []
     ids: list[int] = []
-    for name, p, orig in zip(names, unit, pts, strict=True):
+    for i, name in enumerate(names):
         k = index_of.get(name)
         if k is None:
-            for j, q in enumerate(uniq):
-                if np.max(np.abs(q - p)) <= WELD_EPS:
-                    k = j
-                    break
+            row = close[i]
+            k = next((j for j, w in enumerate(first_of_point) if row[w]), None)
             if k is None:
-                k = len(uniq)
-                uniq.append(p)
+                k = len(first_of_point)
+                first_of_point.append(i)
                 uniq_names.append(name)
-                written.append(orig)
             index_of[name] = k
         ids.append(k)
+    uniq = unit[first_of_point]
+    written = pts[first_of_point]
 
     bounds = [0, *(holes or []), len(ids)]
     raw_contours = [ids[bounds[i] : bounds[i + 1]] for i in range(len(bounds) - 1)]
@@ -207,7 +219,7 @@ def analyse_polygon(
             issues.append(("repeated", f"{dropped} repeated consecutive vertex(es) dropped"))
         cleaned.append(dedup)
 
-    upts = np.array(uniq) if uniq else np.zeros((0, 3))
+    upts = uniq
     # Newell normal of the written order: seams cancel, holes subtract.
     # Newell normal of the outline as written: for a seam polygon seams cancel and holes
     # subtract; for `fh` the holes are separate contours and do not take part.
@@ -307,7 +319,7 @@ def analyse_polygon(
         planarity=planarity,
         min_edge=min_edge,
         issues=issues,
-        local_points=np.array(written),
+        local_points=written,
     )
 
 
