@@ -212,7 +212,14 @@ def render(
     # mgfe joins `\` + CRLF, mgflib does not: rewrapping would decide between the two readings.
     keep |= malformed(result, [d for d in result.diagnostics if d.rule is CRLF_CONTINUATION])
     lv = levels(nodes)
-    r = _Renderer(options, dominant_eol(result.text))
+    # The dominant ending among the lines that get formatted: verbatim lines keep theirs, and
+    # counting them could flip the choice on the next run.
+    sample = "".join(
+        n.text for i, n in enumerate(nodes) if i not in keep and n.kind is not Kind.BLOCK_COMMENT
+    )
+    r = _Renderer(
+        options, dominant_eol(sample if "\n" in sample or "\r" in sample else result.text)
+    )
     pieces: list[str] = []
     formatted: list[bool] = []
     run: list[int] = []  # the current run of formattable blank lines
