@@ -23,7 +23,8 @@ class Arg:
 
     kind: `number`, `int`, `name` (a new context name), `ref:<space>` (a reference into a name
     space: vertex, colour, material, phf, mpm, cam, curve, pcurve, cv, pv, texture, object),
-    `path`, `=`, `xform` (transform flags), `hole` (an `fh` separator) or `enum:<TERMINAL>`.
+    `path`, `=`, `xform` (transform flags), `hole` (an `fh` separator), `enum:<TERMINAL>`,
+    `pair` (a cmix weight and colour) or `option:<flag>:<kind>` (a flag and its value).
     """
 
     name: str
@@ -185,8 +186,8 @@ _ENTITIES: list[Entity] = [
     Entity("ies", "mgf", "include",
            "Include an IES LM-63 luminaire, optionally scaled (`-m`) and transformed.",
            ((Arg("pathname", "path", "relative path of the .ies file"),
-             Arg("-m", "enum:-m", "candela multiplier flag", "?"),
-             Arg("mult", NUM, "candela multiplier (only after -m)", "?"), XFORM),),
+             Arg("-m mult", "option:-m:number", "multiply all candela values by mult", "?"),
+             XFORM),),
            reads=("xf",)),
     # Materials
     _ctx("m", "mgf", "material", "Get or set the current material context.",

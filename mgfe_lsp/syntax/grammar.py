@@ -63,6 +63,8 @@ class Shape:
 
 
 _NOT_GENERIC = Shape(False, (), -2)
+#: Parser feeds one line's search may spend (lines are short; this only bounds pathologies).
+_SEARCH_BUDGET = 20_000
 
 
 class Grammar:
@@ -104,6 +106,14 @@ class Grammar:
         )
         self._verdicts: dict[tuple[int, ...], Shape] = {}
         self._parse_table = self.entity_parser.parser.parser.parser.parse_table
+        #: Entity rule name -> its keyword (the literal its expansions start with).
+        self.literals_by_rule: dict[str, str] = {}
+        for r in self.entity_parser.rules:
+            name = str(r.origin.name)
+            if name.startswith("e_") and r.expansion:
+                lit = self._labels.get(r.expansion[0].name)
+                if lit is not None:
+                    self.literals_by_rule[name] = lit
         self.entity_rules = sorted(
             {str(r.origin.name) for r in self.entity_parser.rules if r.origin.name.startswith("e_")}
         )
@@ -197,25 +207,67 @@ class Grammar:
         return self._parse_shape(tuple(self.signature(w) for w in words))
 
     def _parse_shape(self, key: tuple[int, ...]) -> Shape:
+        """Depth-first over the words' candidate terminals, in priority order.
+
+        A word gets the first terminal that lets the whole line parse (so in `prism a b 1.5 2`
+        the `1.5` is a vertex and `2` the length, as mgflib reads it). When nothing parses, the
+        error is reported where the furthest attempt stopped.
+        """
         ip = self.entity_parser.parse_interactive(None, start="entity")
-        states = self._parse_table.states
-        roles: list[str] = []
-        for i, sid in enumerate(key):
-            acceptable = states[ip.parser_state.position]
-            chosen = next((c for c in self._sigs[sid] if c in acceptable), None)
-            if chosen is None:
-                return Shape(False, tuple(roles), i, self._expected(acceptable))
+        best: list = [-1, (), ()]  # furthest error: index, roles, expected
+        budget = [_SEARCH_BUDGET]
+
+        def dfs(ip, i: int, roles: list[str]) -> tuple[str, ...] | None:
+            if i == len(key):
+                try:
+                    ip.copy().feed_eof()
+                    return tuple(roles)
+                except UnexpectedToken:
+                    self._note_failure(best, i, roles, ip)
+                    return None
+            acceptable = self._parse_table.states[ip.parser_state.position]
+            for cand in self._sigs[key[i]]:
+                if cand not in acceptable or budget[0] <= 0:
+                    continue
+                budget[0] -= 1
+                # LALR merges lookaheads: a terminal the state lists may still fail after the
+                # reductions it triggers, so each choice is tried on a copy.
+                trial = ip.copy()
+                try:
+                    trial.feed_token(Token(cand, ""))
+                except UnexpectedToken:
+                    continue
+                found = dfs(trial, i + 1, [*roles, self._labels.get(cand, cand)])
+                if found is not None:
+                    return found
+            self._note_failure(best, i, roles, ip)
+            return None
+
+        found = dfs(ip, 0, [])
+        if found is not None:
+            return Shape(True, found)
+        return Shape(False, tuple(best[1]), best[0], self._expected(best[2]))
+
+    def _note_failure(self, best: list, i: int, roles: list[str], ip) -> None:
+        if i > best[0]:
+            best[0], best[1], best[2] = i, tuple(roles), self._viable(ip)
+
+    def _viable(self, ip: lark.parsers.lalr_interactive_parser.InteractiveParser) -> list[str]:
+        """Terminals that really can come next (the state's list, minus LALR's spurious ones)."""
+        out = []
+        for t in self._parse_table.states[ip.parser_state.position]:
+            if t != "$END" and t not in self.terminals:
+                continue
+            trial = ip.copy()
             try:
-                ip.feed_token(Token(chosen, ""))
-            except UnexpectedToken as e:
-                # LALR may reduce on a lookahead it then cannot shift.
-                return Shape(False, tuple(roles), i, self._expected(e.expected))
-            roles.append(self._labels.get(chosen, chosen))
-        try:
-            ip.feed_eof()
-        except UnexpectedToken as e:
-            return Shape(False, tuple(roles), len(key), self._expected(e.expected))
-        return Shape(True, tuple(roles))
+                if t == "$END":
+                    trial.feed_eof()
+                else:
+                    trial.feed_token(Token(t, ""))
+            except UnexpectedToken:
+                continue
+            out.append(t)
+        return out
 
     def _expected(self, acceptable: Iterable[str]) -> tuple[str, ...]:
         return tuple(sorted(t for t in acceptable if t == "$END" or t in self.terminals))
