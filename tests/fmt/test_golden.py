@@ -39,3 +39,10 @@ def test_golden(path) -> None:
     assert got == expected
     # The expected output is a fixed point: formatting it again changes nothing.
     assert format_text(expected, options, path=path.name) == expected
+
+
+def test_style_guide_example_is_formatted() -> None:
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "style.md").read_text(encoding="utf-8")
+    example = doc.split("```mgf\n", 1)[1].split("```", 1)[0]
+    assert "\\\n" in example  # it shows a wrapped entity
+    assert format_text(example) == example
