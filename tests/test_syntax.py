@@ -327,3 +327,14 @@ def test_hierarchical_whole_file_grammar_agrees_with_the_fast_lexer() -> None:
                 lark_lines.append(tuple(t.value for t in toks))
         ours = [n.words for n in ours_parse.nodes if n.kind in (Kind.ENTITY, Kind.ERROR)]
         assert lark_lines == ours, path
+
+
+_NUMBERS = st.sampled_from(["1", "-1", "+2", "0", "1.5", "-2.5", ".5", "1e3", "-1E-2", "007"])
+
+
+@given(st.sampled_from(sorted(set(ENTITIES) - {"#", "{", "}"})), st.lists(_NUMBERS, max_size=9))
+@settings(max_examples=800, deadline=None)
+def test_all_number_fast_path_matches_word_by_word(keyword: str, nums: list[str]) -> None:
+    g = default_grammar()
+    words = [keyword, *nums]
+    assert g.shape(words, " ".join(words)) == g.shape(words)

@@ -10,7 +10,7 @@ memoised on that: `p 1 2 3` and `p 4 5 6` cost one Lark parse between them.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -188,22 +188,25 @@ class Grammar:
         return verdict
 
     def _numeric_shape(self, words: list[str] | tuple[str, ...]) -> Shape:
+        """The verdict for an all-number line, if it cannot depend on which numbers they are.
+
+        That holds when, at every position, exactly one terminal that some number could match
+        can really come next: then every number gets that terminal and there is no choice.
+        """
         ip = self.entity_parser.parse_interactive(None, start="entity")
-        states = self._parse_table.states
         lit = self.literals.get(words[0])
-        if lit is None or lit not in states[ip.parser_state.position]:
+        if lit is None or lit not in self._viable(ip):
             return _NOT_GENERIC
         ip.feed_token(Token(lit, ""))
-        variants = [self._sigs[self._full_signature(v)] for v in ("1", "-1", "1.5", "-1.5")]
+        variants = [set(self._sigs[self._full_signature(v)]) for v in ("1", "-1", "1.5", "-1.5")]
+        number_terms = set().union(*variants)
         for _ in words[1:]:
-            acceptable = states[ip.parser_state.position]
-            chosen = {next((c for c in v if c in acceptable), None) for v in variants}
-            if len(chosen) != 1:
+            viable = [t for t in self._viable(ip) if t in number_terms]
+            if len(viable) > 1 or viable and not all(viable[0] in v for v in variants):
                 return _NOT_GENERIC
-            (only,) = chosen
-            if only is None:
+            if not viable:
                 break
-            ip.feed_token(Token(only, ""))
+            ip.feed_token(Token(viable[0], ""))
         return self._parse_shape(tuple(self.signature(w) for w in words))
 
     def _parse_shape(self, key: tuple[int, ...]) -> Shape:
@@ -215,37 +218,49 @@ class Grammar:
         """
         ip = self.entity_parser.parse_interactive(None, start="entity")
         best: list = [-1, (), ()]  # furthest error: index, roles, expected
-        budget = [_SEARCH_BUDGET]
-
-        def dfs(ip, i: int, roles: list[str]) -> tuple[str, ...] | None:
-            if i == len(key):
-                try:
-                    ip.copy().feed_eof()
-                    return tuple(roles)
-                except UnexpectedToken:
-                    self._note_failure(best, i, roles, ip)
-                    return None
-            acceptable = self._parse_table.states[ip.parser_state.position]
-            for cand in self._sigs[key[i]]:
-                if cand not in acceptable or budget[0] <= 0:
+        budget = _SEARCH_BUDGET
+        n = len(key)
+        roles: list[str] = [""] * n
+        states = self._parse_table.states
+        # An explicit stack (lines may have a thousand words): (word index, parser, choices).
+        stack: list[tuple[int, object, Iterator[str]]] = [(0, ip, iter(self._sigs[key[0]]))]
+        if n == 0:
+            stack = []
+        while stack:
+            i, cur, choices = stack[-1]
+            acceptable = states[cur.parser_state.position]
+            pushed = False
+            for cand in choices:
+                if cand not in acceptable or budget <= 0:
                     continue
-                budget[0] -= 1
+                budget -= 1
                 # LALR merges lookaheads: a terminal the state lists may still fail after the
                 # reductions it triggers, so each choice is tried on a copy.
-                trial = ip.copy()
+                trial = cur.copy()
                 try:
                     trial.feed_token(Token(cand, ""))
                 except UnexpectedToken:
                     continue
-                found = dfs(trial, i + 1, [*roles, self._labels.get(cand, cand)])
-                if found is not None:
-                    return found
-            self._note_failure(best, i, roles, ip)
-            return None
-
-        found = dfs(ip, 0, [])
-        if found is not None:
-            return Shape(True, found)
+                roles[i] = self._labels.get(cand, cand)
+                if i + 1 == n:
+                    try:
+                        trial.copy().feed_eof()
+                        return Shape(True, tuple(roles))
+                    except UnexpectedToken:
+                        self._note_failure(best, n, roles[:n], trial)
+                        continue
+                stack.append((i + 1, trial, iter(self._sigs[key[i + 1]])))
+                pushed = True
+                break
+            if not pushed:
+                self._note_failure(best, i, roles[:i], cur)
+                stack.pop()
+        if n == 0:
+            try:
+                ip.copy().feed_eof()
+                return Shape(True, ())
+            except UnexpectedToken:
+                self._note_failure(best, 0, [], ip)
         return Shape(False, tuple(best[1]), best[0], self._expected(best[2]))
 
     def _note_failure(self, best: list, i: int, roles: list[str], ip) -> None:
