@@ -89,7 +89,8 @@ class Grammar:
             if name in terminals
         ]
         self._sig_ids: dict[tuple[str, ...], int] = {}
-        self._sigs: list[tuple[str, ...]] = []
+        # Id 0 is never used, so `cache.get(word) or ...` works in the hot loop.
+        self._sigs: list[tuple[str, ...]] = [()]
         self._word_sig: dict[str, int] = {}
         self._numeric: dict[tuple[str, int], Shape] = {}
         self._feature_sig: dict[tuple[bool, bool, bool, bool], int] = {}
@@ -180,7 +181,8 @@ class Grammar:
             if verdict is not _NOT_GENERIC:
                 return verdict
         sig = self.signature
-        key = tuple([sig(w) for w in words])
+        get = self._word_sig.get
+        key = tuple([get(w) or sig(w) for w in words])
         verdict = self._verdicts.get(key)
         if verdict is None:
             verdict = self._parse_shape(key)
