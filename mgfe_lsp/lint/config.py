@@ -1,0 +1,326 @@
+"""Linter configuration: `mgfe.toml` (top-level keys) or `[tool.mgfe]` in `pyproject.toml`.
+
+The closest configuration file to each linted file wins (in one directory `mgfe.toml` beats
+`pyproject.toml`, and a `pyproject.toml` without `[tool.mgfe]` is skipped). A configuration that
+cannot be read or holds an unknown key, code or level raises `ConfigError` (exit 2): a silent
+fallback to the defaults would make CI lie. The formatter's `[format]` sub-table is its own.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import hashlib
+import json
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+from typing import Any
+
+from mgfe_lsp.diagnostics import Severity
+from mgfe_lsp.lint.catalogue import load_rules
+
+CONFIG_NAMES = ("mgfe.toml", "pyproject.toml")
+LEVELS = ("error", "warning", "info", "hint")
+DIALECTS = ("mgf", "mgfe")
+#: Directory names never entered while collecting files (explicitly named files still count).
+DEFAULT_EXCLUDE = (
+    ".git", ".hg", ".svn", ".bzr", "node_modules", ".mgfe_cache", "__pycache__", ".venv",
+    "venv", ".tox", ".nox", ".mypy_cache", ".pytest_cache", ".ruff_cache", "build", "dist",
+    "site-packages",
+)  # fmt: skip
+DEFAULT_INCLUDE = ("*.mgf", "*.mgfe")
+KEYS = (
+    "select", "extend-select", "ignore", "per-file-ignores", "severity", "dialect", "include",
+    "exclude", "extend-exclude", "fail-on", "format",
+)  # fmt: skip
+
+
+class ConfigError(Exception):
+    """A configuration file or option that cannot be used."""
+
+
+def known_codes() -> list[str]:
+    return sorted(load_rules())
+
+
+def check_selector(sel: str, where: str) -> str:
+    """A code or a prefix of at least one code (`MG3`, `MG201`); `ALL` selects everything."""
+    if not isinstance(sel, str):
+        raise ConfigError(f"{where}: rule selectors must be strings, not {sel!r}")
+    s = sel.strip().upper()
+    if s == "ALL":
+        return "MG"
+    if not s or not any(c.startswith(s) for c in known_codes()):
+        raise ConfigError(f"{where}: unknown rule code or prefix `{sel}`")
+    return s
+
+
+def _selectors(value: Any, where: str) -> tuple[str, ...]:
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list):
+        raise ConfigError(f"{where}: expected a list of rule codes")
+    return tuple(check_selector(v, where) for v in value)
+
+
+def _globs(value: Any, where: str) -> tuple[str, ...]:
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ConfigError(f"{where}: expected a list of glob patterns")
+    return tuple(value)
+
+
+def _level(value: Any, where: str) -> str:
+    if not isinstance(value, str) or value.strip().lower() not in LEVELS:
+        raise ConfigError(f"{where}: `{value}` is not a level ({', '.join(LEVELS)})")
+    return value.strip().lower()
+
+
+def glob_match(pattern: str, rel: str) -> bool:
+    """Match a config glob against a path relative to the config's directory.
+
+    Patterns without `/` match the file name anywhere (like `.gitignore`); `**/` matches any
+    number of directories, including none.
+    """
+    if "/" not in pattern.rstrip("/"):
+        return fnmatch.fnmatchcase(PurePosixPath(rel).name, pattern) or fnmatch.fnmatchcase(
+            rel, pattern
+        )
+    pat = pattern.lstrip("/")
+    if fnmatch.fnmatchcase(rel, pat):
+        return True
+    while pat.startswith("**/"):
+        pat = pat[3:]
+        if fnmatch.fnmatchcase(rel, pat):
+            return True
+    # A directory pattern (`scenes/old` or `scenes/old/`) covers everything below it.
+    return fnmatch.fnmatchcase(rel, pattern.strip("/") + "/*")
+
+
+@dataclass(frozen=True)
+class FileSettings:
+    """What one configuration file says (validated), with the directory its globs start from."""
+
+    source: str | None = None
+    root: str = ""
+    select: tuple[str, ...] = ("MG",)
+    extend_select: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+    per_file_ignores: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    severity: tuple[tuple[str, str], ...] = ()
+    dialect: tuple[tuple[str, str], ...] = ()
+    include: tuple[str, ...] = DEFAULT_INCLUDE
+    exclude: tuple[str, ...] = ()
+    fail_on: str = "error"
+
+
+def parse_table(table: dict[str, Any], source: str, root: str) -> FileSettings:
+    kw: dict[str, Any] = {}
+    for raw_key, value in table.items():
+        key = raw_key.replace("_", "-")
+        where = f"{source}: `{raw_key}`"
+        if key not in KEYS:
+            raise ConfigError(f"{source}: unknown key `{raw_key}` (known: {', '.join(KEYS)})")
+        if key == "format":
+            if not isinstance(value, dict):
+                raise ConfigError(f"{where}: the formatter settings must be a table")
+            continue  # the formatter validates its own table
+        if key in ("select", "extend-select", "ignore"):
+            kw[key.replace("-", "_")] = _selectors(value, where)
+        elif key == "per-file-ignores":
+            if not isinstance(value, dict):
+                raise ConfigError(f"{where}: expected a table of glob = [codes]")
+            kw["per_file_ignores"] = tuple(
+                (g, _selectors(v, f"{where} {g!r}")) for g, v in value.items()
+            )
+        elif key == "severity":
+            if not isinstance(value, dict):
+                raise ConfigError(f"{where}: expected a table of CODE = level")
+            kw["severity"] = tuple(
+                (check_selector(c, where), _level(v, f"{where} {c}")) for c, v in value.items()
+            )
+        elif key == "dialect":
+            if not isinstance(value, dict):
+                raise ConfigError(f'{where}: expected a table of glob = "mgf" | "mgfe"')
+            for g, v in value.items():
+                if v not in DIALECTS:
+                    raise ConfigError(f"{where} {g!r}: `{v}` is not a dialect (mgf, mgfe)")
+            kw["dialect"] = tuple(value.items())
+        elif key == "include":
+            kw["include"] = _globs(value, where)
+        elif key in ("exclude", "extend-exclude"):
+            kw["exclude"] = kw.get("exclude", ()) + _globs(value, where)
+        elif key == "fail-on":
+            kw["fail_on"] = _level(value, where)
+    return FileSettings(source=source, root=root, **kw)
+
+
+def read_config(path: Path) -> FileSettings | None:
+    """Settings of one configuration file; None for a pyproject.toml without `[tool.mgfe]`."""
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+        raise ConfigError(f"{path}: cannot read the configuration: {e}") from e
+    if path.name == "pyproject.toml":
+        tool = data.get("tool", {})
+        if not isinstance(tool, dict) or "mgfe" not in tool:
+            return None
+        table = tool["mgfe"]
+        if not isinstance(table, dict):
+            raise ConfigError(f"{path}: [tool.mgfe] must be a table")
+    else:
+        table = data
+    return parse_table(table, path.as_posix(), path.parent.resolve().as_posix())
+
+
+@dataclass(frozen=True)
+class Overrides:
+    """Command-line settings: they apply on top of every file's configuration."""
+
+    select: tuple[str, ...] | None = None
+    extend_select: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+    exclude: tuple[str, ...] = ()
+    include: tuple[str, ...] | None = None
+    fail_on: str | None = None
+
+
+def _best(code: str, table: tuple[tuple[str, Any], ...]) -> Any:
+    """The value of the longest selector matching `code` (None when none does)."""
+    best, best_len = None, -1
+    for sel, value in table:
+        if code.startswith(sel) and len(sel) > best_len:
+            best, best_len = value, len(sel)
+    return best
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The resolved settings for one file: its configuration plus the command line."""
+
+    file: FileSettings
+    cli: Overrides
+    rel: str  # the file's path relative to the configuration's directory
+    ignored_here: tuple[str, ...] = field(default=())
+
+    def enabled(self, code: str) -> bool:
+        """The most specific selector wins (ruff's rule); on a tie `ignore` wins."""
+        select = self.cli.select if self.cli.select is not None else self.file.select
+        table = [(s, True) for s in (*select, *self.file.extend_select, *self.cli.extend_select)]
+        table += [(s, False) for s in (*self.file.ignore, *self.cli.ignore, *self.ignored_here)]
+        best, best_len = False, -1
+        for sel, on in table:
+            if code.startswith(sel) and (len(sel) > best_len or (len(sel) == best_len and not on)):
+                best, best_len = on, len(sel)
+        return best
+
+    def severity_for(self, code: str, default: Severity) -> Severity:
+        level = _best(code, self.file.severity)
+        return Severity.parse(level) if level else default
+
+    def dialect(self) -> str | None:
+        for pattern, dialect in reversed(self.file.dialect):  # later entries are more specific
+            if glob_match(pattern, self.rel):
+                return dialect
+        return None
+
+    def as_dict(self) -> dict[str, Any]:
+        f, c = self.file, self.cli
+        return {
+            "config": f.source,
+            "select": list(c.select if c.select is not None else f.select),
+            "extend-select": [*f.extend_select, *c.extend_select],
+            "ignore": [*f.ignore, *c.ignore],
+            "per-file-ignores": list(self.ignored_here),
+            "severity": dict(f.severity),
+            "dialect": self.dialect(),
+            "include": list(c.include if c.include is not None else f.include),
+            "exclude": [*f.exclude, *c.exclude],
+            "fail-on": c.fail_on or f.fail_on,
+        }
+
+    def fingerprint(self) -> str:
+        blob = json.dumps(self.as_dict(), sort_keys=True).encode()
+        return hashlib.blake2b(blob, digest_size=12).hexdigest()
+
+
+def _rel(path: str, root: str) -> str:
+    try:
+        return PurePosixPath(path).relative_to(root).as_posix()
+    except ValueError:
+        return PurePosixPath(path).name
+
+
+class Resolver:
+    """Finds and caches the configuration of each file (or the one given with `--config`)."""
+
+    def __init__(
+        self, explicit: str | None = None, isolated: bool = False, cli: Overrides | None = None
+    ) -> None:
+        self.explicit = explicit
+        self.isolated = isolated
+        self.cli = cli or Overrides()
+        self._dirs: dict[str, FileSettings] = {}
+        self._files: dict[str, FileSettings | None] = {}
+        self._settings: dict[str, Settings] = {}
+        if explicit is not None:
+            p = Path(explicit)
+            if not p.is_file():
+                raise ConfigError(f"{explicit}: no such configuration file")
+            fs = self._read(p)
+            if fs is None:  # an explicit pyproject.toml without [tool.mgfe]: plain defaults
+                fs = FileSettings(source=p.as_posix(), root=p.parent.resolve().as_posix())
+            self._explicit_settings = fs
+
+    def params(self) -> tuple[str | None, bool, Overrides]:
+        """What a worker process needs to build the same resolver."""
+        return self.explicit, self.isolated, self.cli
+
+    def _read(self, path: Path) -> FileSettings | None:
+        key = path.as_posix()
+        if key not in self._files:
+            self._files[key] = read_config(path)
+        return self._files[key]
+
+    def file_settings(self, directory: str) -> FileSettings:
+        if self.isolated:
+            return FileSettings(root=directory)
+        if self.explicit is not None:
+            return self._explicit_settings
+        hit = self._dirs.get(directory)
+        if hit is not None:
+            return hit
+        found: FileSettings | None = None
+        for d in (Path(directory), *Path(directory).parents):
+            for name in CONFIG_NAMES:
+                cand = d / name
+                if cand.is_file():
+                    found = self._read(cand)
+                    if found is not None:
+                        break
+            if found is not None:
+                break
+        if found is None:
+            found = FileSettings(root=directory)
+        self._dirs[directory] = found
+        return found
+
+    def for_file(self, path: str) -> Settings:
+        """Settings for an absolute posix path."""
+        s = self._settings.get(path)
+        if s is None:
+            fs = self.file_settings(os.path.dirname(path))
+            rel = _rel(path, fs.root)
+            ignored = tuple(
+                code for pattern, codes in fs.per_file_ignores if glob_match(pattern, rel)
+                for code in codes
+            )  # fmt: skip
+            s = Settings(fs, self.cli, rel, ignored)
+            self._settings[path] = s
+        return s
+
+    def fail_on(self, cwd: str) -> Severity:
+        level = self.cli.fail_on or self.file_settings(cwd).fail_on
+        return Severity.parse(level)

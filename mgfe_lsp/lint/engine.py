@@ -1,0 +1,279 @@
+"""Lint one include-connected component: check it, filter by configuration, apply suppressions.
+
+This is the whole rule pipeline of the linter, and it implements no rule of its own except the
+suppression ones: the checker (`check_files`) and, when available, the geometry checks do the
+work. The result is plain data (`Finding`s with positions already resolved and the source lines
+of their code frames), so it can cross process boundaries and be cached as JSON.
+"""
+
+from __future__ import annotations
+
+import bisect
+import hashlib
+import os
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from mgfe_lsp.diagnostics import Diagnostic, Severity
+from mgfe_lsp.lint import suppress
+from mgfe_lsp.lint.catalogue import geometry_codes, load_rules
+from mgfe_lsp.lint.config import Resolver, Settings
+from mgfe_lsp.semantics.checker import CheckResult, check_files
+from mgfe_lsp.semantics.loader import Loader, norm
+
+try:  # geometry is written by another team and may be absent or incomplete
+    from mgfe_lsp import geometry as _geometry
+except ImportError:  # pragma: no cover - depends on the installation
+    _geometry = None
+
+#: Source lines kept per finding for its code frame (longer ranges are elided).
+FRAME_LINES = 4
+
+
+def geometry_available() -> bool:
+    return _geometry is not None and hasattr(_geometry, "check_primitives")
+
+
+@dataclass(slots=True)
+class Location:
+    path: str
+    line: int  # 0-based
+    col: int  # 0-based, code points
+    end_line: int
+    end_col: int
+    message: str = ""
+
+
+@dataclass(slots=True)
+class FindingFix:
+    title: str
+    safe: bool
+    #: (start, end, new_text) offsets into the file's decoded text, plus their positions.
+    edits: list[tuple[int, int, str]]
+    positions: list[tuple[int, int, int, int]]
+
+
+@dataclass(slots=True)
+class Finding:
+    path: str
+    start: int
+    end: int
+    line: int
+    col: int
+    end_line: int
+    end_col: int
+    code: str
+    name: str
+    severity: int
+    message: str
+    related: list[Location] = field(default_factory=list)
+    #: Include chain, outermost first: (includer, 0-based line of its `i` entity).
+    chain: list[tuple[str, int]] = field(default_factory=list)
+    fix: FindingFix | None = None
+    #: The physical lines the range covers (at most FRAME_LINES), without terminators.
+    source: list[str] = field(default_factory=list)
+
+    @property
+    def level(self) -> Severity:
+        return Severity(self.severity)
+
+    def sort_key(self) -> tuple:
+        return (self.path, self.start, self.end, self.code, self.message)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Finding:
+        d = dict(d)
+        d["related"] = [Location(**r) for r in d["related"]]
+        d["chain"] = [tuple(c) for c in d["chain"]]
+        if d["fix"] is not None:
+            fx = d["fix"]
+            d["fix"] = FindingFix(fx["title"], fx["safe"], [tuple(e) for e in fx["edits"]],
+                                  [tuple(p) for p in fx["positions"]])  # fmt: skip
+        return cls(**d)
+
+
+@dataclass
+class ComponentResult:
+    findings: list[Finding]
+    #: Every file the check read or looked for: path -> content hash ("" missing, "dir").
+    deps: dict[str, str]
+    #: The scene files that were checked (roots and fragments).
+    files: list[str]
+
+
+class LintLoader(Loader):
+    """A Loader that applies each file's configured dialect and records every file it touches
+    (scenes, includes, IES and grid files), so the cache can tell when a result is stale."""
+
+    def __init__(self, overlays: dict[str, str], dialect_of: Callable[[str], str | None]):
+        super().__init__(overlays=dict(overlays))
+        self.dialect_of = dialect_of
+        self.touched: set[str] = set()
+
+    def exists(self, path: str) -> bool:
+        self.touched.add(path)
+        return super().exists(path)
+
+    def is_dir(self, path: str) -> bool:
+        self.touched.add(path)
+        return super().is_dir(path)
+
+    def read_text(self, path: str) -> str | None:
+        self.touched.add(path)
+        return super().read_text(path)
+
+    def parse(self, path: str):  # type: ignore[override]
+        self.touched.add(path)
+        self.dialect = self.dialect_of(path)
+        return super().parse(path)
+
+
+def content_hash(path: str, overlays: dict[str, str]) -> str:
+    """Hash of what a file holds now ("" when missing, "dir" for a directory)."""
+    if path in overlays:
+        data = overlays[path].encode("utf-8", "surrogateescape")
+    else:
+        try:
+            with open(path, "rb") as f:
+                data = f.read()
+        except IsADirectoryError:
+            return "dir"
+        except OSError:
+            return "dir" if os.path.isdir(path) else ""
+    return hashlib.blake2b(data, digest_size=16).hexdigest()
+
+
+class _Positions:
+    """Offset -> (line, col) for any file the findings mention, parsed or not."""
+
+    def __init__(self, result: CheckResult, loader: Loader) -> None:
+        self.result = result
+        self.loader = loader
+        self._starts: dict[str, tuple[str, list[int]]] = {}
+
+    def _text(self, path: str) -> tuple[str, list[int]]:
+        hit = self._starts.get(path)
+        if hit is None:
+            parse = self.result.parses.get(path)
+            if parse is not None:
+                hit = (parse.text, parse.line_starts)
+            else:
+                text = self.loader.read_text(path) or ""
+                starts = [0]
+                for i, ch in enumerate(text):
+                    if ch == "\n" or (ch == "\r" and text[i + 1 : i + 2] != "\n"):
+                        starts.append(i + 1)
+                hit = (text, starts)
+            self._starts[path] = hit
+        return hit
+
+    def at(self, path: str, offset: int) -> tuple[int, int]:
+        _, starts = self._text(path)
+        line = max(bisect.bisect_right(starts, offset) - 1, 0)
+        return line, offset - starts[line]
+
+    def lines(self, path: str, first: int, last: int) -> list[str]:
+        text, starts = self._text(path)
+        out = []
+        for ln in range(first, min(last, first + FRAME_LINES - 1, len(starts) - 1) + 1):
+            end = starts[ln + 1] if ln + 1 < len(starts) else len(text)
+            out.append(text[starts[ln] : end].rstrip("\r\n"))
+        return out
+
+
+def _include_chains(result: CheckResult) -> dict[str, tuple[tuple[str, int], ...]]:
+    """The first include chain that reaches each file (geometry findings carry none)."""
+    chains: dict[str, tuple[tuple[str, int], ...]] = {r: () for r in result.roots}
+    queue = list(result.roots)
+    while queue:
+        path = queue.pop(0)
+        parse = result.parses.get(path)
+        if parse is None:
+            continue
+        base = os.path.dirname(path)
+        for node in parse.entities():
+            if node.words[0] != "i" or len(node.words) < 2 or node.words[1].startswith("/"):
+                continue
+            target = norm(os.path.join(base, node.words[1].replace("\\", "/")))
+            if target not in chains and target in result.parses:
+                chains[target] = chains[path] + ((path, node.start),)
+                queue.append(target)
+    return chains
+
+
+def lint_component(
+    inputs: list[str],
+    overlays: dict[str, str],
+    resolver: Resolver,
+    *,
+    geometry: bool = True,
+) -> ComponentResult:
+    """Check `inputs` together (one `check_files` call) and turn the result into findings."""
+    loader = LintLoader(overlays, lambda p: resolver.for_file(p).dialect())
+    result = check_files(inputs, loader=loader)
+    raw: list[Diagnostic] = list(result.diagnostics)
+    run_geometry = geometry and geometry_available()
+    if run_geometry and result.primitives:
+        chains = _include_chains(result)
+        for d in _geometry.check_primitives(result.primitives):  # type: ignore[union-attr]
+            if not d.chain and chains.get(d.path):
+                d.chain = chains[d.path]
+            raw.append(d)
+    geo = geometry_codes()
+    codes = sorted(load_rules())
+
+    def active(settings: Settings) -> Callable[[str], bool]:
+        return lambda sel: any(
+            c.startswith(sel) and settings.enabled(c) and (run_geometry or c not in geo)
+            for c in codes
+        )
+
+    sups: dict[str, suppress.FileSuppressions] = {}
+    for path, parse in result.parses.items():
+        sups[path] = suppress.scan(parse, path)
+    kept: list[tuple[Diagnostic, Severity]] = []
+
+    def consider(d: Diagnostic, settings: Settings) -> None:
+        if not settings.enabled(d.code):
+            return
+        fs = sups.get(d.path)
+        if fs is not None and fs.silences(d):
+            return
+        kept.append((d, settings.severity_for(d.code, d.effective_severity)))
+
+    for d in raw:
+        consider(d, resolver.for_file(d.path))
+    for path, fs in sups.items():
+        settings = resolver.for_file(path)
+        for d in [*fs.problems, *suppress.unused(fs, active(settings))]:
+            consider(d, settings)
+
+    pos = _Positions(result, loader)
+    findings = [_finding(d, sev, pos) for d, sev in kept]
+    findings.sort(key=Finding.sort_key)
+    deps = {p: content_hash(p, overlays) for p in sorted(loader.touched | set(result.parses))}
+    return ComponentResult(findings, deps, sorted(result.parses))
+
+
+def _finding(d: Diagnostic, severity: Severity, pos: _Positions) -> Finding:
+    line, col = pos.at(d.path, d.start)
+    end_line, end_col = pos.at(d.path, max(d.end, d.start))
+    related = []
+    for r in d.related:
+        rl, rc = pos.at(r.path, r.start)
+        el, ec = pos.at(r.path, r.end)
+        related.append(Location(r.path, rl, rc, el, ec, r.message))
+    chain = [(p, pos.at(p, off)[0]) for p, off in d.chain]
+    fix = None
+    if d.fix is not None:
+        edits = [(e.start, e.end, e.new_text) for e in d.fix.edits]
+        positions = [(*pos.at(d.path, e.start), *pos.at(d.path, e.end)) for e in d.fix.edits]
+        fix = FindingFix(d.fix.title, d.fix.safe, edits, positions)
+    return Finding(
+        d.path, d.start, d.end, line, col, end_line, end_col, d.code, d.rule.name,
+        int(severity), d.message, related, chain, fix, pos.lines(d.path, line, end_line),
+    )  # fmt: skip

@@ -1,0 +1,341 @@
+"""Collect the inputs, split them into include-connected components, lint them (in parallel and
+through the cache) and merge the results in a deterministic order.
+
+Components are found from a cheap scan of `i` lines that may over-approximate (a commented
+`i` line joins two components, which only costs parallelism) but never misses an include, so
+a fragment is always checked in its includers' context, whatever the job count.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import sys
+import tempfile
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path, PurePosixPath
+
+from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Overrides, Resolver, glob_match
+from mgfe_lsp.lint.engine import ComponentResult, Finding, content_hash, lint_component
+from mgfe_lsp.semantics.checker import sniff_mascot
+from mgfe_lsp.semantics.loader import norm
+from mgfe_lsp.syntax.parser import parse
+
+SUFFIXES = (".mgf", ".mgfe")
+#: `i file` at the start of a logical line; continuations are joined before matching.
+_INCLUDE = re.compile(r"^[ \t\f\v]*i[ \t\f\v]+([^ \t\f\v\r\n]+)", re.M)
+_CONTINUATION = re.compile(r"\\(?:\r\n|\r|\n)")
+
+
+def package_version() -> str:
+    try:
+        return version("mgfe")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0+unknown"
+
+
+# ------------------------------------------------------------------ collecting inputs
+@dataclass
+class Inputs:
+    files: list[str] = field(default_factory=list)  # absolute posix paths, sorted
+    overlays: dict[str, str] = field(default_factory=dict)
+    skipped: list[tuple[str, str]] = field(default_factory=list)  # (path, reason)
+    missing: list[str] = field(default_factory=list)
+
+
+def _excluded(path: str, resolver: Resolver) -> bool:
+    """Config excludes are relative to their file's directory, command-line ones to the cwd."""
+    settings = resolver.for_file(path)
+    if any(glob_match(p, settings.rel) for p in settings.file.exclude):
+        return True
+    cwd_rel = _relative(path, norm(os.getcwd()))
+    return any(glob_match(p, cwd_rel) for p in settings.cli.exclude)
+
+
+def _included(path: str, resolver: Resolver) -> bool:
+    settings = resolver.for_file(path)
+    patterns = settings.cli.include if settings.cli.include is not None else settings.file.include
+    return any(glob_match(p, settings.rel) for p in patterns)
+
+
+def _relative(path: str, base: str) -> str:
+    try:
+        return PurePosixPath(path).relative_to(base).as_posix()
+    except ValueError:
+        return path
+
+
+def is_mascot(path: str, text: str | None = None) -> bool:
+    """A `.mgf` that is a Mascot Generic Format peak list (proteomics), not a scene."""
+    if not path.lower().endswith(".mgf"):
+        return False
+    if text is None:
+        try:
+            with open(path, "rb") as f:
+                head: str | bytes = f.read(4096)
+        except OSError:
+            return False
+    else:
+        head = text[:4096]
+    return sniff_mascot(parse(head, path=path))
+
+
+def collect(
+    paths: Iterable[str],
+    resolver: Resolver,
+    *,
+    stdin_text: str | None = None,
+    stdin_filename: str | None = None,
+) -> Inputs:
+    out = Inputs()
+    found: set[str] = set()
+    for raw in paths:
+        if raw == "-":
+            name = norm(stdin_filename or "stdin.mgf")
+            text = stdin_text or ""
+            if is_mascot(name, text):
+                out.skipped.append((name, "Mascot Generic Format peak list, not a scene"))
+                continue
+            out.overlays[name] = text
+            found.add(name)
+            continue
+        p = norm(raw)
+        if os.path.isdir(p):
+            for f in _walk(p, resolver):
+                found.add(f)
+        elif os.path.isfile(p):
+            found.add(p)  # named explicitly: linted whatever its name and the excludes
+        else:
+            out.missing.append(raw)
+    for f in sorted(found):
+        if f not in out.overlays and is_mascot(f):
+            out.skipped.append((f, "Mascot Generic Format peak list, not a scene"))
+        else:
+            out.files.append(f)
+    return out
+
+
+def _walk(root: str, resolver: Resolver) -> Iterable[str]:
+    for dirpath, dirnames, filenames in os.walk(root):
+        base = Path(dirpath).as_posix()
+        dirnames[:] = sorted(
+            d for d in dirnames
+            if d not in DEFAULT_EXCLUDE and not _excluded(f"{base}/{d}", resolver)
+        )  # fmt: skip
+        for name in sorted(filenames):
+            path = f"{base}/{name}"
+            if _included(path, resolver) and not _excluded(path, resolver):
+                yield path
+
+
+# ------------------------------------------------------------------ components
+def include_refs(path: str, text: str) -> list[str]:
+    base = os.path.dirname(path)
+    joined = _CONTINUATION.sub(" ", text) if "\\" in text else text
+    return [norm(os.path.join(base, m.group(1).replace("\\", "/"))) for m in
+            _INCLUDE.finditer(joined)]  # fmt: skip
+
+
+def _read(path: str, overlays: dict[str, str]) -> str | None:
+    if path in overlays:
+        return overlays[path]
+    try:
+        return Path(path).read_bytes().decode("utf-8", "surrogateescape")
+    except OSError:
+        return None
+
+
+def components(files: list[str], overlays: dict[str, str]) -> list[list[str]]:
+    """Group the inputs so that files linked by includes (through any file) stay together."""
+    parent: dict[str, str] = {}
+
+    def find(x: str) -> str:
+        while parent.setdefault(x, x) != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    seen: set[str] = set()
+    queue = list(files)
+    while queue:
+        f = queue.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        find(f)
+        text = _read(f, overlays)
+        if text is None or os.path.isdir(f):
+            continue
+        for t in include_refs(f, text):
+            parent[find(t)] = find(f)
+            if t not in seen and (t in overlays or os.path.isfile(t)):
+                queue.append(t)
+    groups: dict[str, list[str]] = {}
+    for f in files:
+        groups.setdefault(find(f), []).append(f)
+    return sorted((sorted(g) for g in groups.values()), key=lambda g: g[0])
+
+
+# ------------------------------------------------------------------ cache
+class Cache:
+    """One JSON file per component, keyed on the inputs' content; valid while every file the
+    check touched (includes, IES and grid files too) and its settings are unchanged."""
+
+    def __init__(self, directory: str, salt: str) -> None:
+        self.dir = Path(directory) / package_version()
+        self.salt = salt
+
+    def key(self, inputs: list[str], overlays: dict[str, str]) -> str:
+        import hashlib
+
+        h = hashlib.blake2b(digest_size=16)
+        h.update(self.salt.encode())
+        for f in inputs:
+            h.update(f"\0{f}\0{content_hash(f, overlays)}".encode())
+        return h.hexdigest()
+
+    def get(
+        self, key: str, overlays: dict[str, str], fingerprint: Callable[[str], str]
+    ) -> ComponentResult | None:
+        try:
+            data = json.loads((self.dir / f"{key}.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        try:
+            for path, h in data["deps"].items():
+                if content_hash(path, overlays) != h:
+                    return None
+            for path, fp in data["settings"].items():
+                if fingerprint(path) != fp:
+                    return None
+            findings = [Finding.from_dict(f) for f in data["findings"]]
+        except (KeyError, TypeError, ValueError):
+            return None
+        return ComponentResult(findings, data["deps"], data["files"])
+
+    def put(self, key: str, result: ComponentResult, fingerprint: Callable[[str], str]) -> None:
+        data = {
+            "deps": result.deps,
+            "settings": {p: fingerprint(p) for p in result.files},
+            "files": result.files,
+            "findings": [f.to_dict() for f in result.findings],
+        }
+        try:
+            self.dir.mkdir(parents=True, exist_ok=True)
+            ignore = self.dir.parent / ".gitignore"
+            if not ignore.exists():
+                ignore.write_text("# created by mgfe-lint\n*\n", encoding="utf-8")
+            fd, tmp = tempfile.mkstemp(dir=self.dir, suffix=".tmp")
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                json.dump(data, f, separators=(",", ":"))
+            os.replace(tmp, self.dir / f"{key}.json")
+        except OSError:
+            pass  # a read-only tree still lints, just without the cache
+
+
+# ------------------------------------------------------------------ running
+@dataclass
+class RunOptions:
+    geometry: bool = True
+    jobs: int = 1
+    cache_dir: str | None = None
+    progress: bool = False
+
+
+@dataclass
+class RunResult:
+    findings: list[Finding]
+    files: list[str]  # every scene file checked (inputs and files reached through includes)
+    cached: int = 0
+
+
+def _work(
+    batch: list[list[str]],
+    overlays: dict[str, str],
+    params: tuple[str | None, bool, Overrides],
+    geometry: bool,
+) -> list[ComponentResult]:
+    resolver = Resolver(*params)
+    return [lint_component(c, overlays, resolver, geometry=geometry) for c in batch]
+
+
+def _batches(comps: list[list[str]], n: int) -> list[list[list[str]]]:
+    """Whole components spread over n workers, largest first (by bytes) to balance them."""
+
+    def size(c: list[str]) -> int:
+        return sum(os.path.getsize(f) if os.path.isfile(f) else 0 for f in c)
+
+    bins: list[tuple[int, list[list[str]]]] = [(0, []) for _ in range(n)]
+    for c in sorted(comps, key=size, reverse=True):
+        i = min(range(n), key=lambda k: bins[k][0])
+        bins[i] = (bins[i][0] + size(c), bins[i][1] + [c])
+    return [b for _, b in bins if b]
+
+
+def run(inputs: Inputs, resolver: Resolver, opts: RunOptions) -> RunResult:
+    comps = components(inputs.files, inputs.overlays)
+    results: dict[int, ComponentResult] = {}
+    cache = None
+    fp = lambda p: resolver.for_file(p).fingerprint()  # noqa: E731
+    keys: dict[int, str] = {}
+    if opts.cache_dir is not None:
+        cache = Cache(opts.cache_dir, f"geometry={opts.geometry}")
+        for i, c in enumerate(comps):
+            keys[i] = cache.key(c, inputs.overlays)
+            hit = cache.get(keys[i], inputs.overlays, fp)
+            if hit is not None:
+                results[i] = hit
+    cached = len(results)
+    todo = [i for i in range(len(comps)) if i not in results]
+    progress = _Progress(len(todo)) if opts.progress and todo else None
+    if opts.jobs > 1 and len(todo) > 1:
+        index = {tuple(comps[i]): i for i in todo}
+        batches = _batches([comps[i] for i in todo], opts.jobs)
+        with ProcessPoolExecutor(max_workers=len(batches)) as pool:
+            futures = [pool.submit(_work, b, inputs.overlays, resolver.params(), opts.geometry)
+                       for b in batches]  # fmt: skip
+            for b, fut in zip(batches, futures, strict=True):
+                for c, res in zip(b, fut.result(), strict=True):
+                    results[index[tuple(c)]] = res
+                    if progress:
+                        progress.step()
+    else:
+        for i in todo:
+            results[i] = lint_component(comps[i], inputs.overlays, resolver,
+                                        geometry=opts.geometry)  # fmt: skip
+            if progress:
+                progress.step()
+    if progress:
+        progress.done()
+    if cache is not None:
+        for i in todo:
+            cache.put(keys[i], results[i], fp)
+    findings: dict[tuple, Finding] = {}
+    files: set[str] = set()
+    for res in results.values():
+        files.update(res.files)
+        for f in res.findings:
+            findings.setdefault(f.sort_key(), f)
+    return RunResult(sorted(findings.values(), key=Finding.sort_key), sorted(files), cached)
+
+
+class _Progress:
+    """A one-line bar on stderr (only used when stderr is a terminal and not in CI)."""
+
+    def __init__(self, total: int) -> None:
+        self.total, self.n = total, 0
+
+    def step(self) -> None:
+        self.n += 1
+        width = 30
+        filled = width * self.n // self.total
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.n}/{self.total}")
+        sys.stderr.flush()
+
+    def done(self) -> None:
+        sys.stderr.write("\r" + " " * 50 + "\r")
+        sys.stderr.flush()

@@ -1,0 +1,143 @@
+"""Suppression comments: `# mgfe: ignore[CODES]` (next entity) and `# mgfe: ignore-file[CODES]`.
+
+MGF has no end-of-line comments, so an `ignore` comment is its own line directly before the
+entity it silences; it covers the whole logical entity, every physical line of a `\\`-continued
+one (a suppression anchored on one physical line only is a classic linter trap). Several
+suppression comments may be stacked before one entity.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix
+from mgfe_lsp.lint import rules as LR
+from mgfe_lsp.lint.catalogue import load_rules
+from mgfe_lsp.syntax.tree import Kind, ParseResult
+
+_DIRECTIVE = re.compile(r"#[ \t]+mgfe:[ \t]*")
+_FORM = re.compile(r"(?P<kind>ignore-file|ignore)\[(?P<codes>[^\]\r\n]*)\]")
+_TOKEN = re.compile(r"[^\s,]+")
+#: Directives other tools own (the formatter's `# mgfe: fmt: off`).
+_FOREIGN = ("fmt:",)
+
+
+@dataclass
+class Token:
+    code: str
+    start: int
+    end: int
+    used: bool = False
+
+
+@dataclass
+class Suppression:
+    kind: str  # "ignore" or "ignore-file"
+    node_start: int
+    node_end: int
+    codes_start: int  # the text between the brackets
+    codes_end: int
+    tokens: list[Token]
+    #: The entity an `ignore` covers (None: not directly before an entity).
+    target: tuple[int, int] | None = None
+
+
+@dataclass
+class FileSuppressions:
+    path: str
+    items: list[Suppression] = field(default_factory=list)
+    problems: list[Diagnostic] = field(default_factory=list)
+
+    def silences(self, d: Diagnostic) -> bool:
+        """True (and marks the matching codes used) when a suppression covers `d`."""
+        hit = False
+        for s in self.items:
+            if s.kind == "ignore":
+                if s.target is None or not s.target[0] <= d.start < s.target[1]:
+                    continue
+            for t in s.tokens:
+                if d.code.startswith(t.code):
+                    t.used = True
+                    hit = True
+        return hit
+
+
+def scan(parse: ParseResult, path: str) -> FileSuppressions:
+    """Find the suppression comments of one file (and report malformed ones)."""
+    known = load_rules()
+    out = FileSuppressions(path)
+    nodes = parse.nodes
+    pending: list[Suppression] = []
+    for node in nodes:
+        if node.kind is Kind.COMMENT:
+            m = _DIRECTIVE.match(node.text)
+            if m is None:
+                pending = []  # another comment in between: no longer "directly before"
+                continue
+            rest_at = m.end()
+            rest = node.text[rest_at:]
+            if rest.startswith(_FOREIGN):
+                continue
+            f = _FORM.match(rest)
+            if f is None:
+                end = node.start + len(node.text.rstrip("\r\n"))
+                out.problems.append(Diagnostic(
+                    LR.MALFORMED_SUPPRESSION, "not a suppression: write `# mgfe: ignore[CODE]` "
+                    "or `# mgfe: ignore-file[CODE]`", node.start, end, path))  # fmt: skip
+                continue
+            cs = node.start + rest_at + f.start("codes")
+            tokens = []
+            for t in _TOKEN.finditer(f.group("codes")):
+                code = t.group().upper()
+                start, end = cs + t.start(), cs + t.end()
+                if not any(c.startswith(code) for c in known):
+                    out.problems.append(Diagnostic(
+                        LR.UNKNOWN_SUPPRESSION, f"`{t.group()}` is not a rule code or prefix",
+                        start, end, path))  # fmt: skip
+                    continue
+                tokens.append(Token(code, start, end))
+            if not f.group("codes").strip():
+                out.problems.append(Diagnostic(
+                    LR.MALFORMED_SUPPRESSION, "a suppression needs at least one code "
+                    "(blanket suppressions hide too much)", node.start + rest_at,
+                    node.start + rest_at + f.end(), path))  # fmt: skip
+            s = Suppression(f.group("kind"), node.start, node.end, cs, cs + len(f.group("codes")),
+                            tokens)  # fmt: skip
+            out.items.append(s)
+            if s.kind == "ignore":
+                pending.append(s)
+        elif node.kind in (Kind.ENTITY, Kind.ERROR):
+            for s in pending:
+                s.target = (node.start, node.end)
+            pending = []
+        elif pending:  # a blank line or block comment breaks "directly before"
+            pending = []
+    return out
+
+
+def unused(fs: FileSuppressions, active: Callable[[str], bool]) -> Iterable[Diagnostic]:
+    """MG801 for every code that silenced nothing although its rule ran on this file."""
+    for s in fs.items:
+        idle = [t for t in s.tokens if not t.used and active(t.code)]
+        if not idle:
+            continue
+        keep = [t for t in s.tokens if t.used or not active(t.code)]
+        for t in idle:
+            if s.kind == "ignore" and s.target is None:
+                msg = f"`{t.code}`: this suppression is not directly before an entity"
+                fix = Fix("remove the suppression comment", (Edit(s.node_start, s.node_end, ""),),
+                          safe=False)  # fmt: skip
+            else:
+                where = "in this file" if s.kind == "ignore-file" else "on the next entity"
+                msg = f"`{t.code}` silences nothing {where}"
+                if keep:
+                    others = [k for k in s.tokens if k is not t]
+                    fix = Fix(f"remove `{t.code}` from the suppression",
+                              (Edit(s.codes_start, s.codes_end,
+                                    ", ".join(k.code for k in others)),))  # fmt: skip
+                else:
+                    fix = Fix("remove the unused suppression comment",
+                              (Edit(s.node_start, s.node_end, ""),))  # fmt: skip
+            yield Diagnostic(LR.UNUSED_SUPPRESSION, msg, t.start, t.end, fs.path, fix=fix)
