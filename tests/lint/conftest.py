@@ -12,6 +12,7 @@ import pytest
 
 from mgfe_lsp.lint.cli import main
 
+
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption(
         "--update-goldens", action="store_true", default=False,
@@ -66,4 +67,3 @@ def tree(tmp_path: Path):
         return tmp_path
 
     return _tree
-

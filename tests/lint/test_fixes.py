@@ -7,10 +7,10 @@ import shutil
 import pytest
 from lintkit import CORPUS, TRIANGLE
 
+from mgfe_lsp.lint.config import Resolver
 from mgfe_lsp.lint.engine import FindingFix
 from mgfe_lsp.lint.fixes import apply_edits
 from mgfe_lsp.lint.runner import RunOptions, collect, run
-from mgfe_lsp.lint.config import Resolver
 from mgfe_lsp.syntax.parser import parse
 from mgfe_lsp.syntax.tree import Kind
 

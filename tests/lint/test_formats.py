@@ -5,13 +5,12 @@ from __future__ import annotations
 import json
 
 import pytest
+from lintkit import SARIF_SCHEMA, TRIANGLE
 
 from mgfe_lsp.diagnostics import RULES
 from mgfe_lsp.lint.report import GITHUB_CAP, gh_data, gh_property
 
-from lintkit import SARIF_SCHEMA, TRIANGLE
-
-#: `f a b d` uses an undefined vertex `d` on line 8, columns 7-8 (1-based, end exclusive).
+#: `f a b d` uses an undefined vertex `d` on line 7, columns 7-8 (1-based, end exclusive).
 SCENE = TRIANGLE.replace("f a b c", "f a b d")
 
 
