@@ -338,14 +338,11 @@ def _explain(code: str) -> int:
 def _show_settings(paths: list[str], args: argparse.Namespace, resolver: Resolver,
                    cwd: str) -> int:  # fmt: skip
     first = paths[0]
-    if first == "-":
-        target = norm(args.stdin_filename or "stdin.mgf")
-    else:
-        target = norm(first)
-        if os.path.isdir(target):
-            target = target.rstrip("/") + "/__any__.mgf"
+    shown_path = norm(args.stdin_filename or "stdin.mgf") if first == "-" else norm(first)
+    # For a directory: the settings of a scene directly inside it.
+    target = f"{shown_path}/scene.mgf" if os.path.isdir(shown_path) else shown_path
     settings = resolver.for_file(target).as_dict()
-    shown = {"file": report.display_path(target, cwd), **settings}
+    shown = {"file": report.display_path(shown_path, cwd) or ".", **settings}
     shown["fail-on"] = Severity.parse(shown["fail-on"]).label
     shown["config"] = report.display_path(shown["config"], cwd) if shown["config"] else None
     print(json.dumps(shown, indent=2))

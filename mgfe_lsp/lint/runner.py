@@ -38,6 +38,22 @@ def package_version() -> str:
         return "0+unknown"
 
 
+def code_fingerprint() -> str:
+    """Version plus the size and mtime of every module and grammar file of the package, so a
+    development checkout never reuses results computed by different code."""
+    import hashlib
+
+    pkg = Path(__file__).resolve().parents[1]
+    h = hashlib.blake2b(package_version().encode(), digest_size=12)
+    for p in sorted((*pkg.rglob("*.py"), *pkg.rglob("*.lark"), *pkg.parent.glob("grammar/*"))):
+        try:
+            st = p.stat()
+        except OSError:
+            continue
+        h.update(f"{p.relative_to(pkg.parent).as_posix()}:{st.st_size}:{st.st_mtime_ns};".encode())
+    return h.hexdigest()
+
+
 # ------------------------------------------------------------------ collecting inputs
 @dataclass
 class Inputs:
@@ -187,7 +203,7 @@ class Cache:
 
     def __init__(self, directory: str, salt: str) -> None:
         self.dir = Path(directory) / package_version()
-        self.salt = salt
+        self.salt = f"{salt};{code_fingerprint()}"
 
     def key(self, inputs: list[str], overlays: dict[str, str]) -> str:
         import hashlib
