@@ -12,7 +12,7 @@ of their includers (so names an includer defines resolve), files nothing include
 
 from __future__ import annotations
 
-import math
+import itertools
 import os
 import re
 from collections.abc import Callable, Iterable
@@ -502,13 +502,14 @@ class Checker:
         fr = _Frame("xf", self.path, start, end, world=self.world, mirrored=self.mirrored,
                     is_array=xf.is_array)  # fmt: skip
         self.frames.append(fr)
-        world = [(outer @ inner, oi + ii) for outer, oi in self.world for inner, ii in xf.instances]
-        if len(world) > self.max_instances:
+        total = len(self.world) * len(xf.instances)
+        pairs = itertools.islice(itertools.product(self.world, xf.instances), self.max_instances)
+        world = [(outer @ inner, oi + ii) for (outer, oi), (inner, ii) in pairs]
+        if total > self.max_instances:
             if not self._truncated:
-                self.report(ARRAY_EXPLOSION, f"nested arrays make {len(world)} instances; "
+                self.report(ARRAY_EXPLOSION, f"nested arrays make {total} instances; "
                             f"mgfe expands the first {self.max_instances}", start, end)
                 self._truncated = True
-            world = world[: self.max_instances]
         self.world = world
         self.mirrored = self.mirrored != xf.mirrored
 

@@ -8,6 +8,7 @@ instance k applying its group k times; the last `-a` on a line varies fastest.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -173,12 +174,8 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
 
 
 def _indices(counts: list[int], cap: int) -> list[tuple[int, ...]]:
-    out: list[tuple[int, ...]] = [()]
-    for c in counts:
-        out = [t + (k,) for t in out for k in range(c)]
-        if len(out) > cap:
-            out = out[:cap]
-    return out
+    """Instance indices, last array fastest, never more than `cap` (lazily: no explosion)."""
+    return list(itertools.islice(itertools.product(*(range(c) for c in counts)), cap))
 
 
 def is_mirroring(m: np.ndarray) -> bool:
