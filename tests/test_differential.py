@@ -1,0 +1,105 @@
+"""Differential test: our accept/reject verdict against Radiance's own `mgf2rad` (pyradiance).
+
+Runs on every verdict case and every `.mgf` file of both corpora. Every difference is either a
+bug or one of the deliberate, spec-based differences documented here (docs/differential.md
+gives the prose). "Reject" for us means at least one error-severity diagnostic.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+from oracle import REPO_ROOT, VERDICTS_TSV, mgf2rad_verdict, radiance_bin, verdict_cases
+
+from mgfe_lsp.diagnostics import Severity
+from mgfe_lsp.semantics.checker import check_files
+
+if radiance_bin("mgf2rad") is None:
+    pytest.skip("pyradiance (Radiance's mgf2rad) is not installed", allow_module_level=True)
+
+#: Error codes we report on input that mgf2rad accepts, and why (the spec or a clear error
+#: where mgflib crashes, hangs or silently loses data).
+DELIBERATE: dict[str, str] = {
+    "MG101": "unknown entities lose what the line meant; mgflib only warns",
+    "MG103": "a line of numbers without its keyword (mgflib ignores it as an unknown entity)",
+    "MG102": "`#text` is not a comment (mgflib warns and ignores it); ours is a warning too",
+    "MG105": "`-a` counts must be integers (the spec); mgflib reads them with atoi",
+    "MG104": "`xf -a` without a count crashes mgflib",
+    "MG106": "illegal names",
+    "MG107": "an unterminated block comment",
+    "MG109": "MGFE entities in an MGF file are unknown to mgflib",
+    "MG112": "a NUL byte silently truncates the line in mgflib",
+    "MG201": "references broken by a truncated or swallowed line",
+    "MG205": "a close made unmatched by an earlier broken line",
+    "MG208": "self-template of an undefined name (uninitialised in mgflib)",
+    "MG302": "`-a N` needs a positive integer (the spec)",
+    "MG317": "degenerate primitives mgf2rad writes without checking (mgflib rejects them)",
+    "MG402": "absolute include paths (the spec forbids them)",
+    "MG403": "an unbalanced include (mgflib hangs)",
+    "MG404": "include cycles (mgflib crashes)",
+    "MG303": "more than 8 array dimensions",
+}
+#: Inputs mgf2rad rejects that we accept, and why.
+ACCEPTED_BY_US: dict[str, str] = {
+    "cspec 550 560 1 0": "mgflib's ȳ pairing bug rejects a valid spectrum (we warn, MG314)",
+    "crlf_continuation.mgf": "we join `\\` + CRLF as the spec says (mgflib does not; we warn, "
+    "MG703)",
+}
+
+
+def _our_errors(path: Path) -> set[str]:
+    r = check_files([path])
+    return {d.code for d in r.diagnostics if d.effective_severity >= Severity.ERROR}
+
+
+def _compare(label: str, path: Path) -> str | None:
+    theirs = mgf2rad_verdict(path)
+    ours = _our_errors(path)
+    if not theirs.ok and not ours:
+        if label in ACCEPTED_BY_US:
+            return None
+        return f"{label}: mgf2rad rejects ({theirs.stderr.strip()[:120]}) but we report no error"
+    if theirs.ok and ours:
+        undocumented = ours - set(DELIBERATE)
+        if undocumented:
+            return f"{label}: mgf2rad accepts but we report {sorted(undocumented)}"
+    return None
+
+
+def _corpus_files() -> list[Path]:
+    files = sorted((REPO_ROOT / "corpus").rglob("*.mgf"))
+    real = REPO_ROOT.parent / "shared" / "corpus" / "real"
+    if real.is_dir():
+        files += sorted(real.glob("*.mgf"))
+    return files
+
+
+def test_corpus_files_agree_with_mgf2rad() -> None:
+    files = [f for f in _corpus_files() if "inc" not in f.parent.name]
+    with ThreadPoolExecutor(2) as pool:
+        problems = [p for p in pool.map(lambda f: _compare(f.name, f), files) if p]
+    assert not problems, "\n".join(problems)
+
+
+@pytest.mark.skipif(not VERDICTS_TSV.is_file(), reason="verdict table not present")
+def test_verdict_cases_agree_with_mgf2rad(tmp_path: Path) -> None:
+    jobs = []
+    for i, (case, _code, text) in enumerate(verdict_cases()):
+        d = tmp_path / f"c{i}"
+        d.mkdir()
+        (d / "case.mgf").write_text(text)
+        jobs.append((case, d / "case.mgf"))
+    with ThreadPoolExecutor(2) as pool:
+        problems = [p for p in pool.map(lambda j: _compare(*j), jobs) if p]
+    assert not problems, "\n".join(problems)
+
+
+def test_documented_differences_are_real(tmp_path: Path) -> None:
+    """Each entry of ACCEPTED_BY_US still is a difference (or it should be removed)."""
+    for case, _why in ACCEPTED_BY_US.items():
+        text = dict((c, t) for c, _k, t in verdict_cases())[case]
+        p = tmp_path / "case.mgf"
+        p.write_text(text)
+        assert not mgf2rad_verdict(p).ok and not _our_errors(p)
