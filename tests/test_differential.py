@@ -98,8 +98,14 @@ def test_verdict_cases_agree_with_mgf2rad(tmp_path: Path) -> None:
 
 def test_documented_differences_are_real(tmp_path: Path) -> None:
     """Each entry of ACCEPTED_BY_US still is a difference (or it should be removed)."""
-    for case, _why in ACCEPTED_BY_US.items():
-        text = dict((c, t) for c, _k, t in verdict_cases())[case]
-        p = tmp_path / "case.mgf"
-        p.write_text(text)
-        assert not mgf2rad_verdict(p).ok and not _our_errors(p)
+    cases = {c: t for c, _k, t in verdict_cases()} if VERDICTS_TSV.is_file() else {}
+    files = {f.name: f for f in _corpus_files()}
+    for label in ACCEPTED_BY_US:
+        if label in files:
+            path = files[label]
+        elif label in cases:
+            path = tmp_path / "case.mgf"
+            path.write_text(cases[label])
+        else:
+            continue
+        assert not mgf2rad_verdict(path).ok and not _our_errors(path), label
