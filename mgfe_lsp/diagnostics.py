@@ -2,7 +2,7 @@
 
 A `Rule` is declared next to the code that checks it (ruff style), with a stable code, a
 kebab-case name, a default severity and its documentation. Declaring a rule registers it in
-`RULES`; `docs/rules.md` is generated from that registry (`python -m mgfe_lsp.catalogue`).
+`RULES`; `docs/rules.md` is generated from that registry (`python -m mgfe_lsp.lint.catalogue`).
 """
 
 from __future__ import annotations

@@ -12,12 +12,13 @@ def synthetic_scene(lines: int = 100_000, seed: int = 1) -> str:
     quad = 0
     while len(out) < lines:
         names = []
-        x0, y0 = rng.uniform(-50, 50), rng.uniform(-50, 50)
+        # One height per quad keeps every face planar, as real scenes' faces are.
+        x0, y0, z0 = rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(0, 3)
         for k, (dx, dy) in enumerate(((0, 0), (1, 0), (1, 1), (0, 1))):
             name = f"v{quad}.{k}"
             names.append(name)
             out.append(f"v {name} =")
-            out.append(f"\tp {x0 + dx:.4f} {y0 + dy:.4f} {rng.uniform(0, 3):.3f}")
+            out.append(f"\tp {x0 + dx:.4f} {y0 + dy:.4f} {z0:.3f}")
         out.append("f " + " ".join(names))
         quad += 1
         if quad % 500 == 0:
