@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic
-from mgfe_lsp.geometry.checks import analyse, diag
+from mgfe_lsp.geometry.checks import TransformInfo, analyse, diag, lint_small_face
 from mgfe_lsp.geometry.confirm import DEFAULT_CACHE, ConfirmCache
 from mgfe_lsp.geometry.plan import Planned, plan
 from mgfe_lsp.geometry.shapes import Shape
@@ -24,17 +24,45 @@ from mgfe_lsp.semantics.scene import MaterialState, Primitive
 
 
 def _analyse_all(
-    prims: Iterable[Primitive], dialect_closed: bool | None
-) -> tuple[list[Primitive], list[tuple[int, Primitive, Shape]], list[Diagnostic]]:
+    prims: Iterable[Primitive],
+    dialect_closed: bool | None,
+    *,
+    checked: bool = False,
+    transforms: TransformInfo | None = None,
+) -> tuple[list[Primitive], list[tuple[int, Primitive, Shape]], list[Diagnostic], int]:
+    """Analyse every primitive; with `checked`, small convex faces skip the polygon analysis.
+
+    Returns the primitives, the (index, primitive, shape) of the meshable ones, the
+    diagnostics and the triangle count of the faces handled by the lint fast path.
+    """
     prim_list = list(prims)
+    transforms = transforms or TransformInfo()
     items: list[tuple[int, Primitive, Shape]] = []
     out: list[Diagnostic] = []
+    fast_triangles = 0
     for i, prim in enumerate(prim_list):
-        shape, found = analyse(prim, dialect_closed)
+        if checked and prim.keyword == "f":
+            tris = lint_small_face(prim, transforms, out)
+            if tris is not None:
+                fast_triangles += tris
+                continue
+        shape, found = analyse(prim, dialect_closed, checked=checked, transforms=transforms)
         out.extend(found)
         if shape is not None:
             items.append((i, prim, shape))
-    return prim_list, items, out
+    return prim_list, items, out, fast_triangles
+
+
+def _once_per_entity(diags: list[Diagnostic]) -> list[Diagnostic]:
+    """One diagnostic per entity and rule: array instances and repeated includes of one
+    entity share its range, and the same finding on each would only be noise."""
+    best: dict[tuple, Diagnostic] = {}
+    for d in diags:
+        key = (d.path, d.start, d.end, d.rule.code)
+        prev = best.get(key)
+        if prev is None or d.effective_severity > prev.effective_severity:
+            best[key] = d
+    return list(best.values())
 
 
 def check_primitives(
@@ -43,6 +71,7 @@ def check_primitives(
     dialect_closed: bool | None = None,
     tolerance: Tolerance | float | None = None,
     cache: ConfirmCache | None = None,
+    checked: bool = True,
 ) -> list[Diagnostic]:
     """Geometry diagnostics for a scene's primitives (analytic checks, plan, confirmation).
 
@@ -51,11 +80,19 @@ def check_primitives(
     deviation in world units) or None (1e-3 of the scene diagonal); it decides the planned
     resolution, which is checked against clamps, the triangle budget and the hard limit.
     Solids are confirmed watertight once per normalised shape through `cache`.
+
+    `checked` (the default, the lint path): the primitives come from the semantic checker,
+    which has already reported its own findings (see `checks.CHECKER_FACE_KINDS`); those
+    are left out, small convex faces skip the polygon analysis, and each finding is given
+    once per entity. `checked=False` runs every check (primitives built by hand).
     """
     tol = as_tolerance(tolerance)
     cache = DEFAULT_CACHE if cache is None else cache
-    _, items, out = _analyse_all(prims, dialect_closed)
-    _, planned_diags = plan(items, tol)
+    transforms = TransformInfo()
+    _, items, out, fixed = _analyse_all(
+        prims, dialect_closed, checked=checked, transforms=transforms
+    )
+    _, planned_diags = plan(items, tol, fixed_triangles=fixed, transforms=transforms)
     out.extend(planned_diags)
     for _, prim, shape in items:
         if not shape.solid:
@@ -64,6 +101,8 @@ def check_primitives(
         if not result.ok:
             assert result.rule is not None
             out.append(diag(result.rule, prim, f"{prim.keyword}: {result.reason}"))
+    if checked:
+        out = _once_per_entity(out)
     out.sort(key=Diagnostic.sort_key)
     return out
 
@@ -112,7 +151,7 @@ def mesh_scene(
     polyhedron written as faces comes out connected.
     """
     tol = as_tolerance(tolerance)
-    _, items, out = _analyse_all(prims, dialect_closed)
+    _, items, out, _ = _analyse_all(prims, dialect_closed)
     planned, plan_diags = plan(items, tol)
     out.extend(plan_diags)
 

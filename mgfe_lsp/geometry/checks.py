@@ -316,6 +316,9 @@ def _arity_ok(prim: Primitive) -> bool:
         "torus": (1, 2),
         "rectprism": (2, 0),
     }
+    if prim.keyword == "cyl":
+        # The checker records a cylinder as the cone it is: both radii, equal.
+        return nv == 2 and (nn == 1 or (nn == 2 and prim.numbers[0] == prim.numbers[1]))
     if prim.keyword in need:
         return (nv, nn) == need[prim.keyword]
     if prim.keyword == "prism":
@@ -331,7 +334,7 @@ def _finite(prim: Primitive) -> bool:
         vals.extend(v.point)
         if v.normal is not None:
             vals.extend(v.normal)
-    return all(math.isfinite(x) for x in vals) and bool(np.all(np.isfinite(prim.transform)))
+    return all(math.isfinite(x) for x in vals)
 
 
 def _ftiny(prim: Primitive, out: list[Diagnostic], what: str, x: float) -> None:
@@ -354,35 +357,70 @@ def _inward(prim: Primitive, out: list[Diagnostic], what: str) -> None:
     out.append(diag(INWARD_NORMALS, prim, f"negative {what}: the {prim.keyword} faces inward"))
 
 
+#: Polygon findings of `f`/`fh` that the semantic checker already reports for the same
+#: entity (MG320 degenerate-face: fewer than 3 distinct vertices, repeats, zero area;
+#: MG321 non-planar-face). The checker still hands such faces on, so the lint path
+#: (`checked=True`) leaves these out rather than report one problem twice.
+CHECKER_FACE_KINDS = frozenset({"repeated", "non-planar", "degenerate"})
+
+
+class TransformInfo:
+    """Per-call cache of what the checks need from a transform (shared by a context's prims).
+
+    Keyed by object identity: the checker hands every primitive of one `xf` context the same
+    matrix object; the value keeps it alive so an id is never reused within a call.
+    """
+
+    def __init__(self) -> None:
+        self._by_id: dict[int, tuple[np.ndarray, np.ndarray, bool, list[list[float]]]] = {}
+
+    def get(self, transform: np.ndarray) -> tuple[np.ndarray, bool, list[list[float]]]:
+        hit = self._by_id.get(id(transform))
+        if hit is None or hit[0] is not transform:
+            m = np.asarray(transform, dtype=np.float64)
+            finite = bool(np.all(np.isfinite(m)))
+            sv = np.linalg.svd(m[:3, :3], compute_uv=False) if finite else np.ones(3)
+            hit = (transform, sv, finite, m[:3].tolist())
+            self._by_id[id(transform)] = hit
+        return hit[1], hit[2], hit[3]
+
+
 def analyse(
-    prim: Primitive, dialect_closed: bool | None = None
+    prim: Primitive,
+    dialect_closed: bool | None = None,
+    *,
+    checked: bool = False,
+    transforms: TransformInfo | None = None,
 ) -> tuple[Shape | None, list[Diagnostic]]:
     """Check one primitive's parameters; return its canonical shape when it can be meshed.
 
     `dialect_closed` overrides `prim.closed` for cyl/cone (True: MGFE, closed solids;
     False: MGF, open tubes). `fullspace` and malformed arities (reported by the semantic
-    stage) give (None, []).
+    stage) give (None, []). `checked`: the primitive comes from the semantic checker, so the
+    face findings it already reports (`CHECKER_FACE_KINDS`) are left out.
     """
     out: list[Diagnostic] = []
     if not _arity_ok(prim):
         return None, out
-    if not _finite(prim):
+    sv, finite_xf, _ = (transforms or TransformInfo()).get(prim.transform)
+    if not finite_xf or not _finite(prim):
         out.append(diag(NON_FINITE, prim, f"{prim.keyword} has a NaN or infinite number"))
         return None, out
-    sv = np.linalg.svd(np.asarray(prim.transform, dtype=np.float64)[:3, :3], compute_uv=False)
     if sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
         out.append(diag(SINGULAR_TRANSFORM, prim, f"the transform flattens this {prim.keyword}"))
         return None, out
     for x in prim.numbers:
         if x != 0 and not (SIZE_RANGE[0] <= abs(x) <= SIZE_RANGE[1]):
             out.append(diag(SIZE_RANGE_RULE, prim, f"size {x:g} under- or overflows when squared"))
-    shape = _shape(prim, dialect_closed, out)
+    shape = _shape(prim, dialect_closed, out, checked)
     if shape is not None and not _precision(prim, shape, sv, out):
         shape = None
     return shape, out
 
 
-def _shape(prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic]) -> Shape | None:
+def _shape(
+    prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic], checked: bool = False
+) -> Shape | None:
     kw = prim.keyword
     pts = [np.asarray(v.point, dtype=np.float64) for v in prim.vertices]
     if kw == "sph":
@@ -523,6 +561,8 @@ def _shape(prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic]) 
     names = [v.name for v in prim.vertices]
     poly = analyse_polygon(names, np.array(pts), prim.holes if kw == "fh" else None)
     for kind, message in poly.issues:
+        if checked and not solid and kind in CHECKER_FACE_KINDS:
+            continue
         rule = _POLY_RULES[kind]
         sev = None
         if kind == "hole-direction":
@@ -554,6 +594,64 @@ def _precision(prim: Primitive, shape: Shape, sv: np.ndarray, out: list[Diagnost
     world = corners @ placement[:3, :3].T + placement[:3, 3]
     feature = min(shape.features) * float(sv[-1])
     coord = max(float(np.max(np.abs(world))), feature)
+    return _precision_ratio(prim, feature, coord, out)
+
+
+def lint_small_face(
+    prim: Primitive, transforms: TransformInfo, out: list[Diagnostic]
+) -> int | None:
+    """The lint-path checks of a checked triangle or strictly convex quad, in plain Python.
+
+    Such a face cannot self-intersect or have holes, and what else the polygon analysis
+    finds (repeats, planarity, zero area) the checker reports: only finiteness, the
+    transform and precision remain. Returns its triangle count, or None when the face needs
+    the full analysis (other sizes, holes, reflex corners, non-finite numbers).
+    """
+    vs = prim.vertices
+    k = len(vs)
+    if prim.holes or k not in (3, 4) or prim.keyword not in ("f", "fh"):
+        return None
+    sv, finite_xf, m = transforms.get(prim.transform)
+    if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
+        return None
+    pts = [v.point for v in vs]
+    if not all(math.isfinite(c) for p in pts for c in p) or any(v.normal for v in vs):
+        return None  # normals: the general path checks them for finiteness
+    edges = [
+        (b[0] - a[0], b[1] - a[1], b[2] - a[2]) for a, b in zip(pts, pts[1:] + pts[:1], strict=True)
+    ]
+    # Newell normal; every corner must turn the same way about it, clearly (strictly convex).
+    nx = ny = nz = 0.0
+    for a, b in zip(pts, pts[1:] + pts[:1], strict=True):
+        nx += (a[1] - b[1]) * (a[2] + b[2])
+        ny += (a[2] - b[2]) * (a[0] + b[0])
+        nz += (a[0] - b[0]) * (a[1] + b[1])
+    lengths = [math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) for e in edges]
+    size = max(lengths)
+    nlen = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if not size > 0 or nlen <= 1e-9 * size * size:
+        return None
+    for i in range(k):
+        a, b = edges[i - 1], edges[i]
+        turn = (
+            (a[1] * b[2] - a[2] * b[1]) * nx
+            + (a[2] * b[0] - a[0] * b[2]) * ny
+            + (a[0] * b[1] - a[1] * b[0]) * nz
+        )
+        if turn <= 1e-9 * nlen * size * size:
+            return None
+    coord = 0.0
+    for p in pts:
+        for row in m:
+            w = abs(row[0] * p[0] + row[1] * p[1] + row[2] * p[2] + row[3])
+            if w > coord:
+                coord = w
+    feature = min(lengths) * float(sv[-1])
+    _precision_ratio(prim, feature, max(coord, feature), out)
+    return k - 2
+
+
+def _precision_ratio(prim: Primitive, feature: float, coord: float, out: list[Diagnostic]) -> bool:
     ratio = feature / coord if coord > 0 else 1.0
     where = f"a {feature:.3g} feature at coordinates near {coord:.3g} (ratio {ratio:.1e})"
     if ratio < PRECISION_ERROR:

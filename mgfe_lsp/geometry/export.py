@@ -1,13 +1,15 @@
 """Export tessellated primitives to glTF/GLB, OBJ and PLY through trimesh.
 
-One mesh per material (glTF and OBJ keep the materials, with the `rd` colour as the base
-colour). glTF stores float32 positions, so each mesh is written relative to the centre of
-its bounds, and the node's (double-precision) transform carries the offset: a millimetre
-detail a kilometre away survives the round trip.
+One mesh per material (glTF and OBJ keep the materials, with the diffuse colour, `rd_xy`
+and `rd` converted to sRGB by colour-science, as the base colour). glTF stores float32
+positions, so each mesh is written relative to the centre of its bounds, and the node's
+(double-precision) transform carries the offset: a millimetre detail a kilometre away
+survives the round trip.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -16,31 +18,44 @@ import trimesh
 
 from mgfe_lsp.geometry.api import SceneMesh, mesh_scene
 from mgfe_lsp.geometry.tolerance import Tolerance
+from mgfe_lsp.semantics.checker import CheckResult
 from mgfe_lsp.semantics.scene import MaterialState, Primitive
 
 FORMATS = ("glb", "gltf", "obj", "ply")
 
 
-_XYZ_TO_RGB = np.array(
-    [[3.2406, -1.5372, -0.4986], [-0.9689, 1.8758, 0.0415], [0.0557, -0.2040, 1.0570]]
-)
-#: MGF's neutral is the equal-energy white (x = y = 1/3); scale the channels so it stays
-#: neutral on a D65 display (a von Kries-style white balance in RGB).
-_E_WHITE = _XYZ_TO_RGB @ np.array([1.0, 1.0, 1.0])
+def _colour():
+    """colour-science, imported on first use (it is slow to import and warns that SciPy,
+    which only its spectral features need, is missing)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import colour
+    return colour
 
 
 def srgb(material: MaterialState | None) -> tuple[int, int, int, int]:
-    """8-bit sRGB of the diffuse colour: CIE xyY with Y = rd, clipped into gamut."""
+    """8-bit sRGB of the diffuse colour: CIE xyY with x, y = `rd_xy` and Y = `rd`.
+
+    MGF colours are relative to the equal-energy white (x = y = 1/3), so they are adapted
+    from illuminant E to sRGB's D65 (Bradford): a neutral MGF grey stays neutral. Colours
+    outside the sRGB gamut are clipped.
+    """
     if material is None:
         return (200, 200, 200, 255)
     x, y = material.rd_xy
     big_y = min(max(material.rd, 0.0), 1.0)
     if y <= 0:
         return (0, 0, 0, 255)
-    xyz = np.array([x * big_y / y, big_y, (1 - x - y) * big_y / y])
-    lin = np.clip((_XYZ_TO_RGB @ xyz) / _E_WHITE, 0.0, 1.0)
-    enc = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055)
-    r, g, b = (int(round(255 * c)) for c in enc)
+    colour = _colour()
+    xyz = colour.xyY_to_XYZ(np.array([x, y, big_y]))
+    e_white = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["E"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        linear = colour.XYZ_to_sRGB(
+            xyz, e_white, chromatic_adaptation_transform="Bradford", apply_cctf_encoding=False
+        )
+    enc = colour.cctf_encoding(np.clip(linear, 0.0, 1.0), function="sRGB")
+    r, g, b = (int(round(255 * float(c))) for c in enc)
     return (r, g, b, 255)
 
 
@@ -72,18 +87,22 @@ def to_trimesh_scene(mesh: SceneMesh) -> trimesh.Scene:
 
 
 def export_primitives(
-    prims: Iterable[Primitive],
+    prims: CheckResult | Iterable[Primitive],
     path: str | Path,
     tolerance: Tolerance | float | None = None,
     *,
     dialect_closed: bool | None = None,
     file_type: str | None = None,
 ) -> SceneMesh:
-    """Tessellate `prims` and write them to `path`; returns the mesh (with diagnostics).
+    """Tessellate a scene and write it to `path`; returns the mesh (with diagnostics).
 
-    The format comes from `file_type` or the file suffix: glb, gltf, obj or ply. PLY has no
-    materials: the faces carry their material colour instead.
+    `prims` is a `check_files` result or its primitives: includes and arrays are already
+    expanded there (one primitive per instance) and every primitive carries its world
+    transform, which the mesh applies. The format comes from `file_type` or the file
+    suffix: glb, gltf, obj or ply. PLY has no materials: the faces carry their colour.
     """
+    if isinstance(prims, CheckResult):
+        prims = prims.primitives
     path = Path(path)
     kind = (file_type or path.suffix.lstrip(".")).lower()
     if kind not in FORMATS:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic, Rule, Severity
-from mgfe_lsp.geometry.checks import diag
+from mgfe_lsp.geometry.checks import TransformInfo, diag
 from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
 from mgfe_lsp.geometry.tessellate import Segments, predicted_triangles
 from mgfe_lsp.geometry.tolerance import (
@@ -76,11 +76,6 @@ class Planned:
     clamped: bool
 
 
-def _linear_scale(prim: Primitive) -> tuple[float, float]:
-    sv = np.linalg.svd(np.asarray(prim.transform, dtype=np.float64)[:3, :3], compute_uv=False)
-    return float(sv[0]), float(sv[-1])
-
-
 def world_bounds(prim: Primitive, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = shape.bounds()
     c = np.array(
@@ -117,12 +112,21 @@ def choose_segments(shape: Shape, eps: float, tol: Tolerance) -> tuple[Segments,
 
 
 def plan(
-    items: list[tuple[int, Primitive, Shape]], tol: Tolerance
+    items: list[tuple[int, Primitive, Shape]],
+    tol: Tolerance,
+    *,
+    fixed_triangles: int = 0,
+    transforms: TransformInfo | None = None,
 ) -> tuple[list[Planned], list[Diagnostic]]:
-    """Segment counts for every shape, honouring n_min/n_max, the budget and the hard limit."""
+    """Segment counts for every shape, honouring n_min/n_max, the budget and the hard limit.
+
+    `fixed_triangles` counts towards the budget and the hard limit: faces the lint path
+    checked without a `Shape` (their triangle count does not depend on the tolerance).
+    """
     out: list[Diagnostic] = []
     if not items:
         return [], out
+    transforms = transforms or TransformInfo()
     diagonal = 0.0
     if tol.mode == "relative":
         bounds = [world_bounds(p, s) for _, p, s in items]
@@ -131,7 +135,7 @@ def plan(
         diagonal = float(np.linalg.norm(hi - lo))
     base_eps = []
     for _, prim, shape in items:
-        smax, _ = _linear_scale(prim)
+        smax = float(transforms.get(prim.transform)[0][0])
         centre = None
         radius = 0.0
         if tol.mode == "pixels" and tol.eye is not None:
@@ -150,7 +154,7 @@ def plan(
 
     planned = run(1.0)
     total = sum(p.triangles for p in planned)
-    budget = min(tol.budget, HARD_TRIANGLE_LIMIT)
+    budget = max(min(tol.budget, HARD_TRIANGLE_LIMIT) - fixed_triangles, 1)
     if total > budget:
         # Bisect the common factor on a log scale: triangle counts only fall as it grows.
         lo_f, hi_f = 0.0, 40.0  # log2 of the factor
@@ -186,7 +190,7 @@ def plan(
                 )
             )
     kept: list[Planned] = []
-    running = 0
+    running = fixed_triangles
     refused = 0
     for p in planned:
         if p.triangles > HARD_TRIANGLE_LIMIT or running + p.triangles > HARD_TRIANGLE_LIMIT:

@@ -9,6 +9,7 @@ polygon and scaled to unit size, so the thresholds are relative and nothing unde
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import manifold3d as m3
@@ -27,8 +28,8 @@ class PolygonAnalysis:
 
     kinds: "repeated" (dropped consecutive duplicates), "degenerate" (zero area or a contour
     with fewer than 3 vertices), "self-intersecting", "holes" (a contour outside the outline,
-    nested or touching), "hole-direction" (a hole going the outline's way; reversed),
-    "non-planar" (out-of-plane / extent above PLANAR_WARN).
+    nested or touching, or a hole of zero area), "hole-direction" (a hole going the outline's
+    way; reversed), "non-planar" (out-of-plane / extent above PLANAR_WARN).
     """
 
     origin: np.ndarray  # (3,) centroid of the distinct points, local coordinates
@@ -43,6 +44,9 @@ class PolygonAnalysis:
     issues: list[tuple[str, str]] = field(default_factory=list)
     #: The distinct points exactly as written (local coordinates), for exact placement.
     local_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    #: A single strictly convex contour (set by the small-polygon fast path): a fan
+    #: triangulates it, no triangulator needed.
+    convex: bool = False
 
     @property
     def ok(self) -> bool:
@@ -175,12 +179,19 @@ def analyse_polygon(
     names: list[str],
     points: np.ndarray,
     holes: list[int] | None = None,
+    *,
+    fast: bool = True,
 ) -> PolygonAnalysis:
     """Identify vertices, split seams/holes into contours and test simplicity and planarity.
 
     `names`/`points` are the vertices as written; `holes` (for `fh`) gives the index where
-    each hole contour starts. The outline is CCW about the returned frame's z axis.
+    each hole contour starts. The outline is CCW about the returned frame's z axis. `fast`
+    lets triangles and convex quads take a plain-Python path with the same result.
     """
+    if fast and not holes and len(names) in (3, 4):
+        small = _small_polygon(names, points)
+        if small is not None:
+            return small
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     issues: list[tuple[str, str]] = []
     origin0 = pts.mean(axis=0)
@@ -269,8 +280,10 @@ def analyse_polygon(
                 areas[i] = -areas[i]
             else:
                 issues.append(("holes", "a seam joins a second region instead of a hole"))
-    if any(abs(a) <= AREA_EPS for a in areas):
-        issues.append(("degenerate", "a contour has zero area (collinear vertices)"))
+    if abs(areas[0]) <= AREA_EPS:
+        issues.append(("degenerate", "the outline has zero area (collinear vertices)"))
+    elif any(abs(a) <= AREA_EPS for a in areas[1:]):
+        issues.append(("holes", "a hole has zero area (collinear vertices)"))
 
     # Edges of all contours, with adjacency in contour order.
     p_list, q_list, owner = [], [], []
@@ -323,7 +336,96 @@ def analyse_polygon(
     )
 
 
-def triangulate(points2d: np.ndarray, contours: list[np.ndarray]) -> np.ndarray:
+def _small_polygon(names: list[str], points) -> PolygonAnalysis | None:
+    """`analyse_polygon` for a triangle or strictly convex quad, in plain Python.
+
+    numpy costs about 0.3 ms per call on 3-4 points, which dominated the checks of meshes
+    written as faces. Returns None for anything else (repeated or welded vertices, zero
+    area, a reflex or collinear corner), which then takes the general path; where it
+    answers, it gives the general path's result (tested on random polygons).
+    """
+    if len(set(names)) != len(names):
+        return None
+    pts = [(float(p[0]), float(p[1]), float(p[2])) for p in points]
+    k = len(pts)
+    ox = sum(p[0] for p in pts) / k
+    oy = sum(p[1] for p in pts) / k
+    oz = sum(p[2] for p in pts) / k
+    extent = max(math.sqrt((x - ox) ** 2 + (y - oy) ** 2 + (z - oz) ** 2) for x, y, z in pts)
+    if not extent > 0:
+        return None
+    u = [((x - ox) / extent, (y - oy) / extent, (z - oz) / extent) for x, y, z in pts]
+    for i in range(k):
+        for j in range(i + 1, k):
+            a, b = u[i], u[j]
+            if max(abs(a[0] - b[0]), abs(a[1] - b[1]), abs(a[2] - b[2])) <= WELD_EPS:
+                return None
+    nx = ny = nz = 0.0
+    for i in range(k):
+        a, b = u[i], u[(i + 1) % k]
+        nx += a[1] * b[2] - a[2] * b[1]
+        ny += a[2] * b[0] - a[0] * b[2]
+        nz += a[0] * b[1] - a[1] * b[0]
+    nlen = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if nlen <= 2 * AREA_EPS:
+        return None
+    z = (nx / nlen, ny / nlen, nz / nlen)
+    e = (u[1][0] - u[0][0], u[1][1] - u[0][1], u[1][2] - u[0][2])
+    d = e[0] * z[0] + e[1] * z[1] + e[2] * z[2]
+    x = (e[0] - d * z[0], e[1] - d * z[1], e[2] - d * z[2])
+    xl = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+    if xl < 1e-9:
+        return None  # the general path picks another axis
+    x = (x[0] / xl, x[1] / xl, x[2] / xl)
+    y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
+    fp = [
+        (
+            p[0] * x[0] + p[1] * x[1] + p[2] * x[2],
+            p[0] * y[0] + p[1] * y[1] + p[2] * y[2],
+            p[0] * z[0] + p[1] * z[1] + p[2] * z[2],
+        )
+        for p in u
+    ]
+    area = 0.0
+    for i in range(k):
+        area += fp[i][0] * fp[(i + 1) % k][1] - fp[(i + 1) % k][0] * fp[i][1]
+    area *= 0.5
+    if area <= AREA_EPS:
+        return None
+    # Strict convexity: every corner turns left by more than the crossing threshold, so
+    # no edge can cross or touch another (and no vertex is collinear with its neighbours).
+    edges = [(fp[(i + 1) % k][0] - fp[i][0], fp[(i + 1) % k][1] - fp[i][1]) for i in range(k)]
+    for i in range(k):
+        a, b = edges[i - 1], edges[i]
+        if a[0] * b[1] - a[1] * b[0] <= CROSS_EPS:
+            return None
+    planarity = max(abs(p[2]) for p in fp)
+    issues: list[tuple[str, str]] = []
+    if planarity > PLANAR_WARN:
+        issues.append(
+            ("non-planar", f"vertices leave the plane by {planarity:.3g} of the polygon size")
+        )
+    min_edge = min(math.sqrt(a * a + b * b) for a, b in edges) * extent
+    frame = np.array(fp) * extent
+    return PolygonAnalysis(
+        origin=np.array([ox, oy, oz]),
+        axes=np.array([x, y, z]),
+        extent=extent,
+        points=frame,
+        names=list(names),
+        contours=[np.arange(k, dtype=np.int64)],
+        area=area * extent * extent,
+        planarity=planarity,
+        min_edge=min_edge,
+        issues=issues,
+        local_points=np.array(pts),
+        convex=True,
+    )
+
+
+def triangulate(
+    points2d: np.ndarray, contours: list[np.ndarray], convex: bool = False
+) -> np.ndarray:
     """Triangles (CCW) over the outline minus the holes, indexing `points2d`.
 
     Uses manifold3d's triangulator, which keeps every input vertex (collinear ones too), so
@@ -331,6 +433,9 @@ def triangulate(points2d: np.ndarray, contours: list[np.ndarray]) -> np.ndarray:
     """
     if len(contours) == 1 and len(contours[0]) == 3:
         return contours[0].reshape(1, 3).copy()
+    if convex and len(contours) == 1:
+        c = contours[0]
+        return np.stack([np.full(len(c) - 2, c[0]), c[1:-1], c[2:]], axis=1).astype(np.int64)
     polys = [np.ascontiguousarray(points2d[c], dtype=np.float64) for c in contours]
     tris = np.asarray(m3.triangulate(polys), dtype=np.int64).reshape(-1, 3)
     lookup = np.concatenate(contours)

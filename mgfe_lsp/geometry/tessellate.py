@@ -207,7 +207,7 @@ def _cap(shape: Shape) -> np.ndarray:
     poly = shape.poly
     assert poly is not None
     xy = poly.points[:, :2] / (poly.extent if poly.extent > 0 else 1.0)
-    return triangulate(xy, poly.contours)
+    return triangulate(xy, poly.contours, poly.convex)
 
 
 def face(shape: Shape, local: bool = False) -> Mesh:

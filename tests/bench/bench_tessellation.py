@@ -8,6 +8,10 @@ the manifold3d validation time. mgflib's scheme (5 divisions per quarter circle:
 segments around, 10 sphere bands, 20 x 20 for the torus) is the same construction at a
 fixed count, so it is measured with the same code. Prints a table and writes
 docs/tess-error-vs-cost.png. Timings are medians; read them as ratios.
+
+It then prints, for every scene of corpus/valid and of the shared real-world corpus, our
+triangle count at 0.5 px in a 256 x 256 thumbnail against mgflib's fixed count
+(`thumbnail_counts`).
 """
 
 from __future__ import annotations
@@ -32,11 +36,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 from geomkit import cone, cyl, sph, torus  # noqa: E402
 
 from mgfe_lsp.geometry import Tolerance, mesh_scene  # noqa: E402
+from mgfe_lsp.geometry.api import _analyse_all  # noqa: E402
+from mgfe_lsp.geometry.plan import plan, world_bounds  # noqa: E402
 from mgfe_lsp.geometry.tolerance import (  # noqa: E402
     circle_error,
     sphere_error,
     torus_error,
 )
+from mgfe_lsp.semantics.checker import CheckResult, check_files  # noqa: E402
+from mgfe_lsp.semantics.scene import Primitive  # noqa: E402
 
 MGFLIB_N = 20  # 4 * MG_NQCD
 REL_TOLS = [3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5]
@@ -159,6 +167,91 @@ def mixed_scene() -> None:
     )
 
 
+THUMB_PX = 256
+THUMB_ERR_PX = 0.5
+DEFAULT_VFOV = 45.0
+
+
+def mgflib_triangles(p: Primitive) -> int:
+    """Triangles mgflib's fallbacks make for one primitive (mgf-reference §6.3, N = 5).
+
+    A closed MGFE `cyl`/`cone` counts as its flattened MGF: the tube plus a 20-triangle
+    disc `ring` on each end with a non-zero radius; a `rectprism` as its six quads.
+    """
+    q = MGFLIB_N  # 4N steps around every circle
+    kw = p.keyword
+    if kw == "sph":
+        return 2 * q + (2 * 5 - 2) * 2 * q  # two pole fans, 2N - 2 bands of quads
+    if kw in ("cyl", "cone"):
+        radii = [p.numbers[0], p.numbers[-1]]
+        tube = q if 0.0 in radii else 2 * q
+        caps = sum(q for r in radii if r != 0) if p.closed else 0
+        return tube + caps
+    if kw == "ring":
+        return q if p.numbers[0] == 0 else 2 * q
+    if kw == "torus":
+        return 2 * q * q  # 4N cones of 4N quads
+    if kw == "prism":
+        k = len(p.vertices)
+        return 2 * k + 2 * (k - 2)
+    if kw == "rectprism":
+        return 12
+    if kw == "f":
+        return len(p.vertices) - 2
+    if kw == "fh":
+        return len(p.vertices) + 2 * len(p.holes) - 2
+    return 0
+
+
+def thumbnail_tolerance(result: CheckResult) -> tuple[Tolerance, str] | None:
+    """0.5 px in a 256 x 256 thumbnail: the scene's MGFE camera, else a 45 degree view from
+    the distance at which the bounding sphere just fills the frame."""
+    _, items, _, _ = _analyse_all(result.primitives, None)
+    if not items:
+        return None
+    bounds = [world_bounds(p, s) for _, p, s in items]
+    lo = np.min([b[0] for b in bounds], axis=0)
+    hi = np.max([b[1] for b in bounds], axis=0)
+    centre, radius = 0.5 * (lo + hi), 0.5 * float(np.linalg.norm(hi - lo))
+    cams = [c for _, c in sorted(result.cameras.items()) if c.eye is not None]
+    if cams:
+        cam = cams[0]
+        vfov = cam.view[1] if cam.view else DEFAULT_VFOV
+        d = max(float(np.linalg.norm(np.asarray(cam.eye) - centre)), 1e-300)
+        tol = Tolerance.pixels(
+            THUMB_ERR_PX, distance=d, vfov_deg=vfov, image_px=THUMB_PX, eye=tuple(cam.eye)
+        )
+        return tol, f"cam, vfov {vfov:g}"
+    d = max(radius / math.sin(math.radians(DEFAULT_VFOV) / 2), 1e-300)
+    return Tolerance.pixels(THUMB_ERR_PX, distance=d, vfov_deg=DEFAULT_VFOV, image_px=THUMB_PX), (
+        f"45 deg at {d:.3g}"
+    )
+
+
+def thumbnail_counts() -> None:
+    folders = [ROOT / "corpus" / "valid", ROOT.parent / "shared" / "corpus" / "real"]
+    paths = [p for f in folders if f.is_dir() for p in sorted(f.rglob("*"))]
+    paths = [p for p in paths if p.suffix in (".mgf", ".mgfe")]
+    fragments = check_files([str(p) for p in paths]).fragments
+    print(f"\nthumbnail {THUMB_PX}x{THUMB_PX} at {THUMB_ERR_PX} px: our triangles vs mgflib's 20")
+    print(f"{'scene':28} {'prims':>6} {'camera':>22} {'ours':>9} {'mgflib':>9} {'ratio':>6}")
+    for path in paths:
+        result = check_files([str(path)])
+        if str(path) in fragments or not result.primitives:
+            continue
+        found = thumbnail_tolerance(result)
+        if found is None:
+            continue
+        tol, how = found
+        _, items, _, _ = _analyse_all(result.primitives, None)
+        ours = sum(p.triangles for p in plan(items, tol)[0])
+        theirs = sum(mgflib_triangles(p) for _, p, _ in items)
+        print(
+            f"{path.name:28} {len(result.primitives):6d} {how:>22} {ours:9d} {theirs:9d} "
+            f"{ours / theirs:6.2f}"
+        )
+
+
 def main() -> None:
     t_start = time.perf_counter()
     results: dict[str, dict[str, list[dict]]] = {}
@@ -250,6 +343,7 @@ def main() -> None:
     out.parent.mkdir(exist_ok=True)
     fig.savefig(out, dpi=110)
     print(f"\nwrote {out.relative_to(ROOT)} in {time.perf_counter() - t_start:.1f} s")
+    thumbnail_counts()
 
 
 if __name__ == "__main__":

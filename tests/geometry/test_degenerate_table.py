@@ -28,7 +28,8 @@ SQUARE = [(0, 0), (1, 0), (1, 1), (0, 1)]
 
 
 def check(*prims, **kw):
-    return check_primitives(list(prims), cache=ConfirmCache(), **kw)
+    # Hand-built primitives: the full analysis, not the lint path.
+    return check_primitives(list(prims), cache=ConfirmCache(), checked=False, **kw)
 
 
 def errors(diags) -> list[str]:
