@@ -1,0 +1,101 @@
+"""The package's shape: imports point down the pipeline only; the README's examples run."""
+
+from __future__ import annotations
+
+import ast
+import contextlib
+import io
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PKG = ROOT / "mgfe_lsp"
+
+#: Pipeline order. A module may import its own layer and the layers below it.
+LAYERS = {
+    "diagnostics": 0, "entities": 0,
+    "syntax": 1, "semantics": 2, "geometry": 3, "render": 4,
+    "lint": 5, "fmt": 5, "server": 5, "api": 5,
+}  # fmt: skip
+FRONT_ENDS = {"lint", "fmt", "server", "api"}
+
+
+def _layer_of(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def _imports(path: Path) -> list[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            out.append(node.module)
+        elif isinstance(node, ast.Import):
+            out.extend(a.name for a in node.names)
+    return [m for m in out if m == "mgfe_lsp" or m.startswith("mgfe_lsp.")]
+
+
+def test_no_upward_imports() -> None:
+    problems = []
+    for path in PKG.rglob("*.py"):
+        rel = path.relative_to(ROOT).with_suffix("")
+        here = _layer_of(".".join(rel.parts))
+        if here == "__init__":
+            continue
+        for mod in _imports(path):
+            there = _layer_of(mod)
+            if there == "__init__":
+                continue
+            if LAYERS[there] > LAYERS[here]:
+                problems.append(f"{rel} imports {mod} (upward)")
+            elif there in FRONT_ENDS and here in FRONT_ENDS and there != here:
+                problems.append(f"{rel} imports the front end {mod}")
+    assert not problems, "\n".join(problems)
+
+
+def test_every_package_folder_has_a_layer() -> None:
+    for p in PKG.iterdir():
+        if p.is_dir() and not p.name.startswith("_") and p.name != "grammar":
+            assert p.name in LAYERS, p
+
+
+def _readme_blocks(lang: str) -> list[str]:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    return re.findall(rf"```{lang}\n(.*?)```", text, re.S)
+
+
+@pytest.mark.parametrize("block", _readme_blocks("python"), ids=lambda b: b.split("\n")[0][:40])
+def test_readme_python_examples_run(block: str) -> None:
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(block, "README.md", "exec"), {})
+    # Comment lines starting `# MG` show the exact output the example prints.
+    expected = [line[2:] for line in block.splitlines() if line.startswith("# MG")]
+    if expected:
+        assert out.getvalue().splitlines() == expected
+
+
+def test_readme_has_exactly_two_setup_commands() -> None:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    setup = text.split("## Set up", 1)[1].split("\n## ", 1)[0]
+    commands = re.findall(r"```sh\n(.*?)```", setup, re.S)
+    assert len(commands) == 2
+    assert "pytest" in commands[1] and "mgfe-lint" in commands[0]
+
+
+def test_ci_runs_the_readme_test_command() -> None:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    test_cmd = re.findall(r"```sh\n(.*?)```", text.split("## Set up", 1)[1], re.S)[1].strip()
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    install, run = (part.strip() for part in test_cmd.split("&&"))
+    assert install.replace("python3 -m pip install", "").strip() in ci
+    assert run in ci
+
+
+def test_readme_links_exist() -> None:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    for link in re.findall(r"\]\(([^)#]+)\)", text):
+        assert (ROOT / link).exists(), link
