@@ -7,6 +7,7 @@ table below pairs each checker code with the geometry codes that describe the sa
 
 from __future__ import annotations
 
+import random
 from pathlib import Path
 
 import pytest
@@ -155,13 +156,31 @@ def test_geometry_keeps_what_the_checker_lacks():
     assert duplicates(result, geo) == []
 
 
-def test_synthetic_non_planar_quads_report_once():
-    # The bench scene: random heights make most quads non-planar (checker MG321).
-    result = check_text(synthetic_scene(3000), "synth.mgf")
+def _warped_quads(count: int, seed: int = 3) -> str:
+    """Unit quads with a random height at every corner: most are not planar."""
+    rng = random.Random(seed)
+    out = []
+    for q in range(count):
+        x, y = rng.uniform(-50, 50), rng.uniform(-50, 50)
+        for k, (dx, dy) in enumerate(((0, 0), (1, 0), (1, 1), (0, 1))):
+            out.append(f"v q{q}.{k} =\n\tp {x + dx:.4f} {y + dy:.4f} {rng.uniform(0, 3):.3f}")
+        out.append(f"f q{q}.0 q{q}.1 q{q}.2 q{q}.3")
+    return "\n".join(out) + "\n"
+
+
+def test_warped_quads_report_once():
+    result = check_text(_warped_quads(500), "warped.mgf")
     geo = check_primitives(result.primitives, cache=ConfirmCache())
     assert "MG321" in {d.code for d in result.diagnostics}
     assert duplicates(result, geo) == []
     assert "MG611" not in {d.code for d in geo}
+
+
+def test_synthetic_bench_scene_reports_once():
+    result = check_text(synthetic_scene(3000), "synth.mgf")
+    geo = check_primitives(result.primitives, cache=ConfirmCache())
+    assert result.primitives
+    assert duplicates(result, geo) == []
 
 
 def test_unchecked_primitives_keep_the_full_analysis():
