@@ -155,5 +155,5 @@ class Reader:
             return
         ch = event.checker
         line = ch.parses[event.path].position(event.node.start)[0] + 1
-        for matrix, instance in ch.world:
+        for matrix, instance, _mirrored in ch.world:
             h(Entity(event.keyword, event.args, event.path, line, matrix, instance, ch))

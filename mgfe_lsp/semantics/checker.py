@@ -27,8 +27,9 @@ from mgfe_lsp.semantics import rules as R
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.semantics.scene import IDENTITY, MaterialState, MediumState, Primitive, Vertex
-from mgfe_lsp.semantics.transforms import ARRAY_EXPLOSION, Xform, is_mirroring, parse_xform
+from mgfe_lsp.semantics.transforms import ARRAY_EXPLOSION, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
+from mgfe_lsp.util import gc_paused
 
 MAX_INCLUDE_DEPTH = 32
 MAX_INSTANCES = 10_000
@@ -46,16 +47,32 @@ _REPORT_UNUSED = {"vertex", "colour", "material", "phf", "mpm", "curve", "pcurve
 _SOLID_ALWAYS = {"sph", "prism", "torus", "rectprism"}
 
 
-@dataclass(slots=True)
 class Definition:
-    space: str
-    name: str
-    path: str
-    start: int  # the name word
-    end: int
-    value: object
-    used: bool = False
-    in_root: bool = True
+    """A named context as defined by one entity; its name's range is computed on demand."""
+
+    __slots__ = ("space", "name", "path", "node", "word", "value", "used", "in_root", "_span")
+
+    def __init__(self, space: str, name: str, path: str, node: Node, word: int, value: object,
+                 in_root: bool = True) -> None:  # fmt: skip
+        self.space, self.name, self.path, self.node, self.word = space, name, path, node, word
+        self.value = value
+        self.used = False
+        self.in_root = in_root
+        self._span: tuple[int, int] | None = None
+
+    def _name_span(self) -> tuple[int, int]:
+        if self._span is None:
+            w = self.node.word_spans()[self.word]
+            self._span = (w.start, w.end)
+        return self._span
+
+    @property
+    def start(self) -> int:
+        return self._name_span()[0]
+
+    @property
+    def end(self) -> int:
+        return self._name_span()[1]
 
 
 @dataclass(slots=True)
@@ -173,7 +190,7 @@ class _Frame:
     path: str
     start: int
     end: int
-    world: list[tuple[np.ndarray, tuple[int, ...]]] | None = None
+    world: list[tuple[np.ndarray, tuple[int, ...], bool]] | None = None
     mirrored: bool = False
     is_array: bool = False
     name: str = ""
@@ -234,7 +251,8 @@ class Checker:
         self.current_name: dict[str, str | None] = dict.fromkeys(_FACTORY)
         self.current_def: dict[str, Definition | None] = dict.fromkeys(_FACTORY)
         self.frames: list[_Frame] = []
-        self.world: list[tuple[np.ndarray, tuple[int, ...]]] = [(IDENTITY, ())]
+        #: (world matrix, array instance, mirrored) for each instance in force.
+        self.world: list[tuple[np.ndarray, tuple[int, ...], bool]] = [(IDENTITY, (), False)]
         self.mirrored = False
         self.file_stack: list[_FileState] = []
         self.object_names: dict[str, tuple[str, int, int]] = {}
@@ -252,6 +270,11 @@ class Checker:
     @property
     def path(self) -> str:
         return self.file_stack[-1].path
+
+    @property
+    def medium_active(self) -> bool:
+        """A participating medium is selected (named, or the unnamed one was given values)."""
+        return self.current_name["mpm"] is not None or self.current["mpm"].touched  # type: ignore[attr-defined]
 
     def report(self, rule: Rule, message: str, start: int, end: int, *,
                related: Iterable[Related] = (), severity: Severity | None = None,
@@ -275,8 +298,9 @@ class Checker:
 
     # ------------------------------------------------------------------ walking
     def check_root(self, path: str) -> None:
-        self._walk_file(norm(path), chain=())
-        self._finish()
+        with gc_paused():
+            self._walk_file(norm(path), chain=())
+            self._finish()
 
     def _walk_file(self, path: str, chain: tuple[tuple[str, int], ...]) -> bool:
         parse = self.loader.parse(path)
@@ -322,7 +346,7 @@ class Checker:
         elif kw in SPACES and len(words) >= 3 and words[2] == "=" and is_name(words[1]):
             space = SPACES[kw]
             if words[1] not in self.defs[space]:
-                d = self._define(space, words[1], _FACTORY[space](), node, ws[1].start, ws[1].end)
+                d = self._define(space, words[1], _FACTORY[space](), node)
                 d.used = True
 
     def _close_file(self, fs: _FileState) -> None:
@@ -392,45 +416,46 @@ class Checker:
                 self.current_name[space] = name
                 self.current_def[space] = d
             return
-        ws = node.word_spans()
         if name.startswith("_"):
-            self.report(R.RESERVED_NAME, f"`{name}`: names starting with `_` are reserved for the "
-                        "parser's own vertices", ws[1].start, ws[1].end)  # fmt: skip
+            self.at_word(node, 1, R.RESERVED_NAME, f"`{name}`: names starting with `_` are "
+                         "reserved for the parser's own vertices")  # fmt: skip
         if n == 4:
             tname = words[3]
             if tname == name:
                 prev = self.defs[space].get(name)
                 if prev is None:
-                    self.report(R.SELF_TEMPLATE, f"`{name}` is its own template but is not defined "
-                                "yet", ws[3].start, ws[3].end)  # fmt: skip
-                    self._define(space, name, _FACTORY[space](), node, ws[1].start, ws[1].end)
+                    self.at_word(node, 3, R.SELF_TEMPLATE, f"`{name}` is its own template but is "
+                                 "not defined yet")  # fmt: skip
+                    self._define(space, name, _FACTORY[space](), node)
                     return
-                else:
-                    prev.used = True
-                    self.report(R.SELF_TEMPLATE, f"`{words[0]} {name} = {name}` changes nothing",
-                                ws[3].start, ws[3].end, severity=Severity.INFO)
-                    self.current[space] = prev.value
-                    self.current_name[space] = name
-                    self.current_def[space] = prev
-                    return
+                prev.used = True
+                self.at_word(node, 3, R.SELF_TEMPLATE, f"`{words[0]} {name} = {name}` changes "
+                             "nothing", severity=Severity.INFO)  # fmt: skip
+                self.current[space] = prev.value
+                self.current_name[space] = name
+                self.current_def[space] = prev
+                return
             t = self.lookup(space, tname, node, 3, kind=f"{_SPACE_LABEL[space]} template")
             value = t.value.copy() if t is not None else _FACTORY[space]()  # type: ignore[attr-defined]
         else:
             value = _FACTORY[space]()
-        self._define(space, name, value, node, ws[1].start, ws[1].end)
+        self._define(space, name, value, node)
 
-    def _define(self, space: str, name: str, value: object, node: Node, start: int, end: int
+    def _define(self, space: str, name: str, value: object, node: Node, word: int = 1
                 ) -> Definition:  # fmt: skip
-        prev = self.defs[space].get(name)
-        path = self.path
-        # Vertices are routinely redefined (rad2mgf output, array bodies): not worth a note.
-        if prev is not None and space != "vertex" and (prev.path, prev.start) != (path, start):
-            self.report(R.REDEFINITION, f"{_SPACE_LABEL[space]} `{name}` is redefined", start, end,
-                        related=(Related(prev.path, prev.start, prev.end, "previous definition"),))
-        d = Definition(space, name, path, start, end, value, in_root=len(self.file_stack) == 1)
-        if prev is not None and (prev.path, prev.start) == (path, start):
-            d.used = prev.used
-        self.defs[space][name] = d
+        table = self.defs[space]
+        prev = table.get(name)
+        fs = self.file_stack[-1]
+        d = Definition(space, name, fs.path, node, word, value, len(self.file_stack) == 1)
+        if prev is not None:
+            if prev.node is node:  # the same entity again (a file included twice)
+                d.used = prev.used
+            elif space != "vertex":
+                # Vertices are routinely redefined (rad2mgf output, array bodies): no note.
+                self.at_word(node, word, R.REDEFINITION, f"{_SPACE_LABEL[space]} `{name}` is "
+                             "redefined", related=(Related(prev.path, prev.start, prev.end,
+                                                           "previous definition"),))  # fmt: skip
+        table[name] = d
         self.all_defs.append(d)
         self.current[space] = value
         self.current_name[space] = name
@@ -504,7 +529,7 @@ class Checker:
         self.frames.append(fr)
         total = len(self.world) * len(xf.instances)
         pairs = itertools.islice(itertools.product(self.world, xf.instances), self.max_instances)
-        world = [(outer @ inner, oi + ii) for (outer, oi), (inner, ii) in pairs]
+        world = [(outer @ inner, oi + ii, om != im) for (outer, oi, om), (inner, ii, im) in pairs]
         if total > self.max_instances:
             if not self._truncated:
                 self.report(ARRAY_EXPLOSION, f"nested arrays make {total} instances; "
@@ -634,9 +659,10 @@ class Checker:
         mat.name = self.current_name["material"]
         medium = V.medium_state(self)
         path = self.path
-        for m, inst in self.world:
-            self.prims.append(Primitive(keyword, vertices, numbers, m, is_mirroring(m), closed,
-                                        path, node.start, node.content_end(), objects, mat,
+        end = node.content_end()
+        for m, inst, mirrored in self.world:
+            self.prims.append(Primitive(keyword, vertices, numbers, m, mirrored, closed,
+                                        path, node.start, end, objects, mat,
                                         medium, holes or [], inst))  # fmt: skip
 
     # ------------------------------------------------------------------ MGFE

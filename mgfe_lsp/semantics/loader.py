@@ -8,6 +8,7 @@ from pathlib import Path
 
 from mgfe_lsp.syntax.parser import Parser
 from mgfe_lsp.syntax.tree import ParseResult
+from mgfe_lsp.util import gc_paused
 
 
 def norm(path: str | os.PathLike) -> str:
@@ -58,6 +59,7 @@ class Loader:
         cached = self._parsed.get(path)
         if cached is not None and cached[0] == stamp:
             return cached[1]
-        result = self.parser.parse(text, path=path, dialect=self.dialect)
+        with gc_paused():
+            result = self.parser.parse(text, path=path, dialect=self.dialect)
         self._parsed[path] = (stamp, result)
         return result

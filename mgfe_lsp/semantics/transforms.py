@@ -62,8 +62,8 @@ class XfIssue:
 class Xform:
     """The transform of one `xf` line (or an include's transform words)."""
 
-    #: One (matrix, instance index) per array instance; a single entry when there is no array.
-    instances: list[tuple[np.ndarray, tuple[int, ...]]]
+    #: One (matrix, instance index, mirrored) per array instance (one entry without arrays).
+    instances: list[tuple[np.ndarray, tuple[int, ...], bool]]
     #: Product of the scale factors, with −1 per mirror (mgflib's `sca` before abs()).
     scale: float
     is_array: bool
@@ -153,7 +153,7 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
         where = arrays[0][2] if arrays else 0
         issues.append(XfIssue(ARRAY_EXPLOSION, f"the array makes {total} instances; mgfe expands "
                               f"the first {max_instances}", where))  # fmt: skip
-    instances: list[tuple[np.ndarray, tuple[int, ...]]] = []
+    instances: list[tuple[np.ndarray, tuple[int, ...], bool]] = []
     for index in _indices([g[1] for g in arrays], max_instances):
         m = np.eye(4)
         ai = 0
@@ -167,7 +167,7 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
                 ai += 1
             if k:
                 m = np.linalg.matrix_power(g_m, k) @ m
-        instances.append((m, index))
+        instances.append((m, index, is_mirroring(m)))
     # Mirroring per instance depends on k only through -s/-m powers; mgflib uses the k=0 sign
     # for arrays too, because `sca` is computed from the instance's own flags. Keep the first.
     return Xform(instances, scale, bool(arrays), issues)

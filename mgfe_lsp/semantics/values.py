@@ -237,7 +237,7 @@ def _dialect(ch: Checker) -> str:
 
 
 def _medium_active(ch: Checker) -> bool:
-    return ch.current_name["mpm"] is not None or ch.current["mpm"].touched  # type: ignore[attr-defined]
+    return ch.medium_active
 
 
 def medium_state(ch: Checker) -> MediumState | None:
@@ -295,22 +295,26 @@ def geometry(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
     roles = node.roles
     dialect = _dialect(ch)
     if kw in ("f", "fh"):
-        idx = [i for i in range(1, len(words)) if roles[i] == "VREF"]
-        holes = []
-        k = 0
-        for i in range(1, len(words)):
-            if roles[i] == "HOLE":
-                if k and (not holes or holes[-1] != k):
-                    holes.append(k)
-            else:
-                k += 1
-        holes = [h for h in holes if h < len(idx)]
+        holes: list[int] = []
+        if kw == "f":
+            idx: list[int] | range = range(1, len(words))
+        else:
+            idx = [i for i in range(1, len(words)) if roles[i] == "VREF"]
+            k = 0
+            for i in range(1, len(words)):
+                if roles[i] == "HOLE":
+                    if k and (not holes or holes[-1] != k):
+                        holes.append(k)
+                else:
+                    k += 1
+            holes = [h for h in holes if h < len(idx)]
         verts = _vertices(ch, node, idx)
-        _use_medium(ch, node, False)
+        if ch.medium_active:
+            _use_medium(ch, node, False)
         if verts is None:
             return
-        _face_checks(ch, node, verts, holes)
-        ch.emit(node, kw, verts, [], False, holes)
+        if _face_checks(ch, node, verts, holes):
+            ch.emit(node, kw, verts, [], False, holes)
         return
     if kw == "sph":
         verts = _vertices(ch, node, [1])
@@ -405,41 +409,46 @@ def geometry(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
         ch.emit(node, kw, verts, [], True)
 
 
-def _face_checks(ch: Checker, node: Node, verts: list[Vertex], holes: list[int]) -> None:
-    names = [v.name for v in verts]
-    contours = []
+def _face_checks(ch: Checker, node: Node, verts: list[Vertex], holes: list[int]) -> bool:
+    """Repeats, zero area and planarity of a face (pure Python: faces are the common case).
+
+    False when the face is degenerate: such a face is not passed on to geometry.
+    """
     bounds = [0, *holes, len(verts)]
     for a, b in zip(bounds, bounds[1:], strict=False):
-        contours.append(verts[a:b])
-    for cont in contours:
-        cn = [v.name for v in cont]
+        cn = [v.name for v in verts[a:b]]
         if len(set(cn)) < 3:
             ch.at_node(node, R.FACE_REPEATS, "a face needs at least three distinct vertices")
-            return
-        for a, b in zip(cn, cn[1:] + cn[:1], strict=True):
-            if a == b:
-                ch.at_node(node, R.FACE_REPEATS, f"vertex `{a}` repeats next to itself")
-                return
+            return False
+        prev = cn[-1]
+        for name in cn:
+            if name == prev:
+                ch.at_node(node, R.FACE_REPEATS, f"vertex `{name}` repeats next to itself")
+                return False
+            prev = name
     pts = [v.point for v in verts]
-    # Newell normal and planarity of the outline.
     outline = pts[: holes[0]] if holes else pts
+    # Newell's normal of the outline: its length is twice the area.
     nx = ny = nz = 0.0
-    for (x1, y1, z1), (x2, y2, z2) in zip(outline, outline[1:] + outline[:1], strict=True):
+    x1, y1, z1 = outline[-1]
+    for x2, y2, z2 in outline:
         nx += (y1 - y2) * (z1 + z2)
         ny += (z1 - z2) * (x1 + x2)
         nz += (x1 - x2) * (y1 + y2)
+        x1, y1, z1 = x2, y2, z2
+    xs, ys, zs = zip(*pts, strict=True)
+    size = max(max(xs) - min(xs), max(ys) - min(ys), max(zs) - min(zs))
     ln = math.sqrt(nx * nx + ny * ny + nz * nz)
-    size = max(_norm(_sub(p, outline[0])) for p in outline)
-    if ln <= 1e-12 * max(size * size, 1e-300):
+    if ln <= 1e-12 * size * size or size == 0:
         ch.at_node(node, R.FACE_REPEATS, "the face has zero area (its vertices are collinear)")
-        return
-    if len(set(names)) > 3:
-        n = (nx / ln, ny / ln, nz / ln)
-        c = tuple(sum(p[i] for p in outline) / len(outline) for i in range(3))
-        dev = max(abs(_dot(_sub(p, c), n)) for p in pts)
+        return False
+    if len(pts) > 3:
+        ox, oy, oz = outline[0]
+        dev = max(abs((x - ox) * nx + (y - oy) * ny + (z - oz) * nz) for x, y, z in pts) / ln
         if dev > 1e-3 * size:
             ch.at_node(node, R.NON_PLANAR, f"the face is not planar: a vertex is {dev:.3g} off its "
                        f"plane ({dev / size:.1%} of its size)")  # fmt: skip
+    return True
 
 
 # ------------------------------------------------------------------ includes and files
@@ -629,12 +638,10 @@ def point_entity(ch: Checker, node: Node, words: tuple[str, ...], space: str) ->
         values = words[1:]
         target = ch.current[space]
     elif len(words) > 4:
-        ws = node.word_spans()
         if words[1].startswith("_"):
             ch.at_word(node, 1, R.RESERVED_NAME, f"`{words[1]}`: names starting with `_` are "
                        "reserved")  # fmt: skip
-        target = ch._define(space, words[1], type(ch.current[space])(), node, ws[1].start,
-                            ws[1].end).value
+        target = ch._define(space, words[1], type(ch.current[space])(), node).value
         values = words[3:]
     else:
         ch._context(node, words)
@@ -652,8 +659,7 @@ def texture(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
     if n == 4 and roles[2] == "NUMBER":
         first = 1
     elif n == 6:
-        ws = node.word_spans()
-        ch._define("texture", words[1], type(ch.current["texture"])(), node, ws[1].start, ws[1].end)
+        ch._define("texture", words[1], type(ch.current["texture"])(), node)
         first = 3
     else:
         ch._context(node, words)

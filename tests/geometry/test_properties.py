@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 from geomkit import cone, cyl, prism, rectprism, rotation, scaling, sph, torus, translation
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from mgfe_lsp.diagnostics import Severity
@@ -138,6 +138,9 @@ def test_star_polygons_triangulate_to_their_area(pts):
 @given(star_polygon(4, 12), st.integers(0, 11), st.floats(0.05, 0.9))
 def test_lifting_one_vertex_is_detected_as_non_planar(pts, which, lift):
     xyz = np.c_[np.array(pts), np.zeros(len(pts))]
+    rest = np.delete(xyz, which % len(pts), axis=0)
+    # If the other vertices are collinear, a tilted plane holds them and the lifted one.
+    assume(np.linalg.matrix_rank(rest[1:] - rest[0], tol=1e-6) == 2)
     xyz[which % len(pts), 2] = lift
     poly = analyse_polygon([f"p{i}" for i in range(len(pts))], xyz)
     assert any(kind == "non-planar" for kind, _ in poly.issues)
