@@ -80,6 +80,8 @@ class VertexVal:
     point: tuple[float, float, float] = (0.0, 0.0, 0.0)
     normal: tuple[float, float, float] | None = None
     has_point: bool = False
+    #: The `Vertex` record geometry last took of this value (shared until `p`/`n` change it).
+    snap: Vertex | None = None
 
     def copy(self) -> VertexVal:
         return VertexVal(self.point, self.normal, self.has_point)
@@ -469,6 +471,7 @@ class Checker:
         v: VertexVal = self.current["vertex"]  # type: ignore[assignment]
         v.point = (float(words[1]), float(words[2]), float(words[3]))
         v.has_point = True
+        v.snap = None
         if self.current_name["vertex"] is None:
             self.at_node(node, R.UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
                          "entity can reference")  # fmt: skip
@@ -477,6 +480,7 @@ class Checker:
         v: VertexVal = self.current["vertex"]  # type: ignore[assignment]
         n = (float(words[1]), float(words[2]), float(words[3]))
         v.normal = None if n == (0.0, 0.0, 0.0) else n
+        v.snap = None
         if self.current_name["vertex"] is None:
             self.at_node(node, R.UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
                          "entity can reference")  # fmt: skip

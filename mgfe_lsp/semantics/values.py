@@ -198,7 +198,10 @@ def _vertices(ch: Checker, node: Node, indices: list[int]) -> list[Vertex] | Non
             continue
         d.used = True
         v = d.value
-        out.append(Vertex(name, v.point, v.normal))  # type: ignore[attr-defined]
+        snap = v.snap  # type: ignore[attr-defined]
+        if snap is None:
+            snap = v.snap = Vertex(name, v.point, v.normal)  # type: ignore[attr-defined]
+        out.append(snap)
     return out if ok else None
 
 
