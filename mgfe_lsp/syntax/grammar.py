@@ -93,14 +93,20 @@ class Grammar:
         self._sigs: list[tuple[str, ...]] = [()]
         self._word_sig: dict[str, int] = {}
         self._numeric: dict[tuple[str, int], Shape] = {}
-        self._feature_sig: dict[tuple[bool, bool, bool, bool], int] = {}
-        self._name = re.compile(terminals["NAME"].pattern.to_regexp())
+        self._feature_sig: dict[tuple[str | None, bool], int] = {}
         #: Words whose terminal set is not fixed by the features used in `signature`.
         self._special = set(self.literals) | {
             v for name in _CANDIDATE_ORDER[:6] if name in terminals for v in self.enum_values(name)
         }
         self._number = re.compile(terminals["NUMBER"].pattern.to_regexp())
-        self._int = re.compile(terminals["INT"].pattern.to_regexp())
+        # One regex call classifies an ordinary word (the three patterns are disjoint but for
+        # INT within NUMBER, hence INT first; a whole match is needed, so alternatives back off).
+        self._classify = re.compile(
+            "|".join(
+                f"(?P<{group}>{terminals[name].pattern.to_regexp()})"
+                for group, name in (("int", "INT"), ("num", "NUMBER"), ("name", "NAME"))
+            )
+        ).fullmatch
         blank = r"[ \t\n\r\f\v]"
         self._all_numbers = re.compile(
             rf"{blank}*[^ \t\n\r\f\v]+(?:{blank}+(?:{self._number.pattern}))+{blank}*\Z"
@@ -129,19 +135,16 @@ class Grammar:
             sid = self._full_signature(word)
         else:
             # An ordinary word (not a keyword, flag or enumeration value) matches a terminal set
-            # fixed by four features; numbers are endless, so they are not cached one by one.
+            # fixed by its class (integer, other number, name, other) and its leading `-`;
+            # numbers are endless, so they are not cached one by one.
             # A property test checks this shortcut against the full computation.
-            is_num = self._number.fullmatch(word) is not None
-            feature = (
-                is_num,
-                is_num and self._int.fullmatch(word) is not None,
-                not is_num and self._name.fullmatch(word) is not None,
-                word[0] == "-",
-            )
+            m = self._classify(word)
+            cls = m.lastgroup if m is not None else None
+            feature = (cls, word[0] == "-")
             sid = self._feature_sig.get(feature)
             if sid is None:
                 sid = self._feature_sig[feature] = self._full_signature(word)
-            if is_num:
+            if cls == "int" or cls == "num":
                 return sid
         if len(self._word_sig) > 100_000:
             self._word_sig.clear()

@@ -10,8 +10,9 @@ analyses the lines that changed.
 from __future__ import annotations
 
 import difflib
+import gc
 import re
-from itertools import accumulate
+from itertools import accumulate, repeat
 
 from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix, Rule, Severity
 from mgfe_lsp.entities import (
@@ -158,15 +159,35 @@ BYTE_ORDER_MARK = Rule(
 
 # ------------------------------------------------------------------ lexing helpers
 
-_ODD = re.compile("[\x00\x1c-\x1f\x85\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000\ud800-\udfff]")
+#: Characters that Python's `str.split` treats as blanks but mgflib does not (or NUL, or
+#: undecodable bytes): a line with one needs the careful path.
+_ODD = re.compile(
+    "[\x00\x1c-\x1f\x85\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000\ud800-\udfff]"
+)
 _WORD_RE = re.compile(r"[^ \t\n\r\f\v]+")
 _PHYS_RE = re.compile(r"[^\r\n]*(?:\r\n|\r|\n)|[^\r\n]+\Z")
 _CONT_ENDS = ("\\\n", "\\\r\n", "\\\r")
 _BLANK_BACKSLASH = re.compile(r"(?:^|[ \t\f\v])(\\)[ \t\f\v]+(?:\r\n|\r|\n)?\Z")
+#: Line breaks to `str.splitlines` that are not MGF line ends.
+_OTHER_BREAKS = re.compile("[\v\f\x1c-\x1e\x85\u2028\u2029]")
+# The ASCII members of those two sets: in an ASCII text (the usual case, and `str.isascii` is
+# nearly free) a few substring scans answer faster than a regex search over the whole text.
+_ODD_ASCII = ("\x00", "\x1c", "\x1d", "\x1e", "\x1f")
+_OTHER_BREAKS_ASCII = ("\v", "\f", "\x1c", "\x1d", "\x1e")
+
+
+def _has_any(text: str, ascii_chars: tuple[str, ...], rx: re.Pattern[str]) -> bool:
+    """`rx.search(text)`, where `ascii_chars` are the ASCII characters `rx` matches."""
+    if text.isascii():
+        return any(c in text for c in ascii_chars)
+    return rx.search(text) is not None
 
 
 def physical_lines(text: str) -> list[str]:
     """Physical lines with their terminators; LF, CRLF and CR all end a line."""
+    if not _has_any(text, _OTHER_BREAKS_ASCII, _OTHER_BREAKS):
+        # Without the other characters `str.splitlines` breaks on, it splits exactly here, in C.
+        return text.splitlines(True)
     if "\r" not in text:
         parts = text.split("\n")
         lines = [p + "\n" for p in parts[:-1]]
@@ -190,20 +211,21 @@ def split_words(logical: str) -> list[str]:
 _Local = tuple[Rule, str, int, int, tuple[Edit, ...] | None]
 
 
-class _LineInfo:
-    __slots__ = ("kind", "words", "shape", "local")
-
-    def __init__(
-        self, kind: Kind, words: tuple[str, ...], shape: Shape | None, local: tuple[_Local, ...]
-    ) -> None:
-        self.kind = kind
-        self.words = words
-        self.shape = shape
-        self.local = local
-
+#: What the careful path (`Parser._analyse`) finds on one logical line: kind, words, shape and
+#: the line's own diagnostics (offsets relative to the line).
+_LineInfo = tuple[Kind, tuple[str, ...], Shape | None, tuple[_Local, ...]]
 
 _BLOCK_OPEN = "{"
 _BLOCK_CLOSE = "}"
+#: Keywords that are not entities for the grammar (comments; block comments are MGFE).
+_NOT_GRAMMAR = frozenset(("#", _BLOCK_OPEN, _BLOCK_CLOSE))
+_MGFE_ONLY = frozenset(k for k, e in ENTITIES.items() if e.dialect == "mgfe")
+#: A line shorter than this cannot reach mgflib's byte limit (the check counts characters
+#: first) nor its word limit (n words take at least 2n - 1 characters).
+_SHORT = min(MGFLIB_MAX_LINE_BYTES, 2 * MGFLIB_MAX_WORDS + 1)
+_NO_LOCAL: tuple[_Local, ...] = ()
+#: Distinct logical lines the per-line cache holds before it starts afresh.
+_CACHE_LINES = 500_000
 
 
 class Parser:
@@ -211,7 +233,12 @@ class Parser:
 
     def __init__(self, grammar: Grammar | None = None) -> None:
         self.grammar = grammar or default_grammar()
-        self._cache: dict[str, _LineInfo] = {}
+        # Per-line caches, on the logical line's text. Most lines are cached as the node they
+        # gave when last seen (only its kind, words and shape are read back), which costs no
+        # allocation of its own; lines with line-level diagnostics or braces are rare and are
+        # cached as `_LineInfo` tuples instead.
+        self._cache: dict[str, Node] = {}
+        self._cache_info: dict[str, _LineInfo] = {}
 
     def parse(
         self, source: str | bytes, *, path: str = "", dialect: str | None = None
@@ -232,7 +259,17 @@ class Parser:
         if _ends_open(lines):
             line_starts.pop()  # the last line has no terminator: no empty line after it
         diags: list[Diagnostic] = []
-        nodes = self._assemble(text, lines, path, dialect, diags)
+        # A parse allocates a few objects per line and frees none of them, which is the worst
+        # case for the cyclic collector: it would run every 700 allocations and traverse the
+        # growing heap again and again (more than half the time of a 100k-line parse). Nothing
+        # built here forms a cycle, so collection waits until the parse is done.
+        gc_was_enabled = gc.isenabled()
+        gc.disable()
+        try:
+            nodes = self._assemble(text, lines, path, dialect, diags)
+        finally:
+            if gc_was_enabled:
+                gc.enable()
         if bom:
             diags.append(Diagnostic(BYTE_ORDER_MARK, "UTF-8 byte order mark", 0, 0, path))
         if "\r" in text:
@@ -256,63 +293,110 @@ class Parser:
     def _assemble(
         self, text: str, lines: list[str], path: str, dialect: str, diags: list[Diagnostic]
     ) -> list[Node]:
+        # This loop runs once per line of every file, so the common lines (blank, comment,
+        # `v name =`, `p x y z`, `f a b c d`) are handled inline, without per-line calls or
+        # intermediate objects; anything unusual goes through `_analyse`.
         cache = self._cache
+        cache_get = cache.get
+        cache_info = self._cache_info
+        info_get = cache_info.get
         analyse = self._analyse
+        grammar = self.grammar
+        shape_of = grammar.shape
+        sig_get = grammar._word_sig.get
+        verdict_get = grammar._verdicts.get
+        numeric_get = grammar._numeric.get
+        all_numbers = grammar._all_numbers.match
+        odd_search = _ODD.search
+        logicals, spans = _logical_lines(text, lines)
+        if len(cache) + len(cache_info) + len(logicals) > _CACHE_LINES:
+            cache.clear()  # bounds memory; a document's own lines always fit
+            cache_info.clear()
+        # Lines of a text without backslashes and odd characters need no per-line check.
+        plain = "\\" not in text and not _has_any(text, _ODD_ASCII, _ODD)
+        BLANK, COMMENT, ENTITY, ERROR = Kind.BLANK, Kind.COMMENT, Kind.ENTITY, Kind.ERROR
+        short, no_local, not_grammar = _SHORT, _NO_LOCAL, _NOT_GRAMMAR
+        mgfe_only = _MGFE_ONLY if dialect == "mgf" else frozenset()
         nodes: list[Node] = []
         append = nodes.append
-        n = len(lines)
-        i = 0
+        i = 0  # first physical line of the logical line
         off = 0
         block: Node | None = None  # the open block comment, if any
         prev_entity: Node | None = None
         mgf = dialect == "mgf"
-        while i < n:
-            first = lines[i]
-            j = i + 1
-            if first.endswith(_CONT_ENDS):
-                while j < n and lines[j - 1].endswith(_CONT_ENDS):
-                    j += 1
-                logical = "".join(lines[i:j])
+        for logical, k in zip(logicals, spans, strict=False):
+            seen = cache_get(logical)
+            local = no_local
+            if seen is not None:
+                kind, words, shape = seen.kind, seen.words, seen.shape
+            elif (info := info_get(logical)) is not None:
+                kind, words, shape, local = info
+            elif (
+                k == 1
+                and len(logical) < short
+                and (plain or ("\\" not in logical and odd_search(logical) is None))
+            ):
+                # One physical line, short, no backslash, no odd character: none of the
+                # line-level diagnostics can apply, and the text is its own word body.
+                words = logical.split()
+                shape = None
+                if not words:
+                    kind, words = BLANK, ()
+                elif (kw := words[0]) == "#":
+                    kind, words = COMMENT, tuple(words)
+                elif kw in not_grammar:
+                    kind, words, shape, local = analyse(logical, 1)
+                else:
+                    # `p x y z`: the verdict for the keyword and the word count, when every
+                    # argument is a number (see `Grammar.shape`); otherwise, with every word's
+                    # signature known, one lookup; else the full path.
+                    shape = numeric_get((kw, len(words)))
+                    if shape is None or not shape.ok or all_numbers(logical) is None:
+                        shape = verdict_get(tuple(map(sig_get, words)))
+                        if shape is None:
+                            shape = shape_of(words, logical)
+                    if shape.ok:
+                        kind, words = ENTITY, tuple(words)
+                    else:
+                        kind, words, shape, local = analyse(logical, 1)  # builds the message
             else:
-                logical = first
-            info = cache.get(logical)
-            if info is None:
-                info = analyse(logical, j - i)
-                if len(cache) > 500_000:
-                    cache.clear()
-                cache[logical] = info
-            kw = info.words[0] if info.words else ""
-            if block is not None:
+                kind, words, shape, local = analyse(logical, k)
+            if block is None and kind is ENTITY:
+                node = Node(ENTITY, off, logical, i, k, words, shape)
+                append(node)
+                if local:
+                    self._add_local(local, off, path, diags)
+                elif seen is None:
+                    cache[logical] = node
+                if words[0] in mgfe_only:
+                    diags.append(self._mgfe_in_mgf(off, logical, path))
+                prev_entity = node
+            elif block is not None:
                 # Inside a block comment every line is comment text until a `}` line.
                 block.text += logical
-                block.nlines += j - i
-                if kw == _BLOCK_CLOSE:
+                block.nlines += k
+                if words and words[0] == _BLOCK_CLOSE:
                     block = None
-            elif kw == _BLOCK_OPEN:
-                block = Node(Kind.BLOCK_COMMENT, off, logical, i, j - i, info.words)
+                elif seen is None and not local and logical not in cache_info:
+                    # No node of its own, but a record for the cache all the same.
+                    cache[logical] = Node(kind, off, logical, i, k, words, shape)
+            elif kind is COMMENT and words[0] == _BLOCK_OPEN:
+                block = Node(Kind.BLOCK_COMMENT, off, logical, i, k, words)
                 append(block)
                 if mgf:
                     diags.append(self._mgfe_in_mgf(off, logical, path))
             else:
-                node = Node(info.kind, off, logical, i, j - i, info.words, info.shape)
+                node = Node(kind, off, logical, i, k, words, shape)
                 append(node)
-                for rule, msg, s, e, edits in info.local:
-                    fix = (
-                        Fix(_fix_title(rule), tuple(Edit(e.start + off, e.end + off,
-                                                         e.new_text) for e in edits))
-                        if edits
-                        else None
-                    )
-                    diags.append(Diagnostic(rule, msg, off + s, off + e, path, fix=fix))
-                if info.kind is Kind.ENTITY:
-                    if mgf and ENTITIES[kw].dialect == "mgfe":
-                        diags.append(self._mgfe_in_mgf(off, logical, path))
-                    prev_entity = node
-                elif info.kind is Kind.ERROR:
+                if local:
+                    self._add_local(local, off, path, diags)
+                elif seen is None:
+                    cache[logical] = node
+                if kind is ERROR:
                     self._missing_keyword(node, prev_entity, path, diags)
                     prev_entity = node
             off += len(logical)
-            i = j
+            i += k
         if block is not None:
             ws = block.word_spans()
             diags.append(
@@ -322,7 +406,7 @@ class Parser:
                     ws[0].start, ws[0].end, path,
                 )
             )  # fmt: skip
-        if n and lines[-1].endswith(_CONT_ENDS):
+        if lines and lines[-1].endswith(_CONT_ENDS):
             last = nodes[-1]
             ws = last.word_spans()
             bs = last.content_end() - 1
@@ -333,6 +417,18 @@ class Parser:
                 )
             ) if ws else None  # fmt: skip
         return nodes
+
+    @staticmethod
+    def _add_local(local: tuple[_Local, ...], off: int, path: str, diags: list[Diagnostic]) -> None:
+        """A cached line's diagnostics, moved to where the line is now."""
+        for rule, msg, s, e, edits in local:
+            fix = (
+                Fix(_fix_title(rule), tuple(Edit(e.start + off, e.end + off, e.new_text)
+                                            for e in edits))
+                if edits
+                else None
+            )  # fmt: skip
+            diags.append(Diagnostic(rule, msg, off + s, off + e, path, fix=fix))
 
     def _mgfe_in_mgf(self, off: int, logical: str, path: str) -> Diagnostic:
         kw = split_words(logical)[0]
@@ -368,6 +464,15 @@ class Parser:
 
     # -- one logical line
     def _analyse(self, logical: str, nphys: int) -> _LineInfo:
+        """The careful path for one logical line; lines it finds diagnostics on (or braces)
+        are cached here, all others by `_assemble` as their node."""
+        info = self._analyse_line(logical, nphys)
+        kind, words, _, local = info
+        if local or (kind is Kind.COMMENT and words[0] in (_BLOCK_OPEN, _BLOCK_CLOSE)):
+            self._cache_info[logical] = info
+        return info
+
+    def _analyse_line(self, logical: str, nphys: int) -> _LineInfo:
         local: list[_Local] = []
         body = blank_continuations(logical)
         odd = _ODD.search(logical) is not None
@@ -393,7 +498,7 @@ class Parser:
                           "the line and is read as a word", k, tail,
                           (Edit(k + 1, tail, ""),)))  # fmt: skip
         if not words:
-            return _LineInfo(Kind.BLANK, (), None, tuple(local))
+            return (Kind.BLANK, (), None, tuple(local))
         kw = words[0]
         if kw == "#":
             if nphys > 1:
@@ -401,20 +506,21 @@ class Parser:
                 k = len(first) - 1
                 local.append((CONTINUED_COMMENT, "this comment ends with `\\`, so the next line "
                               "is commented out too", k, k + 1, None))  # fmt: skip
-            return _LineInfo(Kind.COMMENT, tuple(words), None, tuple(local))
+            return (Kind.COMMENT, tuple(words), None, tuple(local))
         if kw in (_BLOCK_OPEN, _BLOCK_CLOSE):
             if kw == _BLOCK_CLOSE:
                 s = len(logical) - len(logical.lstrip(" \t\f\v"))
                 local.append((UNMATCHED_BLOCK_END, "`}` closes no block comment", s, s + 1, None))
-            return _LineInfo(Kind.COMMENT, tuple(words), None, tuple(local))
+            return (Kind.COMMENT, tuple(words), None, tuple(local))
         if len(words) > MGFLIB_MAX_WORDS:
+            end = len(logical.rstrip("\r\n"))
             local.append((TOO_MANY_WORDS, f"{len(words)} words (mgflib's limit is "
-                          f"{MGFLIB_MAX_WORDS})", 0, len(logical.rstrip("\r\n")), None))  # fmt: skip
+                          f"{MGFLIB_MAX_WORDS})", 0, end, None))  # fmt: skip
         shape = self.grammar.shape(words, None if odd else body)
         if shape.ok:
-            return _LineInfo(Kind.ENTITY, tuple(words), shape, tuple(local))
+            return (Kind.ENTITY, tuple(words), shape, tuple(local))
         local.append(self._syntax_error(logical, words, shape))
-        return _LineInfo(Kind.ERROR, tuple(words), shape, tuple(local))
+        return (Kind.ERROR, tuple(words), shape, tuple(local))
 
     def _odd_chars(self, logical: str, local: list[_Local]) -> None:
         nul = logical.find("\x00")
@@ -450,8 +556,10 @@ class Parser:
             hint = " (MGF has no end-of-line comments)" if word.text.startswith("#") else ""
             return (ARGUMENT_COUNT, f"too many arguments: unexpected `{word.text}`{hint}; {usage}",
                     word.start, ws[-1].end, None)  # fmt: skip
-        if "NAME" in expected and not is_name(word.text) and not any(
-            e in g.candidates(word.text) for e in expected
+        if (
+            "NAME" in expected
+            and not is_name(word.text)
+            and not any(e in g.candidates(word.text) for e in expected)
         ):
             return (INVALID_NAME, f"`{word.text}` is not a valid name: a name is a letter "
                     "(after any underscores) followed by visible ASCII characters",
@@ -466,6 +574,24 @@ class Parser:
         label = f" for {arg}" if arg else ""
         return (ARGUMENT_TYPE, f"expected {_one_of(g, expected)}{label}, {found}{extra}; {usage}",
                 word.start, word.end, None)  # fmt: skip
+
+
+def _logical_lines(text: str, lines: list[str]) -> tuple[list[str], list[int] | repeat[int]]:
+    """Physical lines joined at continuations, with how many physical lines each spans."""
+    if "\\\n" not in text and "\\\r" not in text:
+        return lines, repeat(1)
+    logicals: list[str] = []
+    spans: list[int] = []
+    n = len(lines)
+    i = 0
+    while i < n:
+        j = i + 1
+        while j < n and lines[j - 1].endswith(_CONT_ENDS):
+            j += 1
+        logicals.append(lines[i] if j == i + 1 else "".join(lines[i:j]))
+        spans.append(j - i)
+        i = j
+    return logicals, spans
 
 
 def _has_surrogates(text: str) -> bool:
