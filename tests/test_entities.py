@@ -45,8 +45,9 @@ def _match_xform(words: list[str], i: int):
     while i < len(words) and words[i] in XF_FLAGS:
         kinds = XF_FLAGS[words[i]]
         args = words[i + 1 : i + 1 + len(kinds)]
-        if len(args) < len(kinds) or not all(_kind_ok(k, w) for k, w in zip(kinds, args,
-                                                                            strict=True)):
+        if len(args) < len(kinds) or not all(
+            _kind_ok(k, w) for k, w in zip(kinds, args, strict=True)
+        ):
             return
         i += 1 + len(kinds)
         yield i
@@ -78,13 +79,13 @@ def _match(form: tuple[Arg, ...], words: list[str], i: int = 0, a: int = 0) -> b
                 while m < len(words) and not words[m].startswith("-"):
                     m += 1
                 if m - k >= 3:
-                    for e in range(k + 3, m + 1):
-                        yield e
+                    yield from range(k + 3, m + 1)
                 else:
                     if m == k == len(words):  # trailing separators
                         yield k
                     return
                 j = m
+
         return any(_match(form, words, e, a + 1) for e in holes(i))
     else:
         steps = [1]
@@ -92,8 +93,9 @@ def _match(form: tuple[Arg, ...], words: list[str], i: int = 0, a: int = 0) -> b
 
     def one(j: int) -> bool:
         chunk = words[j : j + steps[0]]
-        return len(chunk) == len(unit) and all(_kind_ok(k, w) for k, w in zip(unit, chunk,
-                                                                               strict=True))
+        return len(chunk) == len(unit) and all(
+            _kind_ok(k, w) for k, w in zip(unit, chunk, strict=True)
+        )
 
     n_min = {"1": 1, "?": 0, "+": 1, "*": 0}[arg.repeat]
     n_max = {"1": 1, "?": 1}.get(arg.repeat, len(words))

@@ -17,7 +17,7 @@ import os
 import re
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from pathlib import Path, PurePosixPath
+from pathlib import PurePosixPath
 
 import numpy as np
 
@@ -26,7 +26,7 @@ from mgfe_lsp.entities import ENTITIES, is_name
 from mgfe_lsp.semantics import rules as R
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.loader import Loader, norm
-from mgfe_lsp.semantics.scene import IDENTITY, MaterialState, MediumState, Primitive, Vertex
+from mgfe_lsp.semantics.scene import IDENTITY, MaterialState, Primitive, Vertex
 from mgfe_lsp.semantics.transforms import ARRAY_EXPLOSION, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
@@ -285,8 +285,9 @@ class Checker:
         p = path if path is not None else (fs.path if fs else "")
         chain = fs.chain if fs and p == fs.path else ()
         self.diags.append(
-            Diagnostic(rule, message, start, end, p, severity=severity, related=tuple(related),
-                       chain=chain)  # fmt: skip
+            Diagnostic(
+                rule, message, start, end, p, severity=severity, related=tuple(related), chain=chain
+            )  # fmt: skip
         )
 
     def at_word(self, node: Node, index: int, rule: Rule, message: str, **kw) -> None:
@@ -358,8 +359,13 @@ class Checker:
             if fr.path == fs.path:
                 what = "`xf`" if fr.kind == "xf" else f"object `{fr.name}`"
                 if included:
-                    self.report(R.UNBALANCED_INCLUDE, f"{what} opened here is never closed in this "
-                                "included file (mgflib loops for ever on it)", fr.start, fr.end)
+                    self.report(
+                        R.UNBALANCED_INCLUDE,
+                        f"{what} opened here is never closed in this "
+                        "included file (mgflib loops for ever on it)",
+                        fr.start,
+                        fr.end,
+                    )
                 else:
                     self.report(R.UNCLOSED_CONTEXT, f"{what} opened here is still open at the end "
                                 "of the file", fr.start, fr.end)  # fmt: skip
@@ -369,10 +375,17 @@ class Checker:
         for d in self.all_defs:
             if d.used or not d.in_root or d.space not in _REPORT_UNUSED:
                 continue
-            self.diags.append(Diagnostic(R.UNUSED_DEFINITION, f"{_SPACE_LABEL[d.space]} `{d.name}` "
-                                         "is defined but never used", d.start, d.end, d.path))
+            self.diags.append(
+                Diagnostic(
+                    R.UNUSED_DEFINITION,
+                    f"{_SPACE_LABEL[d.space]} `{d.name}` is defined but never used",
+                    d.start,
+                    d.end,
+                    d.path,
+                )
+            )
         seen: dict[tuple[str, str], tuple[str, int, int]] = {}
-        for path, start, end, words, roles, chain in self.channels:
+        for path, start, end, words, _roles, chain in self.channels:
             obj, ctype = words[1], words[2]
             if obj not in self.object_names:
                 self.diags.append(Diagnostic(R.CHANNEL_OBJECT, f"no object `{obj}` in the scene "
@@ -536,8 +549,13 @@ class Checker:
         world = [(outer @ inner, oi + ii, om != im) for (outer, oi, om), (inner, ii, im) in pairs]
         if total > self.max_instances:
             if not self._truncated:
-                self.report(ARRAY_EXPLOSION, f"nested arrays make {total} instances; "
-                            f"mgfe expands the first {self.max_instances}", start, end)
+                self.report(
+                    ARRAY_EXPLOSION,
+                    f"nested arrays make {total} instances; "
+                    f"mgfe expands the first {self.max_instances}",
+                    start,
+                    end,
+                )
                 self._truncated = True
         self.world = world
         self.mirrored = self.mirrored != xf.mirrored
@@ -559,8 +577,12 @@ class Checker:
             match = next((i for i in range(len(self.frames) - 1, fs.frames_at_entry - 1, -1)
                           if self.frames[i].kind == kind), None)  # fmt: skip
             if match is None:
-                self.report(R.UNMATCHED_CLOSE, f"`{kind}` closes no open {kind} context",
-                            ws[0].start, ws[0].end)
+                self.report(
+                    R.UNMATCHED_CLOSE,
+                    f"`{kind}` closes no open {kind} context",
+                    ws[0].start,
+                    ws[0].end,
+                )
                 return
             inside_array = any(f.is_array for f in self.frames[match:])
             self.report(
@@ -654,8 +676,12 @@ class Checker:
             return
         if len(self.prims) + len(self.world) > MAX_PRIMITIVES:
             if not self._truncated:
-                self.at_node(node, ARRAY_EXPLOSION, f"the scene has more than "
-                             f"{MAX_PRIMITIVES} primitives; the rest are not expanded")
+                self.at_node(
+                    node,
+                    ARRAY_EXPLOSION,
+                    f"the scene has more than "
+                    f"{MAX_PRIMITIVES} primitives; the rest are not expanded",
+                )
                 self._truncated = True
             return
         objects = tuple(f.name for f in self.frames if f.kind == "o")
@@ -806,4 +832,3 @@ def sniff_mascot(parse: ParseResult) -> bool:
     """True when a .mgf file is a Mascot Generic Format peak list, not a scene."""
     head = parse.text[:4096]
     return "BEGIN IONS" in head or "PEPMASS=" in head
-

@@ -36,11 +36,17 @@ TOO_MANY_ARRAYS = Rule(
     "mgflib allows at most 8 array dimensions per `xf` (`XF_MAXDIM`) and reports "
     "`Out of memory` for a ninth. Nest transforms instead.",
     mgflib="EMEM",
+    bad='xf -a 2 -a 2 -a 2 -a 2 -a 2 -a 2 -a 2 -a 2 -a 2\nxf\n',
+    good='xf -a 2 -a 2 -a 2 -a 2\nxf -a 2 -a 2 -a 2 -a 2 -a 2\nxf\nxf\n',
 )  # fmt: skip
 REPEAT_COUNT = Rule(
     "MG304", "non-positive-repeat", Severity.WARNING,
     "`-i N` with N ≤ 0 applies the flags after it zero times.",
     bad="xf -i 0 -rz 90\n", good="xf -i 1 -rz 90\n",
+    explanation=(
+        '`-i N` repeats the flags after it N times; N ≤ 0 makes them do nothing, which is '
+        'legal but almost never meant.'
+    ),
 )  # fmt: skip
 ARRAY_EXPLOSION = Rule(
     "MG305", "array-too-large", Severity.ERROR,
@@ -48,6 +54,8 @@ ARRAY_EXPLOSION = Rule(
     "mgfe expands at most `max_instances` instances (10000 by default) for geometry checks and "
     "exports; the rest are not checked. mgflib's counters are 16-bit, so counts above 32767 "
     "also overflow there.",
+    bad='xf -a 200 -t 1 0 0 -a 200 -t 0 1 0\nxf\n',
+    good='xf -a 20 -t 1 0 0 -a 20 -t 0 1 0\nxf\n',
 )  # fmt: skip
 
 

@@ -170,7 +170,8 @@ def check_material_use(ch: Checker, node: Node) -> None:
     path, s, e = where[last]
     name = ch.current_name["material"]
     label = f"material `{name}`" if name else "the unnamed material"
-    parts = " + ".join(f"{k} {getattr(st, k):g}" for k in ("rd", "td", "rs", "ts") if getattr(st, k))
+    used = [k for k in ("rd", "td", "rs", "ts") if getattr(st, k)]
+    parts = " + ".join(f"{k} {getattr(st, k):g}" for k in used)
     ws = node.word_spans()
     related = (Related(ch.path, ws[0].start, ws[-1].end, "used here"),)
     if total > 1:
@@ -350,8 +351,12 @@ def geometry(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
         if verts is None:
             return
         if _norm(_sub(verts[0].point, verts[1].point)) <= FTINY:
-            ch.at_node(node, R.DEGENERATE, f"the two ends of the {kw} coincide"
-                       + ("; use `ring` for a flat annulus" if kw == "cone" else ""))
+            ch.at_node(
+                node,
+                R.DEGENERATE,
+                f"the two ends of the {kw} coincide"
+                + ("; use `ring` for a flat annulus" if kw == "cone" else ""),
+            )
             return
         if kw == "cone" and r1 == r2:
             ch.at_node(node, R.EQUAL_RADII, "equal radii: write `cyl "
@@ -519,8 +524,13 @@ def mgfe_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
             x = float(words[1])
             ok = 0 <= x <= 1 if kw == "r" else abs(x) < 1
             if not ok:
-                ch.at_word(node, 1, R.PHF_RANGE, f"{kw} {words[1]}: " +
-                           ("must be within [0, 1]" if kw == "r" else "|" + kw + "| must be < 1"))
+                ch.at_word(
+                    node,
+                    1,
+                    R.PHF_RANGE,
+                    f"{kw} {words[1]}: "
+                    + ("must be within [0, 1]" if kw == "r" else "|" + kw + "| must be < 1"),
+                )
                 return
             val.params[kw] = (x, *where)  # type: ignore[attr-defined]
         val.checked = False  # type: ignore[attr-defined]
@@ -535,8 +545,13 @@ def mgfe_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
             return
         x = float(words[1])
         if x < 0 or kw == "albedo" and x > 1:
-            ch.at_word(node, 1, R.MEDIUM_RANGE, f"{kw} {words[1]}: " +
-                       ("must be within [0, 1]" if kw == "albedo" else "must be ≥ 0"))
+            ch.at_word(
+                node,
+                1,
+                R.MEDIUM_RANGE,
+                f"{kw} {words[1]}: "
+                + ("must be within [0, 1]" if kw == "albedo" else "must be ≥ 0"),
+            )
             return
         setattr(val, kw, x)
         return

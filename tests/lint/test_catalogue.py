@@ -21,6 +21,10 @@ UNDEFINED = {"MG201", "MG202", "MG203", "MG204"}
 NEEDS_CONTEXT = {
     "MG311": "materials are checked where a surface uses them; the example only defines one",
     "MG632": "the example is a description (a comment), not a scene",
+    **dict.fromkeys(
+        ("MG403", "MG404", "MG405", "MG407", "MG408", "MG409"),
+        "the example describes several files (or a directory), not one scene",
+    ),
 }
 #: Examples that do not fire their own rule today although they are self-contained (xfail; each
 #: is reported to the rule's owner, and the test fails once it fires: then remove it here).

@@ -246,7 +246,8 @@ def test_fragment_diagnostics_carry_the_chain_once(tmp_path: Path) -> None:
 
 
 def test_ies_and_grid_files(tmp_path: Path) -> None:
-    f = write(tmp_path, {"lum.mgf": "ies bad.ies -m 2\n", "bad.ies": "IESNA:LM-63-1995\nTILT=NONE\n1\n",
+    f = write(tmp_path, {"lum.mgf": "ies bad.ies -m 2\n",
+                         "bad.ies": "IESNA:LM-63-1995\nTILT=NONE\n1\n",
                          "m.mgfe": "mpm g =\n ktgridfile g.grd\n albedogridfile h.grd\n",
                          "g.grd": "2 1 1\n1 2\n", "h.grd": "2 1 1\n0.5\n"})  # fmt: skip
     assert "MG407" in {d.code for d in check_files([f["lum.mgf"]]).diagnostics}
