@@ -145,8 +145,8 @@ DEGENERATE_POLYGON = Rule(
     reported as a warning: the face is accepted but draws nothing.
     """,
     mgflib="MG_EILL for prism; f is accepted",
-    bad="prism a b c 1   # a, b, c on one line\n",
-    good="prism a b d 1\n",
+    bad="v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 2 0 0\nf a b c\n",
+    good="v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 0 1 0\nf a b c\n",
 )
 SELF_INTERSECTING = Rule(
     "MG610",

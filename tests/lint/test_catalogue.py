@@ -32,7 +32,8 @@ KNOWN_MISMATCHES = {
     "MG602": "the checker reports `sph c 0` as MG317 and the geometry check stays silent",
     "MG604": "the checker reports coincident cylinder ends as MG317",
     "MG607": "the checker reports `ring c 0 1` as MG318",
-    "MG609": "the example has an end-of-line `#` comment, which MGF does not have (MG104)",
+    "MG609": "in a lint the checker reports the collinear face first (MG320); geometry's MG609 "
+    "is for primitives built through the API",
     "MG614": "the checker reports the tiny sphere as MG317",
 }
 
