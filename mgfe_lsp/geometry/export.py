@@ -12,14 +12,17 @@ from __future__ import annotations
 import warnings
 from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 
 from mgfe_lsp.geometry.api import SceneMesh, mesh_scene
 from mgfe_lsp.geometry.tolerance import Tolerance
 from mgfe_lsp.semantics.checker import CheckResult
 from mgfe_lsp.semantics.scene import MaterialState, Primitive
+
+if TYPE_CHECKING:
+    import trimesh
 
 FORMATS = ("glb", "gltf", "obj", "ply")
 
@@ -60,6 +63,8 @@ def srgb(material: MaterialState | None) -> tuple[int, int, int, int]:
 
 
 def to_trimesh_scene(mesh: SceneMesh) -> trimesh.Scene:
+    import trimesh  # imported here: it costs 0.2 s, and linting never needs it
+
     """One geometry per material, positions relative to their centre, offset in the node."""
     scene = trimesh.Scene()
     for k, material in enumerate(mesh.materials):
@@ -101,6 +106,8 @@ def export_primitives(
     transform, which the mesh applies. The format comes from `file_type` or the file
     suffix: glb, gltf, obj or ply. PLY has no materials: the faces carry their colour.
     """
+    import trimesh
+
     if isinstance(prims, CheckResult):
         prims = prims.primitives
     path = Path(path)

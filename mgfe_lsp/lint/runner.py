@@ -23,7 +23,6 @@ from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Overrides, Resolver, glob_matc
 from mgfe_lsp.lint.engine import ComponentResult, Finding, content_hash, lint_component
 from mgfe_lsp.semantics.checker import sniff_mascot
 from mgfe_lsp.semantics.loader import norm
-from mgfe_lsp.syntax.parser import parse
 
 SUFFIXES = (".mgf", ".mgfe")
 #: `i file` at the start of a logical line; continuations are joined before matching.
@@ -97,7 +96,7 @@ def is_mascot(path: str, text: str | None = None) -> bool:
             return False
     else:
         head = text[:4096]
-    return sniff_mascot(parse(head, path=path))
+    return sniff_mascot(head)
 
 
 def collect(

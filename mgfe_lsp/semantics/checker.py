@@ -828,7 +828,14 @@ def check_text(text: str, path: str = "untitled.mgf", **kw) -> CheckResult:
     return check_files([p], loader=loader, **kw)
 
 
-def sniff_mascot(parse: ParseResult) -> bool:
-    """True when a .mgf file is a Mascot Generic Format peak list, not a scene."""
-    head = parse.text[:4096]
+def sniff_mascot(head: str | bytes | ParseResult) -> bool:
+    """True when a .mgf file is a Mascot Generic Format peak list, not a scene.
+
+    Only the first 4 KB are looked at, and nothing is parsed: this runs on every input file.
+    """
+    if isinstance(head, ParseResult):
+        head = head.text
+    if isinstance(head, bytes):
+        head = head.decode("utf-8", "replace")
+    head = head[:4096]
     return "BEGIN IONS" in head or "PEPMASS=" in head
