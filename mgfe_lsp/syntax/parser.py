@@ -10,7 +10,6 @@ analyses the lines that changed.
 from __future__ import annotations
 
 import difflib
-import gc
 import re
 from itertools import accumulate, repeat
 
@@ -26,6 +25,7 @@ from mgfe_lsp.entities import (
 )
 from mgfe_lsp.syntax.grammar import Grammar, Shape, default_grammar
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult, Word, blank_continuations
+from mgfe_lsp.util import gc_paused
 
 # ------------------------------------------------------------------ rules (syntax family)
 
@@ -259,17 +259,11 @@ class Parser:
         if _ends_open(lines):
             line_starts.pop()  # the last line has no terminator: no empty line after it
         diags: list[Diagnostic] = []
-        # A parse allocates a few objects per line and frees none of them, which is the worst
-        # case for the cyclic collector: it would run every 700 allocations and traverse the
-        # growing heap again and again (more than half the time of a 100k-line parse). Nothing
-        # built here forms a cycle, so collection waits until the parse is done.
-        gc_was_enabled = gc.isenabled()
-        gc.disable()
-        try:
+        # A parse allocates a few objects per line and frees none of them, the worst case for
+        # the cyclic collector: it would traverse the growing heap again and again (more than
+        # half the time of a 100k-line parse). Nothing built here forms a cycle.
+        with gc_paused():
             nodes = self._assemble(text, lines, path, dialect, diags)
-        finally:
-            if gc_was_enabled:
-                gc.enable()
         if bom:
             diags.append(Diagnostic(BYTE_ORDER_MARK, "UTF-8 byte order mark", 0, 0, path))
         if "\r" in text:
