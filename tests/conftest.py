@@ -6,6 +6,7 @@ the folders that hold helper modules are put on sys.path here.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -13,3 +14,11 @@ HERE = Path(__file__).resolve().parent
 for extra in (HERE, HERE / "bench", *(p for p in HERE.iterdir() if p.is_dir())):
     if str(extra) not in sys.path:
         sys.path.insert(0, str(extra))
+
+
+# CI runs must not depend on luck: the same examples every run (locally hypothesis explores).
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")

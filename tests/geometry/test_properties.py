@@ -139,8 +139,10 @@ def test_star_polygons_triangulate_to_their_area(pts):
 def test_lifting_one_vertex_is_detected_as_non_planar(pts, which, lift):
     xyz = np.c_[np.array(pts), np.zeros(len(pts))]
     rest = np.delete(xyz, which % len(pts), axis=0)
-    # If the other vertices are collinear, a tilted plane holds them and the lifted one.
-    assume(np.linalg.matrix_rank(rest[1:] - rest[0], tol=1e-6) == 2)
+    # If the other vertices are (nearly) collinear, a tilted plane (nearly) holds them and the
+    # lifted one too: only a well-spread rest makes the lift measurable.
+    spread = np.linalg.svd(rest[:, :2] - rest[:, :2].mean(0), compute_uv=False)
+    assume(spread[1] > 0.1 * spread[0])
     xyz[which % len(pts), 2] = lift
     poly = analyse_polygon([f"p{i}" for i in range(len(pts))], xyz)
     assert any(kind == "non-planar" for kind, _ in poly.issues)
