@@ -315,9 +315,11 @@ class Checker:
         self.diags.extend(_with_chain(d, chain) for d in parse.diagnostics)
         handlers = self._handlers
         listener = self.listener
+        entity, error = Kind.ENTITY, Kind.ERROR
         for node in parse.nodes:
-            if node.kind is not Kind.ENTITY:
-                if node.kind is Kind.ERROR:
+            kind = node.kind
+            if kind is not entity:
+                if kind is error:
                     self._recover(node)
                 continue
             words = node.words
@@ -416,6 +418,13 @@ class Checker:
         """The four forms of `v`, `c`, `m`, `phf`, `mpm`, `cam`, `curve`, `pcurve`, ..."""
         space = SPACES[words[0]]
         n = len(words)
+        if n == 3 and space == "vertex":
+            # `v name =`, by far the most common definition: the shortest path.
+            if words[1][0] == "_":
+                self.at_word(node, 1, R.RESERVED_NAME, f"`{words[1]}`: names starting with `_` "
+                             "are reserved for the parser's own vertices")  # fmt: skip
+            self._define(space, words[1], VertexVal(), node)
+            return
         if space in ("curve", "pcurve"):
             self.curve_focus = space
         if n == 1:
