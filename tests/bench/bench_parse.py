@@ -78,7 +78,11 @@ def measure_speed(text: str, reps: int) -> dict[str, list[float]]:
 
 
 def measure_memory(lines: int) -> dict[str, float]:
-    """Peak memory of one cold parse, in a child process that does nothing else."""
+    """Peak memory of one cold parse, in child processes that do nothing else (MB).
+
+    One child traces allocations (`tracemalloc`: the parse's own peak and what its result and
+    cache keep); another, untraced, reports its peak RSS (interpreter and text included).
+    """
     code = (
         "import json, resource, sys, tracemalloc\n"
         f"sys.path[:0] = {PATHS!r}\n"
@@ -86,13 +90,21 @@ def measure_memory(lines: int) -> dict[str, float]:
         "from mgfe_lsp.syntax.parser import Parser\n"
         f"text = synthetic_scene({lines})\n"
         "p = Parser(); p.parse('v a =\\n')\n"
-        "tracemalloc.start(); r = p.parse(text, path='scene.mgf')\n"
-        "cur, peak = tracemalloc.get_traced_memory(); tracemalloc.stop()\n"
-        "rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
-        "print(json.dumps({'retained': cur, 'peak': peak, 'rss': rss * 1024}))\n"
+        "traced = sys.argv[1] == 'traced'\n"
+        "if traced: tracemalloc.start()\n"
+        "r = p.parse(text, path='scene.mgf')\n"
+        "if traced: kept, peak = tracemalloc.get_traced_memory(); out = {'peak': peak}\n"
+        "if traced: out['kept'] = kept\n"
+        "else: out = {'rss': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}\n"
+        "print(json.dumps(out))\n"
     )
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return {k: v / 2**20 for k, v in json.loads(res.stdout).items()}
+    out: dict[str, float] = {}
+    for mode in ("traced", "rss"):
+        res = subprocess.run(
+            [sys.executable, "-c", code, mode], capture_output=True, text=True, check=True
+        )
+        out.update({k: v / 2**20 for k, v in json.loads(res.stdout).items()})
+    return out
 
 
 def measure_mgfilt(text: str, reps: int) -> float | None:
@@ -137,8 +149,9 @@ def main() -> None:
 
     def row(label: str, times: list[float], ratio: bool = True) -> None:
         med, low = statistics.median(times), min(times)
+        # Median of the per-repetition ratios, and best time over best time.
         per = [t / s for t, s in zip(times, split, strict=True)]
-        r = f"{statistics.median(per):5.2f}x  {min(per):5.2f}x" if ratio else ""
+        r = f"{statistics.median(per):5.2f}x  {low / min(split):5.2f}x" if ratio else ""
         print(f"{label:<28}{med:8.3f}{low:8.3f}{n / med:12,.0f}{n / low:12,.0f}   {r}")
 
     print(f"synthetic scene: {n:,} lines, {len(text):,} characters, {args.reps} repetitions")
@@ -166,8 +179,8 @@ def main() -> None:
     if not args.no_memory:
         mem = measure_memory(args.lines)
         print(
-            f"memory, cold parse: peak {mem['peak']:.0f} MB traced ({mem['retained']:.0f} MB "
-            f"retained by the result and cache), child peak RSS {mem['rss']:.0f} MB"
+            f"memory, cold parse: peak {mem['peak']:.0f} MB traced ({mem['kept']:.0f} MB kept by "
+            f"the result and cache); peak RSS of a process that only parses: {mem['rss']:.0f} MB"
         )
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"(this process: peak RSS {rss:.0f} MB)")
