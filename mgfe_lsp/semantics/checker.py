@@ -32,6 +32,8 @@ from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
 
 MAX_INCLUDE_DEPTH = 32
+#: Included files read per root file; a dense include graph has exponentially many paths.
+MAX_INCLUDE_VISITS = 2_000
 MAX_INSTANCES = 10_000
 MAX_PRIMITIVES = 500_000
 
@@ -262,6 +264,8 @@ class Checker:
         self.cameras: dict[str, CamVal] = {}
         self.curve_focus: str = ""  # "curve" or "pcurve": which one `cvs` fills
         self._truncated = False
+        self._visits = 0
+        self._visits_reported = False
         self._handlers: dict[str, Callable[[Node, tuple[str, ...]], None]] = {}
         for kw in ENTITIES:
             h = getattr(self, f"_e_{_ident(kw)}", None)
@@ -627,6 +631,13 @@ class Checker:
             self.at_word(node, 1, R.INCLUDE_CYCLE, f"`{words[1]}` is already being included "
                          f"({chain} → {PurePosixPath(target).name})")  # fmt: skip
             return
+        if self._visits >= MAX_INCLUDE_VISITS:
+            if not self._visits_reported:
+                self._visits_reported = True
+                self.at_word(node, 1, R.INCLUDE_DEPTH, f"more than {MAX_INCLUDE_VISITS} includes "
+                             "from one file: the rest are not followed")  # fmt: skip
+            return
+        self._visits += 1
         if len(self.file_stack) >= MAX_INCLUDE_DEPTH:
             self.at_word(node, 1, R.INCLUDE_DEPTH, f"includes nest deeper than "
                          f"{MAX_INCLUDE_DEPTH} files")  # fmt: skip

@@ -220,7 +220,8 @@ INCLUDE_CYCLE = Rule(
     good='# a.mgf\ni b.mgf\n# b.mgf\n# (no include back)\n',
 )  # fmt: skip
 INCLUDE_DEPTH = Rule(
-    "MG405", "include-too-deep", E, "Includes nest deeper than the limit (32).",
+    "MG405", "include-too-deep", E, "Includes nest deeper than 32 files, or one file reaches "
+    "more than 2000 includes.",
     explanation=(
         'mgfe follows includes at most 32 files deep; deeper chains are almost always a '
         'cycle through many files.'
