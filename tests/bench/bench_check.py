@@ -95,11 +95,14 @@ def main() -> None:
     stats.sort_stats("tottime").print_stats(args.top)
     lines = out.getvalue().splitlines()
     start = next(i for i, ln in enumerate(lines) if ln.lstrip().startswith("ncalls"))
-    root = str(HERE.parents[1]) + "/"
+    prefixes = {str(HERE.parents[1]) + "/": "", sys.base_prefix + "/": "<python>/"}
     print(f"\nchecker profile (cProfile, top {args.top} by own time; cProfile inflates calls):")
     for ln in lines[start:]:
+        for prefix, short in prefixes.items():
+            ln = ln.replace(prefix, short)
         if ln.strip():
-            print(ln.replace(root, ""))
+            print(ln)
+    print("(`contextlib.__exit__`: the young-generation collection gc_paused() defers to its exit)")
 
 
 if __name__ == "__main__":
