@@ -49,18 +49,13 @@ _REPORT_UNUSED = {"vertex", "colour", "material", "phf", "mpm", "curve", "pcurve
 _SOLID_ALWAYS = {"sph", "prism", "torus", "rectprism"}
 
 
-class Definition:
-    """A named context as defined by one entity; its name's range is computed on demand."""
+class _Located:
+    """The range of a definition's name word, computed on demand (most are never reported)."""
 
-    __slots__ = ("space", "name", "path", "node", "word", "value", "used", "in_root", "_span")
-
-    def __init__(self, space: str, name: str, path: str, node: Node, word: int, value: object,
-                 in_root: bool = True) -> None:  # fmt: skip
-        self.space, self.name, self.path, self.node, self.word = space, name, path, node, word
-        self.value = value
-        self.used = False
-        self.in_root = in_root
-        self._span: tuple[int, int] | None = None
+    __slots__ = ()
+    node: Node
+    word: int
+    _span: tuple[int, int] | None
 
     def _name_span(self) -> tuple[int, int]:
         if self._span is None:
@@ -77,13 +72,65 @@ class Definition:
         return self._name_span()[1]
 
 
+class Definition(_Located):
+    """A named context as defined by one entity."""
+
+    __slots__ = ("space", "name", "path", "node", "word", "value", "used", "in_root", "_span")
+
+    def __init__(self, space: str, name: str, path: str, node: Node, word: int, value: object,
+                 in_root: bool = True) -> None:  # fmt: skip
+        self.space, self.name, self.path, self.node, self.word = space, name, path, node, word
+        self.value = value
+        self.used = False
+        self.in_root = in_root
+        self._span: tuple[int, int] | None = None
+
+
+class VertexDef(Vertex, _Located):
+    """A named vertex: its definition and its current value in one object.
+
+    Geometry keeps references to the vertices it uses (as `Vertex` records), so the object is
+    copied on write: once `shared`, the next `p` or `n` makes a new one (mgflib copies values
+    at the moment of use, and later changes must not reach geometry already emitted).
+    """
+
+    __slots__ = ("path", "node", "word", "used", "in_root", "_span", "has_point", "shared")
+    space = "vertex"
+
+    def __init__(self, name: str, path: str, node: Node, word: int, in_root: bool,
+                 point: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 normal: tuple[float, float, float] | None = None,
+                 has_point: bool = False) -> None:  # fmt: skip
+        self.name, self.point, self.normal = name, point, normal
+        self.path, self.node, self.word, self.in_root = path, node, word, in_root
+        self.used = False
+        self._span = None
+        self.has_point = has_point
+        self.shared = False
+
+    @property
+    def value(self) -> VertexDef:
+        return self
+
+    def copy(self) -> VertexVal:
+        return VertexVal(self.point, self.normal, self.has_point)
+
+    def fork(self) -> VertexDef:
+        """A writable copy carrying the same definition (used when `shared`)."""
+        v = VertexDef(self.name, self.path, self.node, self.word, self.in_root, self.point,
+                      self.normal, self.has_point)  # fmt: skip
+        v.used = self.used
+        v._span = self._span
+        return v
+
+
 @dataclass(slots=True)
 class VertexVal:
     point: tuple[float, float, float] = (0.0, 0.0, 0.0)
     normal: tuple[float, float, float] | None = None
     has_point: bool = False
-    #: The `Vertex` record geometry last took of this value (shared until `p`/`n` change it).
-    snap: Vertex | None = None
+    #: Never shared: the unnamed vertex cannot be referenced by geometry.
+    shared: bool = False
 
     def copy(self) -> VertexVal:
         return VertexVal(self.point, self.normal, self.has_point)
@@ -378,6 +425,10 @@ class Checker:
             self._restore_world(fr)
 
     def _finish(self) -> None:
+        for v in self.defs["vertex"].values():
+            if not v.used and v.in_root:
+                self.diags.append(Diagnostic(R.UNUSED_DEFINITION, f"vertex `{v.name}` is defined "
+                                             "but never used", v.start, v.end, v.path))  # fmt: skip
         for d in self.all_defs:
             if d.used or not d.in_root or d.space not in _REPORT_UNUSED:
                 continue
@@ -427,7 +478,7 @@ class Checker:
             if words[1][0] == "_":
                 self.at_word(node, 1, R.RESERVED_NAME, f"`{words[1]}`: names starting with `_` "
                              "are reserved for the parser's own vertices")  # fmt: skip
-            self._define(space, words[1], VertexVal(), node)
+            self._define_vertex(words[1], node, None)
             return
         if space in ("curve", "pcurve"):
             self.curve_focus = space
@@ -469,8 +520,38 @@ class Checker:
             value = _FACTORY[space]()
         self._define(space, name, value, node)
 
+    def _define_vertex(self, name: str, node: Node, value: VertexVal | None,
+                       word: int = 1) -> VertexDef:  # fmt: skip
+        table = self.defs["vertex"]
+        prev = table.get(name)
+        fs = self.file_stack[-1]
+        if value is None:
+            d = VertexDef(name, fs.path, node, word, len(self.file_stack) == 1)
+        else:
+            d = VertexDef(name, fs.path, node, word, len(self.file_stack) == 1, value.point,
+                          value.normal, value.has_point)  # fmt: skip
+        if prev is not None and prev.node is node:  # the same entity again (an include twice)
+            d.used = prev.used
+        table[name] = d
+        self.current["vertex"] = d
+        self.current_name["vertex"] = name
+        self.current_def["vertex"] = d
+        return d
+
+    def _writable_vertex(self) -> VertexVal | VertexDef:
+        """The current vertex, forked first if geometry already holds it."""
+        v = self.current["vertex"]
+        if type(v) is VertexDef and v.shared:
+            v = v.fork()
+            self.defs["vertex"][v.name] = v
+            self.current["vertex"] = v
+            self.current_def["vertex"] = v
+        return v  # type: ignore[return-value]
+
     def _define(self, space: str, name: str, value: object, node: Node, word: int = 1
                 ) -> Definition:  # fmt: skip
+        if space == "vertex":
+            return self._define_vertex(name, node, value, word)  # type: ignore[arg-type,return-value]
         table = self.defs[space]
         prev = table.get(name)
         fs = self.file_stack[-1]
@@ -494,19 +575,21 @@ class Checker:
 
     # ------------------------------------------------------------------ vertices
     def _e_p(self, node: Node, words: tuple[str, ...]) -> None:
-        v: VertexVal = self.current["vertex"]  # type: ignore[assignment]
+        v = self.current["vertex"]
+        if v.shared:  # type: ignore[attr-defined]
+            v = self._writable_vertex()
         v.point = (float(words[1]), float(words[2]), float(words[3]))
         v.has_point = True
-        v.snap = None
         if self.current_name["vertex"] is None:
             self.at_node(node, R.UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
                          "entity can reference")  # fmt: skip
 
     def _e_n(self, node: Node, words: tuple[str, ...]) -> None:
-        v: VertexVal = self.current["vertex"]  # type: ignore[assignment]
+        v = self.current["vertex"]
+        if v.shared:  # type: ignore[attr-defined]
+            v = self._writable_vertex()
         n = (float(words[1]), float(words[2]), float(words[3]))
         v.normal = None if n == (0.0, 0.0, 0.0) else n
-        v.snap = None
         if self.current_name["vertex"] is None:
             self.at_node(node, R.UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
                          "entity can reference")  # fmt: skip
@@ -704,7 +787,7 @@ class Checker:
                 )
                 self._truncated = True
             return
-        objects = tuple(f.name for f in self.frames if f.kind == "o")
+        objects = tuple(f.name for f in self.frames if f.kind == "o") if self.frames else ()
         mat = self.current["material"].state  # type: ignore[attr-defined]
         mat.name = self.current_name["material"]
         medium = V.medium_state(self)

@@ -198,11 +198,8 @@ def _vertices(ch: Checker, node: Node, indices: list[int]) -> list[Vertex] | Non
             ok = False
             continue
         d.used = True
-        v = d.value
-        snap = v.snap  # type: ignore[attr-defined]
-        if snap is None:
-            snap = v.snap = Vertex(name, v.point, v.normal)  # type: ignore[attr-defined]
-        out.append(snap)
+        d.shared = True  # type: ignore[attr-defined]
+        out.append(d)  # type: ignore[arg-type]
     return out if ok else None
 
 
@@ -422,37 +419,49 @@ def _face_checks(ch: Checker, node: Node, verts: list[Vertex], holes: list[int])
 
     False when the face is degenerate: such a face is not passed on to geometry.
     """
-    bounds = [0, *holes, len(verts)]
+    bounds = [0, *holes, len(verts)] if holes else (0, len(verts))
     for a, b in zip(bounds, bounds[1:], strict=False):
-        cn = [v.name for v in verts[a:b]]
-        if len(set(cn)) < 3:
+        contour = verts[a:b]
+        prev = contour[-1].name
+        for v in contour:
+            if v.name == prev:
+                ch.at_node(node, R.FACE_REPEATS, f"vertex `{prev}` repeats next to itself")
+                return False
+            prev = v.name
+        # With no adjacent repeats a triangle has three distinct vertices; longer ones may not.
+        if b - a > 3 and len({v.name for v in contour}) < 3:
             ch.at_node(node, R.FACE_REPEATS, "a face needs at least three distinct vertices")
             return False
-        prev = cn[-1]
-        for name in cn:
-            if name == prev:
-                ch.at_node(node, R.FACE_REPEATS, f"vertex `{name}` repeats next to itself")
-                return False
-            prev = name
-    pts = [v.point for v in verts]
-    outline = pts[: holes[0]] if holes else pts
-    # Newell's normal of the outline: its length is twice the area.
+    outline = verts[: holes[0]] if holes else verts
+    # One pass: Newell's normal of the outline (its length is twice the area) and the box.
     nx = ny = nz = 0.0
-    x1, y1, z1 = outline[-1]
-    for x2, y2, z2 in outline:
+    x1, y1, z1 = outline[-1].point
+    lox = hix = x1
+    loy = hiy = y1
+    loz = hiz = z1
+    for v in outline:
+        x2, y2, z2 = v.point
         nx += (y1 - y2) * (z1 + z2)
         ny += (z1 - z2) * (x1 + x2)
         nz += (x1 - x2) * (y1 + y2)
+        lox, hix = min(lox, x2), max(hix, x2)
+        loy, hiy = min(loy, y2), max(hiy, y2)
+        loz, hiz = min(loz, z2), max(hiz, z2)
         x1, y1, z1 = x2, y2, z2
-    xs, ys, zs = zip(*pts, strict=True)
-    size = max(max(xs) - min(xs), max(ys) - min(ys), max(zs) - min(zs))
+    size = max(hix - lox, hiy - loy, hiz - loz)
     ln = math.sqrt(nx * nx + ny * ny + nz * nz)
-    if ln <= 1e-12 * size * size or size == 0:
+    if size == 0 or ln <= 1e-12 * size * size:
         ch.at_node(node, R.FACE_REPEATS, "the face has zero area (its vertices are collinear)")
         return False
-    if len(pts) > 3:
-        ox, oy, oz = outline[0]
-        dev = max(abs((x - ox) * nx + (y - oy) * ny + (z - oz) * nz) for x, y, z in pts) / ln
+    if len(verts) > 3:
+        ox, oy, oz = outline[0].point
+        dev = 0.0
+        for v in verts:
+            x, y, z = v.point
+            d = abs((x - ox) * nx + (y - oy) * ny + (z - oz) * nz)
+            if d > dev:
+                dev = d
+        dev /= ln
         if dev > 1e-3 * size:
             ch.at_node(node, R.NON_PLANAR, f"the face is not planar: a vertex is {dev:.3g} off its "
                        f"plane ({dev / size:.1%} of its size)")  # fmt: skip
