@@ -103,6 +103,42 @@ def _ctx(keyword: str, dialect: Dialect, space: str, summary: str, **kw) -> Enti
     )
 
 
+def _field(
+    keyword: str,
+    dialect: Dialect,
+    category: str,
+    summary: str,
+    forms: tuple[tuple[Arg, ...], ...],
+    *,
+    of: str,
+    space: str,
+    **kw,
+) -> Entity:
+    """A field entity of the named context `of` (it writes `space`; `of` is its parent)."""
+    return Entity(keyword, dialect, category, summary, forms, writes=(space,), parent=of,
+                  field_of=(of,), **kw)  # fmt: skip
+
+
+def _valued_forms(space: str, what: str, values: tuple[Arg, ...]) -> tuple[tuple[Arg, ...], ...]:
+    """Forms of `cv`, `pv` and `texture`: the four context forms, `values` alone (setting the
+    current one) and `id = values` (defining a named one)."""
+    ident = Arg("id", "name", f"name of the {what}")
+    return (*_ctx_forms(space), values, (ident, Arg("=", "="), *values))
+
+
+_CV_VALUES = (_num("x"), _num("y"), _num("z"), _num("w", "weight", ">0"))
+_PV_VALUES = (
+    _num("x", "input (time)"),
+    _num("y", "output"),
+    Arg("intan", "enum:TANGENT", "input tangent kind"),
+    _num("ix", "input tangent x"),
+    _num("iy", "input tangent y"),
+    Arg("outtan", "enum:TANGENT", "output tangent kind"),
+    _num("ox", "output tangent x"),
+    _num("oy", "output tangent y"),
+)
+
+
 XFORM = Arg(
     "xform",
     "xform",
@@ -255,50 +291,46 @@ _ENTITIES: list[Entity] = [
     ),
     # Materials
     _ctx("m", "mgf", "material", "Get or set the current material context.", category="material"),
-    Entity(
+    _field(
         "sides",
         "mgf",
         "material",
         "Number of sides of the current material (1 or 2).",
         ((Arg("n", "int", "1: one-sided (back invisible), 2: two-sided", bounds="{1,2}"),),),
-        writes=("material",),
-        parent="m",
-        field_of=("m",),
+        of="m",
+        space="material",
     ),
-    Entity(
+    _field(
         "rd",
         "mgf",
         "material",
         "Diffuse reflectance of the current material.",
         ((_num("rho_d", "photometric diffuse reflectance", "[0,1]"),),),
+        of="m",
+        space="material",
         reads=("colour",),
-        writes=("material",),
-        parent="m",
-        field_of=("m",),
     ),
-    Entity(
+    _field(
         "td",
         "mgf",
         "material",
         "Diffuse transmittance of the current material.",
         ((_num("tau_d", "photometric diffuse transmittance", "[0,1]"),),),
+        of="m",
+        space="material",
         reads=("colour",),
-        writes=("material",),
-        parent="m",
-        field_of=("m",),
     ),
-    Entity(
+    _field(
         "ed",
         "mgf",
         "material",
         "Diffuse emittance of the current material (lm/m²).",
         ((_num("epsilon_d", "emittance in lumens per square metre", ">=0"),),),
+        of="m",
+        space="material",
         reads=("colour",),
-        writes=("material",),
-        parent="m",
-        field_of=("m",),
     ),
-    Entity(
+    _field(
         "rs",
         "mgf",
         "material",
@@ -309,12 +341,11 @@ _ENTITIES: list[Entity] = [
                 _num("alpha_r", "RMS facet slope (roughness)", ">=0"),
             ),
         ),
+        of="m",
+        space="material",
         reads=("colour",),
-        writes=("material",),
-        parent="m",
-        field_of=("m",),
     ),
-    Entity(
+    _field(
         "ts",
         "mgf",
         "material",
@@ -325,34 +356,31 @@ _ENTITIES: list[Entity] = [
                 _num("alpha_t", "RMS facet slope (roughness)", ">=0"),
             ),
         ),
+        of="m",
+        space="material",
         reads=("colour",),
-        writes=("material",),
-        parent="m",
-        field_of=("m",),
     ),
-    Entity(
+    _field(
         "ir",
         "mgf",
         "material",
         "Complex index of refraction of the current material.",
         ((_num("n_real", "real part", ">0"), _num("n_imag", "imaginary part (metals)")),),
-        writes=("material",),
-        parent="m",
-        field_of=("m",),
+        of="m",
+        space="material",
     ),
     # Colours
     _ctx("c", "mgf", "colour", "Get or set the current colour context.", category="colour"),
-    Entity(
+    _field(
         "cxy",
         "mgf",
         "colour",
         "CIE 1931 (x, y) chromaticity of the current colour.",
         ((_num("x", "CIE x", "[0,1]"), _num("y", "CIE y", "[0,1]")),),
-        writes=("colour",),
-        parent="c",
-        field_of=("c",),
+        of="c",
+        space="colour",
     ),
-    Entity(
+    _field(
         "cspec",
         "mgf",
         "colour",
@@ -365,21 +393,19 @@ _ENTITIES: list[Entity] = [
                 Arg("v", NUM, "further samples", "+"),
             ),
         ),
-        writes=("colour",),
-        parent="c",
-        field_of=("c",),
+        of="c",
+        space="colour",
     ),
-    Entity(
+    _field(
         "cct",
         "mgf",
         "colour",
         "Black-body spectrum at the given temperature (K).",
         ((_num("temperature", "correlated colour temperature in kelvin", ">=1000"),),),
-        writes=("colour",),
-        parent="c",
-        field_of=("c",),
+        of="c",
+        space="colour",
     ),
-    Entity(
+    _field(
         "cmix",
         "mgf",
         "colour",
@@ -391,32 +417,29 @@ _ENTITIES: list[Entity] = [
                 Arg("w_c", "pair", "further weight and colour pairs", "+"),
             ),
         ),
+        of="c",
+        space="colour",
         reads=("colour",),
-        writes=("colour",),
-        parent="c",
-        field_of=("c",),
     ),
     # Vertices
     _ctx("v", "mgf", "vertex", "Get or set the current vertex context.", category="vertex"),
-    Entity(
+    _field(
         "p",
         "mgf",
         "vertex",
         "Position of the current vertex.",
         ((_num("x"), _num("y"), _num("z")),),
-        writes=("vertex",),
-        parent="v",
-        field_of=("v",),
+        of="v",
+        space="vertex",
     ),
-    Entity(
+    _field(
         "n",
         "mgf",
         "vertex",
         "Surface normal of the current vertex (0 0 0: no normal).",
         ((_num("dx"), _num("dy"), _num("dz")),),
-        writes=("vertex",),
-        parent="v",
-        field_of=("v",),
+        of="v",
+        space="vertex",
     ),
     # Geometry
     Entity(
@@ -539,45 +562,41 @@ _ENTITIES: list[Entity] = [
     ),
     # MGFE: phase functions
     _ctx("phf", "mgfe", "phf", "Get or set the current phase-function context.", category="medium"),
-    Entity(
+    _field(
         "type",
         "mgfe",
         "medium",
         "Type of the current phase function.",
         ((Arg("type", "enum:PHF_TYPE", "Isotropic, Schlick, Schlick2 or Henyey-Greenstein"),),),
-        writes=("phf",),
-        parent="phf",
-        field_of=("phf",),
+        of="phf",
+        space="phf",
     ),
-    Entity(
+    _field(
         "k",
         "mgfe",
         "medium",
         "First parameter of the current phase function.",
         ((_num("value", "|k| < 1", "(-1,1)"),),),
-        writes=("phf",),
-        parent="phf",
-        field_of=("phf",),
+        of="phf",
+        space="phf",
     ),
-    Entity(
+    _field(
         "l",
         "mgfe",
         "medium",
         "Second parameter of the current phase function.",
         ((_num("value", "|l| < 1", "(-1,1)"),),),
-        writes=("phf",),
-        parent="phf",
-        field_of=("phf",),
+        of="phf",
+        space="phf",
     ),
-    Entity(
+    _field(
         "r",
         "mgfe",
         "medium",
         "Third parameter (mixing weight) of the current phase function.",
         ((_num("value", "0 <= r <= 1", "[0,1]"),),),
-        writes=("phf",),
-        parent="phf",
-        field_of=("phf",),
+        of="phf",
+        space="phf",
     ),
     # MGFE: participating media
     _ctx(
@@ -587,60 +606,55 @@ _ENTITIES: list[Entity] = [
         "Get or set the current participating-medium material.",
         category="medium",
     ),
-    Entity(
+    _field(
         "albedo",
         "mgfe",
         "medium",
         "Scattering albedo of the current medium.",
         ((_num("omega", "albedo", "[0,1]"),),),
+        of="mpm",
+        space="mpm",
         reads=("colour",),
-        writes=("mpm",),
-        parent="mpm",
-        field_of=("mpm",),
     ),
-    Entity(
+    _field(
         "em",
         "mgfe",
         "medium",
         "Self-emission of the current medium.",
         ((_num("epsilon", "emittance", ">=0"),),),
+        of="mpm",
+        space="mpm",
         reads=("colour",),
-        writes=("mpm",),
-        parent="mpm",
-        field_of=("mpm",),
     ),
-    Entity(
+    _field(
         "kt",
         "mgfe",
         "medium",
         "Extinction coefficient of the current medium (1/m).",
         ((_num("kappa_t", "extinction coefficient", ">=0"),),),
+        of="mpm",
+        space="mpm",
         reads=("colour",),
-        writes=("mpm",),
-        parent="mpm",
-        field_of=("mpm",),
     ),
-    Entity(
+    _field(
         "ktgridfile",
         "mgfe",
         "medium",
         "Grid file modulating kt of the current medium.",
         ((Arg("filename", "path", "grid file (see docs/gridfile.md)"),),),
+        of="mpm",
+        space="mpm",
         reads=("colour",),
-        writes=("mpm",),
-        parent="mpm",
-        field_of=("mpm",),
     ),
-    Entity(
+    _field(
         "albedogridfile",
         "mgfe",
         "medium",
         "Grid file modulating the albedo of the current medium.",
         ((Arg("filename", "path", "grid file (see docs/gridfile.md)"),),),
+        of="mpm",
+        space="mpm",
         reads=("colour",),
-        writes=("mpm",),
-        parent="mpm",
-        field_of=("mpm",),
     ),
     Entity(
         "rectprism",
@@ -667,18 +681,7 @@ _ENTITIES: list[Entity] = [
         "mgfe",
         "animation",
         "Control vertex (x y z w) of a NURBS curve.",
-        _ctx_forms("cv")
-        + (
-            (_num("x"), _num("y"), _num("z"), _num("w", "weight", ">0")),
-            (
-                Arg("id", "name", "name of the control vertex"),
-                Arg("=", "="),
-                _num("x"),
-                _num("y"),
-                _num("z"),
-                _num("w", "weight", ">0"),
-            ),
-        ),
+        _valued_forms("cv", "control vertex", _CV_VALUES),
         context="cv",
         writes=("cv",),
     ),
@@ -688,35 +691,7 @@ _ENTITIES: list[Entity] = [
         "animation",
         "Keyframe: input x, output y, input tangent kind and vector, output tangent kind "
         "and vector.",
-        _ctx_forms("pv")
-        + (
-            tuple(
-                [
-                    _num("x", "input (time)"),
-                    _num("y", "output"),
-                    Arg("intan", "enum:TANGENT", "input tangent kind"),
-                    _num("ix", "input tangent x"),
-                    _num("iy", "input tangent y"),
-                    Arg("outtan", "enum:TANGENT", "output tangent kind"),
-                    _num("ox", "output tangent x"),
-                    _num("oy", "output tangent y"),
-                ]
-            ),
-        )
-        + (
-            (
-                Arg("id", "name", "name of the keyframe"),
-                Arg("=", "="),
-                _num("x", "input (time)"),
-                _num("y", "output"),
-                Arg("intan", "enum:TANGENT", "input tangent kind"),
-                _num("ix", "input tangent x"),
-                _num("iy", "input tangent y"),
-                Arg("outtan", "enum:TANGENT", "output tangent kind"),
-                _num("ox", "output tangent x"),
-                _num("oy", "output tangent y"),
-            ),
-        ),
+        _valued_forms("pv", "keyframe", _PV_VALUES),
         context="pv",
         writes=("pv",),
     ),
@@ -727,25 +702,23 @@ _ENTITIES: list[Entity] = [
         "Get or set the current keyframe (animation) curve.",
         category="animation",
     ),
-    Entity(
+    _field(
         "in",
         "mgfe",
         "animation",
         "How the current pcurve behaves before its first key.",
         ((Arg("preInfinity", "enum:PRE_INFINITY"),),),
-        writes=("pcurve",),
-        parent="pcurve",
-        field_of=("pcurve",),
+        of="pcurve",
+        space="pcurve",
     ),
-    Entity(
+    _field(
         "out",
         "mgfe",
         "animation",
         "How the current pcurve behaves after its last key.",
         ((Arg("postInfinity", "enum:POST_INFINITY"),),),
-        writes=("pcurve",),
-        parent="pcurve",
-        field_of=("pcurve",),
+        of="pcurve",
+        space="pcurve",
     ),
     Entity(
         "cvs",
@@ -763,25 +736,23 @@ _ENTITIES: list[Entity] = [
         "Get or set the current NURBS curve (motion path).",
         category="animation",
     ),
-    Entity(
+    _field(
         "deg",
         "mgfe",
         "animation",
         "Degree of the current NURBS curve.",
         ((Arg("value", "int", "degree", bounds=">=1"),),),
-        writes=("curve",),
-        parent="curve",
-        field_of=("curve",),
+        of="curve",
+        space="curve",
     ),
-    Entity(
+    _field(
         "knt",
         "mgfe",
         "animation",
         "Knot vector of the current NURBS curve.",
         ((Arg("value", NUM, "non-decreasing knots", "+"),),),
-        writes=("curve",),
-        parent="curve",
-        field_of=("curve",),
+        of="curve",
+        space="curve",
     ),
     Entity(
         "channel",
@@ -801,37 +772,34 @@ _ENTITIES: list[Entity] = [
     ),
     # MGFE: cameras
     _ctx("cam", "mgfe", "cam", "Get or set the current camera.", category="camera"),
-    Entity(
+    _field(
         "eye",
         "mgfe",
         "camera",
         "Eye point of the current camera (world space).",
         ((_num("x"), _num("y"), _num("z")),),
-        writes=("cam",),
-        parent="cam",
-        field_of=("cam",),
+        of="cam",
+        space="cam",
     ),
-    Entity(
+    _field(
         "center",
         "mgfe",
         "camera",
         "Centre of interest of the current camera (world space).",
         ((_num("x"), _num("y"), _num("z")),),
-        writes=("cam",),
-        parent="cam",
-        field_of=("cam",),
+        of="cam",
+        space="cam",
     ),
-    Entity(
+    _field(
         "up",
         "mgfe",
         "camera",
         "Up vector of the current camera (world space).",
         ((_num("u"), _num("w"), _num("t")),),
-        writes=("cam",),
-        parent="cam",
-        field_of=("cam",),
+        of="cam",
+        space="cam",
     ),
-    Entity(
+    _field(
         "view",
         "mgfe",
         "camera",
@@ -842,9 +810,8 @@ _ENTITIES: list[Entity] = [
                 _num("beta", "vertical aperture", "(0,180)"),
             ),
         ),
-        writes=("cam",),
-        parent="cam",
-        field_of=("cam",),
+        of="cam",
+        space="cam",
     ),
     # MGFE: textures
     Entity(
