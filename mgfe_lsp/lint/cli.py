@@ -32,8 +32,8 @@ from mgfe_lsp.lint.fixes import (
     unified_diff,
     write_atomic,
 )
+from mgfe_lsp.lint.paths import norm
 from mgfe_lsp.lint.runner import Inputs, RunOptions, RunResult, collect, package_version, run
-from mgfe_lsp.semantics.loader import norm
 
 OK, FINDINGS, ERROR = 0, 1, 2
 
@@ -45,6 +45,19 @@ class _UsageError(Exception):
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # type: ignore[override]
         raise _UsageError(message)
+
+
+class _Version(argparse.Action):
+    """`--version`, looked up only when asked for (the metadata lookup costs an import)."""
+
+    def __init__(self, option_strings: list[str], dest: str = argparse.SUPPRESS, **kw) -> None:
+        super().__init__(
+            option_strings, dest, nargs=0, help="show program's version number and exit", **kw
+        )
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:  # type: ignore[override]
+        print(f"mgfe-lint {package_version()}")
+        parser.exit()
 
 
 def _list(value: str) -> list[str]:
@@ -124,7 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     rules = p.add_argument_group("rules")
     rules.add_argument("--explain", metavar="CODE", help="print a rule's documentation")
     rules.add_argument("--list-rules", action="store_true", help="list every rule")
-    p.add_argument("--version", action="version", version=f"mgfe-lint {package_version()}")
+    p.add_argument("--version", action=_Version)
     return p  # fmt: skip
 
 
@@ -153,8 +166,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _main(argv: list[str]) -> int:
+    # The rule catalogue imports every checker module: only the commands that show it, and the
+    # validation of rule selectors, load it (a warm run is mostly cache reads).
     args = build_parser().parse_args(argv)
-    load_rules()
     if args.explain:
         return _explain(args.explain)
     if args.list_rules:

@@ -12,7 +12,6 @@ import fnmatch
 import hashlib
 import json
 import os
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from typing import Any
@@ -41,6 +40,7 @@ class ConfigError(Exception):
 
 
 def known_codes() -> list[str]:
+    # Imports every rule-declaring module, so only called when a selector must be validated.
     return sorted(load_rules())
 
 
@@ -159,6 +159,8 @@ def parse_table(table: dict[str, Any], source: str, root: str) -> FileSettings:
 
 def read_config(path: Path) -> FileSettings | None:
     """Settings of one configuration file; None for a pyproject.toml without `[tool.mgfe]`."""
+    import tomllib  # most runs find no configuration file: import the parser when one exists
+
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
@@ -204,8 +206,16 @@ class Settings:
     cli: Overrides
     rel: str  # the file's path relative to the configuration's directory
     ignored_here: tuple[str, ...] = field(default=())
+    #: code -> enabled, memoised: a scene can have thousands of findings of a few codes.
+    _enabled: dict[str, bool] = field(default_factory=dict, compare=False, repr=False)
 
     def enabled(self, code: str) -> bool:
+        hit = self._enabled.get(code)
+        if hit is None:
+            hit = self._enabled[code] = self._resolve_enabled(code)
+        return hit
+
+    def _resolve_enabled(self, code: str) -> bool:
         """The most specific selector wins (ruff's rule); on a tie `ignore` wins."""
         select = self.cli.select if self.cli.select is not None else self.file.select
         table = [(s, True) for s in (*select, *self.file.extend_select, *self.cli.extend_select)]

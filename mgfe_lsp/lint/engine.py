@@ -4,6 +4,10 @@ This is the whole rule pipeline of the linter, and it implements no rule of its 
 suppression ones: the checker (`check_files`) and, when available, the geometry checks do the
 work. The result is plain data (`Finding`s with positions already resolved and the source lines
 of their code frames), so it can cross process boundaries and be cached as JSON.
+
+The checker, the parser, the geometry and the rule catalogue are imported inside the functions
+that run on a cache miss: a warm run only reads the cache, and importing them (numpy, lark's
+grammar, manifold3d) would cost more than the whole warm lint.
 """
 
 from __future__ import annotations
@@ -11,28 +15,46 @@ from __future__ import annotations
 import bisect
 import hashlib
 import os
+import re
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from functools import cache
+from typing import TYPE_CHECKING, Any
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
-from mgfe_lsp.lint import suppress
-from mgfe_lsp.lint.catalogue import geometry_codes, load_rules
 from mgfe_lsp.lint.config import Resolver, Settings
-from mgfe_lsp.semantics.checker import CheckResult, check_files
-from mgfe_lsp.semantics.loader import Loader, norm
+from mgfe_lsp.lint.paths import norm
 
-try:  # geometry is written by another team and may be absent or incomplete
-    from mgfe_lsp import geometry as _geometry
-except ImportError:  # pragma: no cover - depends on the installation
-    _geometry = None
+if TYPE_CHECKING:
+    from types import ModuleType
+
+    from mgfe_lsp.semantics.checker import CheckResult
+    from mgfe_lsp.semantics.loader import Loader
 
 #: Source lines kept per finding for its code frame (longer ranges are elided).
 FRAME_LINES = 4
+#: Line terminators as the parser counts them (CRLF is one).
+_EOL = re.compile(r"\r\n|\r|\n")
+
+
+_UNSET: Any = object()
+#: The geometry package, imported on the first cache miss (None: absent or incomplete).
+_geometry: Any = _UNSET
+
+
+def _geometry_module() -> ModuleType | None:
+    global _geometry
+    if _geometry is _UNSET:
+        try:  # geometry is written by another team and may be absent or incomplete
+            from mgfe_lsp import geometry
+        except ImportError:  # pragma: no cover - depends on the installation
+            geometry = None
+        _geometry = geometry if hasattr(geometry, "check_primitives") else None
+    return _geometry
 
 
 def geometry_available() -> bool:
-    return _geometry is not None and hasattr(_geometry, "check_primitives")
+    return _geometry_module() is not None
 
 
 @dataclass(slots=True)
@@ -105,31 +127,46 @@ class ComponentResult:
     files: list[str]
 
 
-class LintLoader(Loader):
-    """A Loader that applies each file's configured dialect and records every file it touches
-    (scenes, includes, IES and grid files), so the cache can tell when a result is stale."""
+def check_files(inputs: list[str], **kw: Any) -> CheckResult:
+    """The checker's `check_files`, imported on the first cache miss."""
+    from mgfe_lsp.semantics.checker import check_files as check
 
-    def __init__(self, overlays: dict[str, str], dialect_of: Callable[[str], str | None]):
-        super().__init__(overlays=dict(overlays))
-        self.dialect_of = dialect_of
-        self.touched: set[str] = set()
+    return check(inputs, **kw)
 
-    def exists(self, path: str) -> bool:
-        self.touched.add(path)
-        return super().exists(path)
 
-    def is_dir(self, path: str) -> bool:
-        self.touched.add(path)
-        return super().is_dir(path)
+@cache
+def _lint_loader_class() -> type[Loader]:
+    """LintLoader, defined on first use: its base class imports the parser."""
+    from mgfe_lsp.semantics.loader import Loader
 
-    def read_text(self, path: str) -> str | None:
-        self.touched.add(path)
-        return super().read_text(path)
+    class LintLoader(Loader):
+        """A Loader that applies each file's configured dialect and records every file it
+        touches (scenes, includes, IES and grid files), so the cache can tell when a result is
+        stale."""
 
-    def parse(self, path: str):  # type: ignore[override]
-        self.touched.add(path)
-        self.dialect = self.dialect_of(path)
-        return super().parse(path)
+        def __init__(self, overlays: dict[str, str], dialect_of: Callable[[str], str | None]):
+            super().__init__(overlays=dict(overlays))
+            self.dialect_of = dialect_of
+            self.touched: set[str] = set()
+
+        def exists(self, path: str) -> bool:
+            self.touched.add(path)
+            return super().exists(path)
+
+        def is_dir(self, path: str) -> bool:
+            self.touched.add(path)
+            return super().is_dir(path)
+
+        def read_text(self, path: str) -> str | None:
+            self.touched.add(path)
+            return super().read_text(path)
+
+        def parse(self, path: str):  # type: ignore[override]
+            self.touched.add(path)
+            self.dialect = self.dialect_of(path)
+            return super().parse(path)
+
+    return LintLoader
 
 
 def content_hash(path: str, overlays: dict[str, str]) -> str:
@@ -163,11 +200,7 @@ class _Positions:
                 hit = (parse.text, parse.line_starts)
             else:
                 text = self.loader.read_text(path) or ""
-                starts = [0]
-                for i, ch in enumerate(text):
-                    if ch == "\n" or (ch == "\r" and text[i + 1 : i + 2] != "\n"):
-                        starts.append(i + 1)
-                hit = (text, starts)
+                hit = (text, [0, *(m.end() for m in _EOL.finditer(text))])
             self._starts[path] = hit
         return hit
 
@@ -213,24 +246,38 @@ def lint_component(
     geometry: bool = True,
 ) -> ComponentResult:
     """Check `inputs` together (one `check_files` call) and turn the result into findings."""
-    loader = LintLoader(overlays, lambda p: resolver.for_file(p).dialect())
+    from mgfe_lsp.lint import suppress
+
+    loader = _lint_loader_class()(overlays, lambda p: resolver.for_file(p).dialect())
     result = check_files(inputs, loader=loader)
     raw: list[Diagnostic] = list(result.diagnostics)
-    run_geometry = geometry and geometry_available()
+    geo_module = _geometry_module() if geometry else None
+    run_geometry = geo_module is not None
     if run_geometry and result.primitives:
-        chains = _include_chains(result)
-        for d in _geometry.check_primitives(result.primitives):  # type: ignore[union-attr]
-            if not d.chain and chains.get(d.path):
-                d.chain = chains[d.path]
+        chains = None  # walking every entity for the chains only pays when a finding needs it
+        for d in geo_module.check_primitives(result.primitives):
+            if not d.chain:
+                if chains is None:
+                    chains = _include_chains(result)
+                if chains.get(d.path):
+                    d.chain = chains[d.path]
             raw.append(d)
-    geo = geometry_codes()
-    codes = sorted(load_rules())
+    codes: list[str] = []
+    geo: frozenset[str] = frozenset()
 
     def active(settings: Settings) -> Callable[[str], bool]:
-        return lambda sel: any(
-            c.startswith(sel) and settings.enabled(c) and (run_geometry or c not in geo)
-            for c in codes
-        )
+        def is_active(sel: str) -> bool:
+            nonlocal codes, geo
+            if not codes:  # the catalogue is only needed when a suppression went unused
+                from mgfe_lsp.lint.catalogue import geometry_codes, load_rules
+
+                codes, geo = sorted(load_rules()), geometry_codes()
+            return any(
+                c.startswith(sel) and settings.enabled(c) and (run_geometry or c not in geo)
+                for c in codes
+            )
+
+        return is_active
 
     sups: dict[str, suppress.FileSuppressions] = {}
     for path, parse in result.parses.items():
@@ -241,13 +288,15 @@ def lint_component(
         if not settings.enabled(d.code):
             return
         fs = sups.get(d.path)
-        if fs is not None and fs.silences(d):
+        if fs is not None and fs.items and fs.silences(d):
             return
         kept.append((d, settings.severity_for(d.code, d.effective_severity)))
 
     for d in raw:
         consider(d, resolver.for_file(d.path))
     for path, fs in sups.items():
+        if not fs.items and not fs.problems:
+            continue
         settings = resolver.for_file(path)
         for d in [*fs.problems, *suppress.unused(fs, active(settings))]:
             consider(d, settings)

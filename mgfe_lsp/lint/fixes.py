@@ -6,13 +6,10 @@ part of it), so files are read and written through the parser's own decoding.
 
 from __future__ import annotations
 
-import difflib
 import os
-import tempfile
 from dataclasses import dataclass
 
 from mgfe_lsp.lint.engine import Finding, FindingFix
-from mgfe_lsp.syntax.parser import parse
 
 #: Rounds of fix -> re-check; a fix may enable another (ruff uses 100, MGF needs few).
 MAX_ROUNDS = 10
@@ -60,6 +57,8 @@ class Decoded:
 
 
 def read_decoded(path: str, overlays: dict[str, str]) -> Decoded:
+    from mgfe_lsp.syntax.parser import parse  # only when fixing: the parser builds a grammar
+
     if path in overlays:
         result = parse(overlays[path], path=path)
     else:
@@ -70,6 +69,8 @@ def read_decoded(path: str, overlays: dict[str, str]) -> Decoded:
 
 def write_atomic(path: str, data: bytes) -> None:
     """Write through a temporary file in the same directory, then rename over the original."""
+    import tempfile  # with difflib below: only for --fix / --diff, not worth every run's import
+
     directory = os.path.dirname(path) or "."
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=".mgfe-fix-", suffix=".tmp")
     try:
@@ -87,6 +88,8 @@ def write_atomic(path: str, data: bytes) -> None:
 
 
 def unified_diff(path: str, before: str, after: str) -> str:
+    import difflib
+
     lines = difflib.unified_diff(
         before.splitlines(keepends=True), after.splitlines(keepends=True),
         fromfile=f"a/{path}", tofile=f"b/{path}",

@@ -9,10 +9,12 @@ from __future__ import annotations
 import json
 from collections import Counter
 from collections.abc import Iterable
+from functools import lru_cache
+from json.encoder import encode_basestring, encode_basestring_ascii
 from pathlib import Path, PurePosixPath
 from typing import Any
 
-from mgfe_lsp.diagnostics import RULES, Severity
+from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.lint.catalogue import sorted_rules
 from mgfe_lsp.lint.engine import Finding, Location
 
@@ -26,6 +28,7 @@ _GITHUB_LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.
 _COLOURS = {Severity.ERROR: "31", Severity.WARNING: "33", Severity.INFO: "36", Severity.HINT: "2"}
 
 
+@lru_cache(maxsize=4096)  # every finding shows its path: a few files, thousands of findings
 def display_path(path: str, cwd: str) -> str:
     try:
         return PurePosixPath(path).relative_to(cwd).as_posix()
@@ -160,7 +163,96 @@ def json_report(findings: list[Finding], nfiles: int, cwd: str) -> dict[str, Any
 
 
 def render_json(findings: list[Finding], nfiles: int, cwd: str) -> str:
-    return json.dumps(json_report(findings, nfiles, cwd), indent=2, ensure_ascii=False) + "\n"
+    """`json.dumps(json_report(...), indent=2, ensure_ascii=False)`, written out per finding
+    from a template (tests/lint compares the two): the generic encoder was the slowest part of
+    a report with thousands of findings."""
+    enc = encode_basestring
+    body = ",".join(_finding_text(f, cwd, enc) for f in findings)
+    summary = dumps_indented({"files": nfiles, **counts(findings)}, ensure_ascii=False)
+    diagnostics = f"[{body}\n  ]" if findings else "[]"
+    summary = summary.replace("\n", "\n  ")
+    return f'{{\n  "diagnostics": {diagnostics},\n  "summary": {summary}\n}}\n'
+
+
+def _finding_text(f: Finding, cwd: str, enc: Any) -> str:
+    """One element of the `diagnostics` array, as indent=2 JSON at depth 2."""
+    d = finding_json(f, cwd) if f.related or f.chain or f.fix is not None else None
+    nested = ""
+    if d is not None:  # rare: the generic writer, re-indented to this depth
+        for key in ("related", "included_from", "fix"):
+            text = dumps_indented(d[key], ensure_ascii=False).replace("\n", "\n      ")
+            nested += f',\n      "{key}": {text}'
+    else:
+        nested = ',\n      "related": [],\n      "included_from": [],\n      "fix": null'
+    return (
+        f'\n    {{\n      "file": {enc(display_path(f.path, cwd))},\n      "line": {f.line + 1},'
+        f'\n      "column": {f.col + 1},\n      "end_line": {f.end_line + 1},'
+        f'\n      "end_column": {f.end_col + 1},\n      "severity": {enc(f.level.label)},'
+        f'\n      "code": {enc(f.code)},\n      "name": {enc(f.name)},'
+        f'\n      "message": {enc(f.message)}{nested}\n    }}'
+    )
+
+
+# ------------------------------------------------------------------ indented JSON, fast
+def dumps_indented(obj: Any, ensure_ascii: bool = True) -> str:
+    """`json.dumps(obj, indent=2, ensure_ascii=...)`, byte for byte, about three times faster.
+
+    With `indent` the standard library drops its C encoder for a generator per container; a
+    report of 10k findings spent longer being printed than being linted. Anything but plain
+    JSON types (str keys, str/int/float/bool/None, lists/tuples, dicts) falls back to `json`.
+    """
+    parts: list[str] = []
+    try:
+        _emit(obj, parts, "\n", encode_basestring_ascii if ensure_ascii else encode_basestring)
+    except _NotPlain:
+        return json.dumps(obj, indent=2, ensure_ascii=ensure_ascii)
+    return "".join(parts)
+
+
+class _NotPlain(Exception):
+    pass
+
+
+def _emit(o: Any, out: list[str], nl: str, enc: Any) -> None:
+    t = type(o)
+    if t is str:
+        out.append(enc(o))
+    elif t is dict:
+        if not o:
+            out.append("{}")
+            return
+        inner = nl + "  "
+        first = True
+        for k, v in o.items():
+            if type(k) is not str:
+                raise _NotPlain
+            out.append(("{" if first else ",") + inner + enc(k) + ": ")
+            first = False
+            _emit(v, out, inner, enc)
+        out.append(nl + "}")
+    elif t is list or t is tuple:
+        if not o:
+            out.append("[]")
+            return
+        inner = nl + "  "
+        first = True
+        for v in o:
+            out.append(("[" if first else ",") + inner)
+            first = False
+            _emit(v, out, inner, enc)
+        out.append(nl + "]")
+    elif o is None:
+        out.append("null")
+    elif o is True:
+        out.append("true")
+    elif o is False:
+        out.append("false")
+    elif t is int:
+        out.append(int.__repr__(o))
+    elif t is float and o == o and o not in (float("inf"), float("-inf")):
+        out.append(float.__repr__(o))
+    else:  # NaN, infinities, subclasses, other types: the standard library's rules
+        raise _NotPlain
 
 
 # ------------------------------------------------------------------ sarif
@@ -238,7 +330,7 @@ def sarif_report(findings: list[Finding], cwd: str, tool_version: str) -> dict[s
 
 
 def render_sarif(findings: list[Finding], cwd: str, tool_version: str) -> str:
-    return json.dumps(sarif_report(findings, cwd, tool_version), indent=2) + "\n"
+    return dumps_indented(sarif_report(findings, cwd, tool_version)) + "\n"
 
 
 # ------------------------------------------------------------------ github
@@ -274,16 +366,17 @@ def render_github(findings: list[Finding], cwd: str) -> str:
 # ------------------------------------------------------------------ statistics
 def statistics(findings: list[Finding]) -> list[dict[str, Any]]:
     c = Counter(f.code for f in findings)
+    names = {f.code: f.name for f in findings}  # from the findings: no rule module is imported
     fixable = Counter(f.code for f in findings if f.fix is not None and f.fix.safe)
     rows = sorted(c.items(), key=lambda kv: (-kv[1], kv[0]))
-    return [{"code": code, "name": RULES[code].name, "count": n, "fixable": fixable[code]}
+    return [{"code": code, "name": names[code], "count": n, "fixable": fixable[code]}
             for code, n in rows]  # fmt: skip
 
 
 def render_statistics(findings: list[Finding], fmt: str) -> str:
     rows = statistics(findings)
     if fmt in ("json", "sarif"):
-        return json.dumps(rows, indent=2) + "\n"
+        return dumps_indented(rows) + "\n"
     width = max((len(str(r["count"])) for r in rows), default=1)
     lines = [f"{r['count']:>{width}}  {r['code']}  {r['name']}"
              + (f"  ({r['fixable']} fixable)" if r["fixable"] else "") for r in rows]  # fmt: skip

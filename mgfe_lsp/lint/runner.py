@@ -12,17 +12,14 @@ import json
 import os
 import re
 import sys
-import tempfile
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from importlib.metadata import PackageNotFoundError, version
+from functools import cache
 from pathlib import Path, PurePosixPath
 
 from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Overrides, Resolver, glob_match
 from mgfe_lsp.lint.engine import ComponentResult, Finding, content_hash, lint_component
-from mgfe_lsp.semantics.checker import sniff_mascot
-from mgfe_lsp.semantics.loader import norm
+from mgfe_lsp.lint.paths import norm
 
 SUFFIXES = (".mgf", ".mgfe")
 #: `i file` at the start of a logical line; continuations are joined before matching.
@@ -30,7 +27,22 @@ _INCLUDE = re.compile(r"^[ \t\f\v]*i[ \t\f\v]+([^ \t\f\v\r\n]+)", re.M)
 _CONTINUATION = re.compile(r"\\(?:\r\n|\r|\n)")
 
 
+@cache
 def package_version() -> str:
+    # importlib.metadata parses METADATA with the email package (~10 ms of imports, a twentieth
+    # of a warm run); a wheel's `NAME-VERSION.dist-info` directory already names the version.
+    for entry in sys.path:
+        try:
+            names = os.listdir(entry or ".")
+        except OSError:
+            continue
+        for name in names:
+            if name.startswith("mgfe-") and name.endswith(".dist-info"):
+                found = name[len("mgfe-") : -len(".dist-info")]
+                if found and "-" not in found:  # `-` only separates name and version
+                    return found
+    from importlib.metadata import PackageNotFoundError, version
+
     try:
         return version("mgfe")
     except PackageNotFoundError:  # pragma: no cover - running from a source tree
@@ -96,6 +108,13 @@ def is_mascot(path: str, text: str | None = None) -> bool:
             return False
     else:
         head = text[:4096]
+    # Both of the checker's markers are ASCII, so they are in the raw bytes whenever they are in
+    # the decoded text: the checker (numpy, the parser) is only imported for a likely match.
+    marks = (b"BEGIN IONS", b"PEPMASS=") if isinstance(head, bytes) else ("BEGIN IONS", "PEPMASS=")
+    if not any(m in head for m in marks):  # type: ignore[operator]
+        return False
+    from mgfe_lsp.semantics.checker import sniff_mascot
+
     return sniff_mascot(head)
 
 
@@ -166,6 +185,8 @@ def _read(path: str, overlays: dict[str, str]) -> str | None:
 
 def components(files: list[str], overlays: dict[str, str]) -> list[list[str]]:
     """Group the inputs so that files linked by includes (through any file) stay together."""
+    if len(files) <= 1:  # nothing to group: skip reading and scanning the file once more
+        return [list(files)] if files else []
     parent: dict[str, str] = {}
 
     def find(x: str) -> str:
@@ -244,6 +265,8 @@ class Cache:
             ignore = self.dir.parent / ".gitignore"
             if not ignore.exists():
                 ignore.write_text("# created by mgfe-lint\n*\n", encoding="utf-8")
+            import tempfile
+
             fd, tmp = tempfile.mkstemp(dir=self.dir, suffix=".tmp")
             with os.fdopen(fd, "w", encoding="utf-8") as f:
                 json.dump(data, f, separators=(",", ":"))
@@ -308,6 +331,8 @@ def run(inputs: Inputs, resolver: Resolver, opts: RunOptions) -> RunResult:
     todo = [i for i in range(len(comps)) if i not in results]
     progress = _Progress(len(todo)) if opts.progress and todo else None
     if opts.jobs > 1 and len(todo) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
         index = {tuple(comps[i]): i for i in todo}
         batches = _batches([comps[i] for i in todo], opts.jobs)
         with ProcessPoolExecutor(max_workers=len(batches)) as pool:
@@ -335,7 +360,9 @@ def run(inputs: Inputs, resolver: Resolver, opts: RunOptions) -> RunResult:
         files.update(res.files)
         for f in res.findings:
             findings.setdefault(f.sort_key(), f)
-    return RunResult(sorted(findings.values(), key=Finding.sort_key), sorted(files), cached)
+    # Sorting the items reuses the keys built above (keys are unique: no Finding is compared).
+    ordered = [f for _, f in sorted(findings.items(), key=lambda kv: kv[0])]
+    return RunResult(ordered, sorted(files), cached)
 
 
 class _Progress:

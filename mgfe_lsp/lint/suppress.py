@@ -8,16 +8,18 @@ suppression comments may be stacked before one entity.
 
 from __future__ import annotations
 
+import bisect
 import re
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix
 from mgfe_lsp.lint import rules as LR
-from mgfe_lsp.lint.catalogue import load_rules
 from mgfe_lsp.syntax.tree import Kind, ParseResult
 
 _DIRECTIVE = re.compile(r"#[ \t]+mgfe:[ \t]*")
+#: Every directive contains this; a file without it has no suppression to scan for.
+_MARK = "mgfe:"
 _FORM = re.compile(r"(?P<kind>ignore-file|ignore)\[(?P<codes>[^\]\r\n]*)\]")
 _TOKEN = re.compile(r"[^\s,]+")
 #: Directives other tools own (the formatter's `# mgfe: fmt: off`).
@@ -49,16 +51,36 @@ class FileSuppressions:
     path: str
     items: list[Suppression] = field(default_factory=list)
     problems: list[Diagnostic] = field(default_factory=list)
+    #: Built on the first `silences` call: file-wide items, and `ignore` items by target.
+    _whole: list[Suppression] | None = field(default=None, repr=False)
+    _starts: list[int] = field(default_factory=list, repr=False)
+    _targets: list[tuple[int, list[Suppression]]] = field(default_factory=list, repr=False)
+
+    def _index(self) -> list[Suppression]:
+        by_target: dict[tuple[int, int], list[Suppression]] = {}
+        whole = []
+        for s in self.items:
+            if s.kind != "ignore":
+                whole.append(s)
+            elif s.target is not None:
+                by_target.setdefault(s.target, []).append(s)
+        for (start, end), group in sorted(by_target.items()):
+            self._starts.append(start)
+            self._targets.append((end, group))
+        self._whole = whole
+        return whole
 
     def silences(self, d: Diagnostic) -> bool:
         """True (and marks the matching codes used) when a suppression covers `d`."""
+        whole = self._whole if self._whole is not None else self._index()
+        # Targets are disjoint entities, so at most one group covers the finding's start.
+        i = bisect.bisect_right(self._starts, d.start) - 1
+        covering = self._targets[i][1] if i >= 0 and d.start < self._targets[i][0] else []
         hit = False
-        for s in self.items:
-            if s.kind == "ignore":
-                if s.target is None or not s.target[0] <= d.start < s.target[1]:
-                    continue
+        code = d.code
+        for s in (*whole, *covering):
             for t in s.tokens:
-                if d.code.startswith(t.code):
+                if code.startswith(t.code):
                     t.used = True
                     hit = True
         return hit
@@ -66,8 +88,12 @@ class FileSuppressions:
 
 def scan(parse: ParseResult, path: str) -> FileSuppressions:
     """Find the suppression comments of one file (and report malformed ones)."""
-    known = load_rules()
     out = FileSuppressions(path)
+    if _MARK not in parse.text:  # one C-speed search instead of a walk over every node
+        return out
+    from mgfe_lsp.lint.catalogue import load_rules
+
+    known = load_rules()
     nodes = parse.nodes
     pending: list[Suppression] = []
     for node in nodes:

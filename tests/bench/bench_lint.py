@@ -9,7 +9,8 @@
    mgf2rad over the same files one by one (files on which mgflib hangs or crashes are left out
    of its total and counted).
 
-Prints wall times (best of --repeat) and ratios; it asserts nothing.
+Prints wall times (the median of --repeat runs: the machines it runs on are shared and noisy)
+and ratios; it asserts nothing. The in-process rows lint this checkout, not an installed copy.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -25,7 +27,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-sys.path[:0] = [str(HERE), str(HERE.parent)]
+sys.path[:0] = [str(HERE), str(HERE.parent), str(REPO)]
 
 from oracle import _radiance_env, radiance_bin  # noqa: E402
 from synth import synthetic_scene  # noqa: E402
@@ -36,12 +38,13 @@ MGF2RAD_TIMEOUT = 5.0
 
 
 def best(fn, repeat: int) -> float:
+    """The median wall time of `repeat` runs."""
     times = []
     for _ in range(repeat):
         t = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t)
-    return min(times)
+    return statistics.median(times)
 
 
 def mgf2rad(path: Path) -> tuple[float, bool]:
@@ -81,7 +84,7 @@ def row(label: str, ours: float, theirs: float) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--lines", type=int, default=60_000)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--jobs", type=int, default=1, help="--jobs for the directory run")
     args = ap.parse_args()
     if radiance_bin("mgf2rad") is None:
