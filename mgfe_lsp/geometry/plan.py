@@ -50,6 +50,8 @@ TRIANGLE_BUDGET = Rule(
     the predicted triangle count under the budget (default 2 million). Reported on the
     primitive that needed the most triangles.
     """,
+    bad="# 10000 spheres meshed for export at a tolerance of 1e-9 of their radius\n",
+    good="# the same at 1e-4, or with a larger `budget` in the tolerance\n",
 )
 TESSELLATION_REFUSED = Rule(
     "MG643",
@@ -61,6 +63,8 @@ TESSELLATION_REFUSED = Rule(
     allocated: very large segment counts get the process killed by the operating system
     with no exception. Loosen the tolerance or lower n_max.
     """,
+    bad="# a 1 km sphere meshed at a 1 nm absolute tolerance\n",
+    good="# the same sphere at a 1 mm tolerance\n",
 )
 
 

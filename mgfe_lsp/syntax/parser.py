@@ -87,6 +87,10 @@ UNMATCHED_BLOCK_END = Rule(
     "MG108", "unmatched-block-comment-end", Severity.ERROR,
     "A line starts with `}` but no block comment is open.",
     bad="}\n", good="{ note\n}\n",
+    explanation=(
+        'Block comments (MGFE) open with a line starting `{` and close with a line starting'
+        ' `}`; a `}` with nothing open is most likely a leftover of an edit.'
+    ),
 )  # fmt: skip
 MGFE_IN_MGF = Rule(
     "MG109", "mgfe-entity-in-mgf", Severity.ERROR,
@@ -107,17 +111,26 @@ CONTINUATION_AT_EOF = Rule(
     "MG111", "continuation-at-end-of-file", Severity.WARNING,
     "The last line ends with a continuation backslash but nothing follows.",
     bad="f a b c \\\n", good="f a b c\n",
+    explanation=(
+        'A backslash continues a line into the next one; on the last line there is no next '
+        'one, so it is dropped (mgflib does the same) and most likely left over from an '
+        'edit.'
+    ),
 )  # fmt: skip
 NUL_BYTE = Rule(
     "MG112", "nul-byte", Severity.ERROR,
     "The file contains a NUL byte.",
     "mgflib stops reading the physical line at a NUL and loses the rest of it.",
+    bad='# f a b<NUL> c  (a NUL byte after `b`)\n',
+    good='f a b c\n',
 )  # fmt: skip
 UNDECODABLE = Rule(
     "MG113", "undecodable-bytes", Severity.ERROR,
     "The file is not valid UTF-8 (or ASCII) here; the bytes are kept as they are.",
     "MGF is ASCII; names must be visible ASCII. mgfe keeps such bytes unchanged, but they can "
     "only be part of words that no MGF reader accepts.",
+    bad='# the bytes caf\\xe9 (Latin-1, not UTF-8) in a name or comment\n',
+    good='# cafe (ASCII)\n',
 )  # fmt: skip
 LINE_TOO_LONG = Rule(
     "MG701", "line-too-long-for-mgflib", Severity.WARNING,
@@ -125,11 +138,19 @@ LINE_TOO_LONG = Rule(
     "mgflib (Radiance, MGF97) reads lines into a 4096-byte buffer; continuations count too. "
     "Split long faces or spectra across several entities. LBNL's build allows 64000 bytes.",
     mgflib="ELINE",
+    bad='# a face with 1200 vertices on one line\n',
+    good='# split it into several faces, or continue the line with `\\`\n',
 )  # fmt: skip
 TOO_MANY_WORDS = Rule(
     "MG702", "too-many-words-for-mgflib", Severity.WARNING,
     "An entity has more than 1023 words, which mgflib rejects.",
     mgflib="EARGC",
+    explanation=(
+        'mgflib stores at most 1023 words per entity (R21, MGF97; LBNL allows 15999), '
+        'counting continued lines; split long faces or spectra.'
+    ),
+    bad='# f v1 v2 ... v1100\n',
+    good='# two faces of 550 vertices each\n',
 )  # fmt: skip
 CRLF_CONTINUATION = Rule(
     "MG703", "crlf-continuation", Severity.WARNING,
@@ -137,11 +158,15 @@ CRLF_CONTINUATION = Rule(
     "mgflib checks only that the byte before LF is a backslash; in CRLF files it is CR, so the "
     "backslash becomes a word and the next line a new entity. Save the file with LF endings.",
     mgflib="does not continue the line",
+    bad='# f a b \\<CR><LF>  c<CR><LF>  (saved with CRLF line endings)\n',
+    good='# the same file saved with LF line endings\n',
 )  # fmt: skip
 CR_LINE_ENDINGS = Rule(
     "MG704", "cr-line-endings", Severity.WARNING,
     "The file uses bare CR line endings, which mgflib reads as one single line.",
     "The MGF spec allows CR, but mgflib's `fgets` only ends lines at LF. Convert to LF.",
+    bad='# v a =<CR>p 0 0 0<CR>  (old Mac line endings)\n',
+    good='v a =\np 0 0 0\n',
 )  # fmt: skip
 CONTINUED_COMMENT = Rule(
     "MG114", "continued-comment", Severity.WARNING,
@@ -155,6 +180,8 @@ BYTE_ORDER_MARK = Rule(
     "The file starts with a UTF-8 byte order mark.",
     "mgflib glues the BOM to the first keyword, which becomes an unknown entity, so the first "
     "definition is silently lost. mgfe ignores the BOM; remove it for other readers.",
+    bad='\ufeffv a =\n  p 0 0 0\n',
+    good='v a =\n  p 0 0 0\n',
 )  # fmt: skip
 
 # ------------------------------------------------------------------ lexing helpers

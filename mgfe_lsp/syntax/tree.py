@@ -55,6 +55,7 @@ class Node:
     #: Words of the logical line (keyword first), continuation backslashes removed.
     words: tuple[str, ...] = ()
     shape: Shape | None = None
+    _spans: list[Word] | None = field(default=None, repr=False)
 
     @property
     def end(self) -> int:
@@ -73,12 +74,14 @@ class Node:
         return self.shape.roles if self.shape is not None else ()
 
     def word_spans(self) -> list[Word]:
-        """Words with absolute offsets (computed on demand; most nodes never need them)."""
-        base = self.start
-        return [
-            Word(m.group(), base + m.start(), base + m.end())
-            for m in _WORD_RE.finditer(blank_continuations(self.text))
-        ]
+        """Words with absolute offsets (computed on demand, once: most nodes never need them)."""
+        if self._spans is None:
+            base = self.start
+            self._spans = [
+                Word(m.group(), base + m.start(), base + m.end())
+                for m in _WORD_RE.finditer(blank_continuations(self.text))
+            ]
+        return self._spans
 
     def content_end(self) -> int:
         """Offset just past the last non-terminator character."""

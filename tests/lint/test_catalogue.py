@@ -22,7 +22,22 @@ NEEDS_CONTEXT = {
     "MG311": "materials are checked where a surface uses them; the example only defines one",
     "MG632": "the example is a description (a comment), not a scene",
     **dict.fromkeys(
-        ("MG403", "MG404", "MG405", "MG407", "MG408", "MG409"),
+        (
+            "MG403",
+            "MG404",
+            "MG405",
+            "MG407",
+            "MG408",
+            "MG409",
+            "MG642",
+            "MG643",
+            "MG701",
+            "MG112",
+            "MG113",
+            "MG703",
+            "MG704",
+            "MG702",
+        ),
         "the example describes several files (or a directory), not one scene",
     ),
 }
