@@ -105,7 +105,7 @@ TORUS_RADII = Rule(
     express, and `|rmax| <= |rmin|` is not a torus at all. mgflib reports MG_EILL.
     """,
     mgflib="MG_EILL",
-    bad="torus c 2 1\n",
+    bad="torus nz 2 1\n",
     good="torus c 1 2\n",
 )
 MISSING_NORMAL = Rule(
@@ -132,7 +132,7 @@ RING_RADII = Rule(
     ring has no inward form.
     """,
     mgflib="MG_EILL",
-    bad="ring c 1 1\n",
+    bad="ring nz 1 1\n",
     good="ring c 0.5 1\n",
 )
 DEGENERATE_POLYGON = Rule(
@@ -238,7 +238,7 @@ HORN_TORUS = Rule(
     Legal, but the surface pinches at the centre (genus 0, not 1). It is tessellated with
     the pinch closed by two apex vertices; renderers may shade the point oddly.
     """,
-    bad="torus c 0 2\n",
+    bad="torus nz 0 2\n",
     good="torus c 0.5 2\n",
 )
 INWARD_NORMALS = Rule(
@@ -275,7 +275,7 @@ HOLE_LAYOUT = Rule(
     the outline, not in each other, and go the opposite way round. A hole written the
     outline's way is reversed (info); the others are errors for prisms, warnings for faces.
     """,
-    bad="fh a b c d - e f g h   # e f g h outside a b c d\n",
+    bad="# e f g h lie outside a b c d\nfh a b c d - e f g h\n",
     good="fh a b c d - h g f e\n",
 )
 FLOAT32_PRECISION = Rule(

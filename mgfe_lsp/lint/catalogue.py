@@ -62,7 +62,9 @@ def render() -> str:
         "do not edit. -->",
         "",
         f"{len(rules)} rules. `mgfe-lint --explain CODE` prints one entry; select or ignore "
-        "rules by code or prefix (see docs/lint.md).",
+        "rules by code or prefix (see docs/lint.md). Short examples use the vertices `a` (0 0 0), "
+        "`b` (1 0 0), `c` (0 1 0), `d` (1 1 0), `nz` (0 0 0, normal 0 0 1) and `top` (0 0 1) "
+        "without defining them, as mgflib's verdict table does.",
         "",
         "| code | name | severity | summary |",
         "|---|---|---|---|",

@@ -29,6 +29,7 @@ NEEDS_CONTEXT = {
             "MG407",
             "MG408",
             "MG409",
+            "MG641",
             "MG642",
             "MG643",
             "MG701",
@@ -41,6 +42,12 @@ NEEDS_CONTEXT = {
         "the example describes several files (or a directory), not one scene",
     ),
 }
+#: Geometry rules whose examples the checker reports first, under its own code, for the same
+#: problem (helper table of docs/geometry.md): the lint reports the input once, which is right.
+OVERLAP = {
+    "MG603": "MG301", "MG605": "MG317", "MG606": "MG317", "MG608": "MG317", "MG610": "MG317",
+    "MG611": "MG320", "MG612": "MG320", "MG613": "MG317", "MG615": "MG317",
+}  # fmt: skip
 #: Examples that do not fire their own rule today although they are self-contained (xfail; each
 #: is reported to the rule's owner, and the test fails once it fires: then remove it here).
 KNOWN_MISMATCHES = {
@@ -76,16 +83,34 @@ def test_rule_is_documented(code):
     assert rule.doc().startswith(f"## {code} `{rule.name}`")
 
 
+#: The vertices rule examples may use without defining them (the mgflib verdict table's preamble).
+PREAMBLE = (
+    "v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 0 1 0\nv d =\n  p 1 1 0\n"
+    "v nz =\n  p 0 0 0\n  n 0 0 1\nv top =\n  p 0 0 1\n"
+)
+
+
+def _fired(text: str, tmp_path) -> set[str]:
+    fired: set[str] = set()
+    for suffix in (".mgf", ".mgfe"):
+        path = norm(tmp_path / f"bad{suffix}")
+        result = lint_component([path], {path: text}, Resolver(isolated=True))
+        fired |= {f.code for f in result.findings}
+    return fired
+
+
 @pytest.mark.parametrize("code", sorted(c for c in RULES if RULES[c].bad))
 def test_bad_example_fires(code, tmp_path):
     if code in NEEDS_CONTEXT:
         pytest.skip(NEEDS_CONTEXT[code])
     rule = RULES[code]
-    fired: set[str] = set()
-    for suffix in (".mgf", ".mgfe"):
-        path = norm(tmp_path / f"bad{suffix}")
-        result = lint_component([path], {path: rule.bad}, Resolver(isolated=True))
-        fired |= {f.code for f in result.findings}
+    fired = _fired(rule.bad, tmp_path)
+    if code not in fired and fired & UNDEFINED and code not in UNDEFINED:
+        # Examples may use the vertices of the catalogue's preamble (a, b, c, d, nz, top).
+        fired = _fired(PREAMBLE + rule.bad, tmp_path)
+    if code in OVERLAP and code not in fired:
+        assert OVERLAP[code] in fired, f"{code}'s example fires neither it nor {OVERLAP[code]}"
+        return
     if code in KNOWN_MISMATCHES:
         assert code not in fired, f"{code} fires now: remove it from KNOWN_MISMATCHES"
         pytest.xfail(KNOWN_MISMATCHES[code])
