@@ -99,3 +99,11 @@ def test_readme_links_exist() -> None:
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     for link in re.findall(r"\]\(([^)#]+)\)", text):
         assert (ROOT / link).exists(), link
+
+
+def test_documents_named_in_the_code_exist() -> None:
+    named = set()
+    for path in [*PKG.rglob("*.py"), ROOT / "README.md", *(ROOT / "docs").glob("*.md")]:
+        named |= set(re.findall(r"docs/[\w.-]+\.(?:md|png)", path.read_text(encoding="utf-8")))
+    missing = sorted(n for n in named if not (ROOT / n).exists())
+    assert not missing
