@@ -70,8 +70,15 @@ _SEARCH_BUDGET = 20_000
 class Grammar:
     def __init__(self, text: str | None = None) -> None:
         self.text = text if text is not None else grammar_text()
+        # Lark's cache (a file in the temp directory, keyed on the grammar text, the options
+        # and Lark's version) turns the 50-60 ms table construction into a 5 ms load.
         self.entity_parser = lark.Lark(
-            self.text, parser="lalr", start="entity", lexer=_NoLexer, maybe_placeholders=False
+            self.text,
+            parser="lalr",
+            start="entity",
+            lexer=_NoLexer,
+            maybe_placeholders=False,
+            cache=True,
         )
         terminals = {t.name: t for t in self.entity_parser.terminals}
         self.terminals = terminals
