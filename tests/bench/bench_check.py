@@ -11,36 +11,22 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import gc
 import io
 import pstats
 import statistics
 import sys
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parents[1]), str(HERE)]
 
-from synth import synthetic_scene  # noqa: E402
+from synth import synthetic_scene, timed  # noqa: E402
 
 from mgfe_lsp.semantics.checker import check_text  # noqa: E402
 from mgfe_lsp.semantics.loader import Loader, norm  # noqa: E402
 from mgfe_lsp.syntax.parser import Parser  # noqa: E402
 
 PATH = "scene.mgf"
-
-
-def _timed(fn: Callable[[], object]) -> float:
-    """Wall time of `fn()` plus the young-generation collection it leaves pending."""
-    gc.collect()
-    t = time.perf_counter()
-    result = fn()
-    gc.collect(0)
-    elapsed = time.perf_counter() - t
-    del result
-    return elapsed
 
 
 def _parsed_loader(text: str) -> Loader:
@@ -64,10 +50,10 @@ def main() -> None:
     errors = sum(d.rule.severity.name == "ERROR" for d in result.diagnostics)
     times: dict[str, list[float]] = {"parse": [], "check_text": [], "checker": []}
     for _ in range(args.reps):
-        times["parse"].append(_timed(lambda: Parser().parse(text, path=PATH)))
-        times["check_text"].append(_timed(lambda: check_text(text, PATH)))
+        times["parse"].append(timed(lambda: Parser().parse(text, path=PATH)))
+        times["check_text"].append(timed(lambda: check_text(text, PATH)))
         loader = _parsed_loader(text)
-        times["checker"].append(_timed(lambda ld=loader: check_text(text, PATH, loader=ld)))
+        times["checker"].append(timed(lambda ld=loader: check_text(text, PATH, loader=ld)))
         del loader
 
     print(f"synthetic scene: {n:,} lines, {args.reps} repetitions, {errors} errors reported")

@@ -18,7 +18,6 @@ the cyclic collector off while it runs), so the figures are what the process rea
 from __future__ import annotations
 
 import argparse
-import gc
 import json
 import resource
 import statistics
@@ -26,7 +25,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -34,21 +32,10 @@ HERE = Path(__file__).resolve().parent
 PATHS = [str(HERE.parents[1]), str(HERE.parent), str(HERE)]
 sys.path[:0] = PATHS
 
-from synth import synthetic_scene  # noqa: E402
+from synth import synthetic_scene, timed  # noqa: E402
 
 from mgfe_lsp.syntax.grammar import file_parser  # noqa: E402
 from mgfe_lsp.syntax.parser import Parser  # noqa: E402
-
-
-def _timed(fn: Callable[[], object]) -> float:
-    """Wall time of `fn()` plus the young-generation collection it leaves pending."""
-    gc.collect()
-    t = time.perf_counter()
-    result = fn()
-    gc.collect(0)
-    elapsed = time.perf_counter() - t
-    del result
-    return elapsed
 
 
 def _split(text: str) -> list[list[str]]:
@@ -68,11 +55,11 @@ def measure_speed(text: str, reps: int) -> dict[str, list[float]]:
     edited = _edited(text)
     out: dict[str, list[float]] = {"split": [], "cold": [], "warm": []}
     for _ in range(reps):
-        out["split"].append(_timed(lambda: _split(text)))
-        out["cold"].append(_timed(lambda: Parser().parse(text, path="scene.mgf")))
+        out["split"].append(timed(lambda: _split(text)))
+        out["cold"].append(timed(lambda: Parser().parse(text, path="scene.mgf")))
         warm = Parser()
         warm.parse(text, path="scene.mgf")
-        out["warm"].append(_timed(lambda p=warm: p.parse(edited, path="scene.mgf")))
+        out["warm"].append(timed(lambda p=warm: p.parse(edited, path="scene.mgf")))
         del warm
     return out
 

@@ -1,8 +1,11 @@
-"""Generator of the synthetic benchmark scene: `v name =` / `p x y z` / ... / `f a b c d`."""
+"""The synthetic benchmark scene (`v name =` / `p x y z` / ... / `f a b c d`) and a timer."""
 
 from __future__ import annotations
 
+import gc
 import random
+import time
+from collections.abc import Callable
 
 
 def synthetic_scene(lines: int = 100_000, seed: int = 1) -> str:
@@ -25,3 +28,14 @@ def synthetic_scene(lines: int = 100_000, seed: int = 1) -> str:
             out.append(f"# block {quad // 500}")
             out.append("m grey")
     return "\n".join(out[:lines]) + "\n"
+
+
+def timed(fn: Callable[[], object]) -> float:
+    """Wall time of `fn()` plus the young-generation collection it leaves pending."""
+    gc.collect()
+    t = time.perf_counter()
+    result = fn()
+    gc.collect(0)
+    elapsed = time.perf_counter() - t
+    del result
+    return elapsed
