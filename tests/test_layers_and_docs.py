@@ -107,3 +107,16 @@ def test_documents_named_in_the_code_exist() -> None:
         named |= set(re.findall(r"docs/[\w.-]+\.(?:md|png)", path.read_text(encoding="utf-8")))
     missing = sorted(n for n in named if not (ROOT / n).exists())
     assert not missing
+
+
+def test_the_wheel_ships_the_one_grammar_file() -> None:
+    import tomllib
+
+    from mgfe_lsp.syntax.grammar import grammar_text
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    include = project["tool"]["hatch"]["build"]["targets"]["wheel"]["force-include"]
+    assert include == {"grammar/mgfe.lark": "mgfe_lsp/grammar/mgfe.lark"}
+    assert grammar_text() == (ROOT / "grammar" / "mgfe.lark").read_text(encoding="utf-8")
+    # No copy of the grammar lives in the source tree.
+    assert not (PKG / "grammar").exists()
