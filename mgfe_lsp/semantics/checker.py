@@ -22,7 +22,7 @@ from pathlib import PurePosixPath
 import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
-from mgfe_lsp.entities import ENTITIES, is_name
+from mgfe_lsp.entities import ENTITIES, is_name, is_number
 from mgfe_lsp.semantics import rules as R
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.loader import Loader, norm
@@ -46,7 +46,6 @@ _UNDEFINED_RULE = {"vertex": R.UNDEFINED_VERTEX, "colour": R.UNDEFINED_COLOUR,
                    "material": R.UNDEFINED_MATERIAL}  # fmt: skip
 #: Spaces whose definitions are reported when never used.
 _REPORT_UNUSED = {"vertex", "colour", "material", "phf", "mpm", "curve", "pcurve", "cv", "pv"}
-_SOLID_ALWAYS = {"sph", "prism", "torus", "rectprism"}
 
 
 class _Located:
@@ -386,11 +385,17 @@ class Checker:
     def _recover(self, node: Node) -> None:
         """Keep going after a syntax error without a cascade of follow-on errors.
 
-        A broken `xf`/`o` still opens its context (so its closing line matches), and a broken
-        `v name = ...` still defines `name` (so later references to it are not reported again).
+        A broken `xf`/`o` still opens its context (so its closing line matches), a broken
+        `v name = ...` still defines `name` (so later references to it are not reported again),
+        and three bare numbers in a vertex definition are read as its position.
         """
         words = node.words
         kw = words[0]
+        if len(words) == 3 and kw not in ENTITIES and all(is_number(w) for w in words):
+            # `0 0 0` where `p 0 0 0` was meant (MG103): read it as the position it is.
+            if self.current_name["vertex"] is not None and not self.current["vertex"].has_point:
+                self._e_p(node, ("p", *words))
+            return
         if kw not in ENTITIES or len(words) < 2:
             return
         ws = node.word_spans()

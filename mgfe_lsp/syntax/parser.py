@@ -19,6 +19,7 @@ from mgfe_lsp.entities import (
     KEYWORDS,
     MGFLIB_MAX_LINE_BYTES,
     MGFLIB_MAX_WORDS,
+    XF_FLAGS,
     XF_FOREIGN,
     is_name,
     is_number,
@@ -589,7 +590,9 @@ class Parser:
         if kw in ("xf", "i", "ies") and word.text in XF_FOREIGN:
             extra = f" ({XF_FOREIGN[word.text]})"
         elif kw in ("xf", "i", "ies") and word.text.startswith("-"):
-            extra = " (flags are -t -rx -ry -rz -s -mx -my -mz -i -a)"
+            close = difflib.get_close_matches(word.text, list(XF_FLAGS), n=1, cutoff=0.6)
+            extra = f" (did you mean `{close[0]}`?)" if close else ""
+            extra = extra or " (flags are -t -rx -ry -rz -s -mx -my -mz -i -a)"
         arg = _arg_name(kw, k)
         found = f"found `{word.text}`"
         label = f" for {arg}" if arg else ""

@@ -126,6 +126,12 @@ def test_no_cascade_after_a_broken_transform() -> None:
     assert found("v 1bad =\n") == [("MG106", 1)]
 
 
+def test_a_position_without_its_keyword_is_still_read() -> None:
+    # `0 1 0` is reported (MG103) and read as `p 0 1 0`, so the face is not degenerate too.
+    text = "v a =\n p 0 0 0\nv b =\n p 1 0 0\nv c =\n 0 1 0\nf a b c\n"
+    assert found(text) == [("MG103", 6)]
+
+
 # ------------------------------------------------------------------ transforms and arrays
 
 
