@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mgfe_lsp.semantics.checker import check_files, check_text
+from mgfe_lsp.semantics.loader import norm
 
 _LINES = [
     "v a =", "v b = a", "v c = zz", "v a = a", "p 0 0 0", "p 1 0 0", "n 0 0 1", "n 0 0 0",
@@ -38,7 +39,10 @@ def test_checker_never_raises(lines: list[str], name: str) -> None:
 @given(st.text(max_size=300))
 @settings(max_examples=200, deadline=None)
 def test_checker_never_raises_on_any_text(text: str) -> None:
-    check_text(text, "s.mgfe")
+    r = check_text(text, "s.mgfe")
+    parse = r.parses[norm("s.mgfe")]
+    assert parse.to_text() == text
+    assert all(0 <= d.start <= d.end <= len(parse.text) for d in r.diagnostics)
 
 
 def test_many_files_including_each_other(tmp_path: Path) -> None:
