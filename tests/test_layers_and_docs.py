@@ -17,9 +17,10 @@ PKG = ROOT / "mgfe_lsp"
 LAYERS = {
     "diagnostics": 0, "entities": 0, "util": 0,
     "syntax": 1, "semantics": 2, "geometry": 3, "render": 4,
-    "lint": 5, "fmt": 5, "server": 5, "api": 5,
+    "lint": 5, "fmt": 5, "api": 5, "server": 6,
 }  # fmt: skip
-FRONT_ENDS = {"lint", "fmt", "server", "api"}
+#: Front ends on one layer do not import each other; the server (above them) may use them.
+FRONT_ENDS = {"lint", "fmt", "api"}
 
 
 def _layer_of(module: str) -> str:
