@@ -1,0 +1,328 @@
+"""The `mgfe-lsp` server: the LanguageServer instance, every feature's registration, `main()`.
+
+Handlers are thin: they find the document, get the current analysis and call one plain function
+of a feature module. Checks run in one worker thread of our own (pygls reads stdin through its
+own pool, which must not starve) and never overlap, so the parser's line cache is used by one
+thread at a time. No handler raises to the client: a failure is logged and answers None.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import functools
+import inspect
+import logging
+import sys
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import PurePosixPath
+from typing import Any, TypeVar
+
+from lsprotocol import types
+from pygls.lsp.server import LanguageServer
+
+from mgfe_lsp.fmt.config import ConfigCache
+from mgfe_lsp.lint.runner import package_version
+from mgfe_lsp.server import code_actions, completion, definition, formatting, hover, symbols
+from mgfe_lsp.server import diagnostics as diag
+from mgfe_lsp.server.documents import Analysis, Document, DocumentStore, uri_to_path
+
+log = logging.getLogger("mgfe_lsp.server")
+CONFIG_FILES = ("mgfe.toml", "pyproject.toml")
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+class MgfeServer(LanguageServer):
+    def __init__(self) -> None:
+        super().__init__("mgfe-lsp", package_version())
+        self.store = DocumentStore()
+        self.checker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mgfe-check")
+        self.rules_url = diag.default_rules_url()
+        self.format_configs = ConfigCache()
+        #: Push diagnostics unless the client pulls them (both would show every one twice).
+        self.push = True
+        self.published: dict[str, str] = {}
+        self.debouncer = diag.Debouncer(self._schedule_publish)
+        self._tasks: set[asyncio.Task] = set()
+
+    async def analysis(self) -> Analysis:
+        loop = asyncio.get_running_loop()
+        return await loop.run_in_executor(self.checker, self.store.analyze)
+
+    def log_info(self, message: str) -> None:
+        log.info(message)
+        self.window_log_message(
+            types.LogMessageParams(type=types.MessageType.Info, message=message)
+        )
+
+    def _schedule_publish(self) -> None:
+        task = asyncio.ensure_future(self.publish())
+        self._tasks.add(task)
+        task.add_done_callback(self._tasks.discard)
+
+    async def publish(self) -> None:
+        try:
+            analysis = await self.analysis()
+            if analysis.generation != self.store.generation:
+                return  # a newer edit arrived; its own debounced check will publish
+            refresh = False
+            for doc in list(self.store.docs.values()):
+                items = diag.for_path(analysis, doc.path, self.rules_url)
+                version = analysis.versions.get(doc.path)
+                rid = diag.result_id(version, items)
+                old = self.published.get(doc.uri)
+                if old == rid:
+                    continue
+                self.published[doc.uri] = rid
+                if self.push:
+                    self.text_document_publish_diagnostics(
+                        types.PublishDiagnosticsParams(
+                            uri=doc.uri, version=version, diagnostics=items
+                        )
+                    )
+                elif old is not None and old.split(":")[0] == rid.split(":")[0]:
+                    refresh = True  # changed without an edit of its own: the client must re-pull
+            if refresh and _refresh_supported(self):
+                self.workspace_diagnostic_refresh(None)
+        except Exception:
+            log.exception("publishing diagnostics failed")
+
+
+def _refresh_supported(ls: MgfeServer) -> bool:
+    ws = ls.client_capabilities.workspace
+    return bool(ws and ws.diagnostics and ws.diagnostics.refresh_support)
+
+
+def guarded(fn: F) -> F:
+    """Log a handler's failure and answer None: a crash must never reach the editor."""
+    if inspect.iscoroutinefunction(fn):
+
+        @functools.wraps(fn)
+        async def run_async(*args: Any) -> Any:
+            try:
+                return await fn(*args)
+            except Exception:
+                log.exception("%s failed", fn.__name__)
+                return None
+
+        return run_async  # type: ignore[return-value]
+
+    @functools.wraps(fn)
+    def run(*args: Any) -> Any:
+        try:
+            return fn(*args)
+        except Exception:
+            log.exception("%s failed", fn.__name__)
+            return None
+
+    return run  # type: ignore[return-value]
+
+
+server = MgfeServer()
+
+
+async def _doc_and_analysis(ls: MgfeServer, uri: str) -> tuple[Document, Analysis] | None:
+    doc = ls.store.get(uri)
+    if doc is None:
+        log.debug("request for %s, which is not open", uri)
+        return None
+    return doc, await ls.analysis()
+
+
+# ------------------------------------------------------------------ lifecycle and text sync
+
+
+@server.feature(types.INITIALIZE)
+@guarded
+def initialize(ls: MgfeServer, params: types.InitializeParams) -> None:
+    enc = ls.workspace.position_encoding
+    ls.store.encoding = str(getattr(enc, "value", enc) or "utf-16")
+    folders = params.workspace_folders or []
+    uris = [f.uri for f in folders] or ([params.root_uri] if params.root_uri else [])
+    ls.store.roots = [uri_to_path(u) for u in uris]
+    opts = params.initialization_options if isinstance(params.initialization_options, dict) else {}
+    td = params.capabilities.text_document
+    pulls = bool(td and td.diagnostic)
+    mode = opts.get("diagnosticMode", "auto")
+    ls.push = mode == "push" or (mode != "pull" and not pulls)
+    if isinstance(opts.get("rulesUrl"), str):
+        ls.rules_url = opts["rulesUrl"]
+
+
+@server.feature(types.WORKSPACE_DID_CHANGE_WORKSPACE_FOLDERS)
+@guarded
+def folders_changed(ls: MgfeServer, params: types.DidChangeWorkspaceFoldersParams) -> None:
+    removed = {uri_to_path(f.uri) for f in params.event.removed}
+    added = [uri_to_path(f.uri) for f in params.event.added]
+    ls.store.roots = [r for r in ls.store.roots if r not in removed] + added
+    ls.store.invalidate()
+    ls.debouncer.poke()
+
+
+@server.feature(types.TEXT_DOCUMENT_DID_OPEN)
+@guarded
+def did_open(ls: MgfeServer, params: types.DidOpenTextDocumentParams) -> None:
+    td = params.text_document
+    ls.store.open(td.uri, td.text, td.version, td.language_id)
+    ls.debouncer.poke()
+
+
+@server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
+@guarded
+def did_change(ls: MgfeServer, params: types.DidChangeTextDocumentParams) -> None:
+    # Applied to our own copy (pygls' copy splits lines at form feeds, an MGF blank).
+    ls.store.change(params.text_document.uri, params.text_document.version, params.content_changes)
+    ls.debouncer.poke()
+
+
+@server.feature(types.TEXT_DOCUMENT_DID_SAVE)
+@guarded
+def did_save(ls: MgfeServer, params: types.DidSaveTextDocumentParams) -> None:
+    if PurePosixPath(uri_to_path(params.text_document.uri)).name in CONFIG_FILES:
+        _config_changed(ls)
+    ls.debouncer.poke()
+
+
+@server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
+@guarded
+def did_close(ls: MgfeServer, params: types.DidCloseTextDocumentParams) -> None:
+    uri = params.text_document.uri
+    ls.store.close(uri)
+    ls.published.pop(uri, None)
+    if ls.push:  # the server owns pushed diagnostics: clear them, or they stay forever
+        ls.text_document_publish_diagnostics(
+            types.PublishDiagnosticsParams(uri=uri, diagnostics=[])
+        )
+    ls.debouncer.poke()  # the other documents may have been checked in its context
+
+
+@server.feature(types.WORKSPACE_DID_CHANGE_WATCHED_FILES)
+@guarded
+def watched_files(ls: MgfeServer, params: types.DidChangeWatchedFilesParams) -> None:
+    if any(PurePosixPath(uri_to_path(c.uri)).name in CONFIG_FILES for c in params.changes):
+        _config_changed(ls)
+    ls.store.invalidate()  # an include or configuration changed on disk
+    ls.debouncer.poke()
+
+
+def _config_changed(ls: MgfeServer) -> None:
+    ls.store.invalidate()
+    ls.format_configs = ConfigCache()
+
+
+# ------------------------------------------------------------------ features
+
+
+@server.feature(
+    types.TEXT_DOCUMENT_DIAGNOSTIC,
+    types.DiagnosticOptions(identifier="mgfe", inter_file_dependencies=True,
+                            workspace_diagnostics=False),
+)  # fmt: skip
+@guarded
+async def pull_diagnostics(ls: MgfeServer, params: types.DocumentDiagnosticParams) -> Any:
+    found = await _doc_and_analysis(ls, params.text_document.uri)
+    if found is None:
+        return types.FullDocumentDiagnosticReport(items=[])
+    doc, analysis = found
+    items = diag.for_path(analysis, doc.path, ls.rules_url)
+    rid = diag.result_id(analysis.versions.get(doc.path), items)
+    ls.published[doc.uri] = rid
+    if params.previous_result_id == rid:
+        return types.UnchangedDocumentDiagnosticReport(result_id=rid)
+    return types.FullDocumentDiagnosticReport(items=items, result_id=rid)
+
+
+@server.feature(types.TEXT_DOCUMENT_HOVER)
+@guarded
+async def on_hover(ls: MgfeServer, params: types.HoverParams) -> types.Hover | None:
+    found = await _doc_and_analysis(ls, params.text_document.uri)
+    return hover.hover(found[1], found[0].path, params.position) if found else None
+
+
+@server.feature(types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[" "]))
+@guarded
+async def on_completion(ls: MgfeServer, params: types.CompletionParams) -> Any:
+    found = await _doc_and_analysis(ls, params.text_document.uri)
+    return completion.complete(found[1], found[0].path, params.position) if found else None
+
+
+@server.feature(types.TEXT_DOCUMENT_DEFINITION)
+@guarded
+async def on_definition(ls: MgfeServer, params: types.DefinitionParams) -> Any:
+    found = await _doc_and_analysis(ls, params.text_document.uri)
+    return definition.definition(found[1], found[0].path, params.position) if found else None
+
+
+@server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
+@guarded
+async def on_document_symbol(ls: MgfeServer, params: types.DocumentSymbolParams) -> Any:
+    found = await _doc_and_analysis(ls, params.text_document.uri)
+    if found is None:
+        return None
+    syms = symbols.document_symbols(found[1], found[0].path)
+    td = ls.client_capabilities.text_document
+    ds = td.document_symbol if td else None
+    if syms is not None and not (ds and ds.hierarchical_document_symbol_support):
+        return symbols.flatten(syms, params.text_document.uri)
+    return syms
+
+
+@server.feature(
+    types.TEXT_DOCUMENT_CODE_ACTION,
+    types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]),
+)
+@guarded
+async def on_code_action(ls: MgfeServer, params: types.CodeActionParams) -> Any:
+    found = await _doc_and_analysis(ls, params.text_document.uri)
+    if found is None:
+        return None
+    doc, analysis = found
+    return code_actions.quick_fixes(analysis, doc.path, doc.uri, params.range, ls.rules_url)
+
+
+async def _format(ls: MgfeServer, uri: str, rng: types.Range | None) -> Any:
+    doc = ls.store.get(uri)
+    if doc is None:
+        return None
+    loop = asyncio.get_running_loop()
+    run = functools.partial(
+        formatting.text_edits, doc.text, doc.path, ls.store.encoding, rng, ls.format_configs
+    )
+    edits, why = await loop.run_in_executor(ls.checker, run)
+    if edits is None and why != "already formatted":
+        ls.log_info(f"{PurePosixPath(doc.path).name}: {why}")
+    return edits
+
+
+@server.feature(types.TEXT_DOCUMENT_FORMATTING)
+@guarded
+async def on_formatting(ls: MgfeServer, params: types.DocumentFormattingParams) -> Any:
+    return await _format(ls, params.text_document.uri, None)
+
+
+@server.feature(types.TEXT_DOCUMENT_RANGE_FORMATTING)
+@guarded
+async def on_range_formatting(ls: MgfeServer, params: types.DocumentRangeFormattingParams) -> Any:
+    return await _format(ls, params.text_document.uri, params.range)
+
+
+# ------------------------------------------------------------------ entry point
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="mgfe-lsp", description="MGF / MGFE language server (stdio)")
+    ap.add_argument("--version", action="version", version=f"mgfe-lsp {package_version()}")
+    ap.add_argument("--stdio", action="store_true", help="talk over stdin/stdout (the default)")
+    ap.add_argument("--log-level", default="WARNING", help="stderr log level (default WARNING)")
+    args = ap.parse_args(argv)
+    # INFO would make pygls log every JSON message it sends.
+    logging.basicConfig(level=args.log_level.upper(), stream=sys.stderr)
+    rpc_out = sys.stdout.buffer  # keep the real stdout for JSON-RPC only ...
+    sys.stdout = sys.stderr  # ... so a stray print() cannot corrupt the stream
+    server.start_io(stdin=sys.stdin.buffer, stdout=rpc_out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,122 @@
+"""Core diagnostics -> LSP diagnostics (push and pull), and the debounce that batches typing.
+
+A publish carries the document version it was computed for; a result computed for an older
+generation is dropped (a newer check is already scheduled), so stale diagnostics never reach
+the client.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hashlib
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+from lsprotocol import types
+
+from mgfe_lsp.diagnostics import Diagnostic, Severity
+from mgfe_lsp.server.documents import Analysis, path_to_uri
+
+SOURCE = "mgfe"
+DEBOUNCE_S = 0.15
+
+_SEVERITY = {
+    Severity.ERROR: types.DiagnosticSeverity.Error,
+    Severity.WARNING: types.DiagnosticSeverity.Warning,
+    Severity.INFO: types.DiagnosticSeverity.Information,
+    Severity.HINT: types.DiagnosticSeverity.Hint,
+}
+_TAGS = {
+    "unnecessary": types.DiagnosticTag.Unnecessary,
+    "deprecated": types.DiagnosticTag.Deprecated,
+}
+
+
+def default_rules_url() -> str:
+    """The rule catalogue next to the package (a source checkout), or "" when not shipped."""
+    rules = Path(__file__).resolve().parents[2] / "docs" / "rules.md"
+    return rules.as_uri() if rules.is_file() else ""
+
+
+def _anchor(d: Diagnostic) -> str:
+    # GitHub-style heading anchor of "## MG201 `undefined-vertex` (error)".
+    return f"{d.code.lower()}-{d.rule.name}-{d.rule.severity.label}"
+
+
+def to_lsp(
+    analysis: Analysis, d: Diagnostic, severity: Severity, rules_url: str = ""
+) -> types.Diagnostic:
+    related = [
+        types.DiagnosticRelatedInformation(
+            location=types.Location(
+                uri=path_to_uri(r.path), range=analysis.range(r.path, r.start, r.end)
+            ),
+            message=r.message,
+        )
+        for r in d.related
+    ]
+    for includer, offset in d.chain:  # outermost first, as the checker records it
+        end = analysis.line_end(includer, offset)
+        related.append(
+            types.DiagnosticRelatedInformation(
+                location=types.Location(
+                    uri=path_to_uri(includer), range=analysis.range(includer, offset, end)
+                ),
+                message="included from here",
+            )
+        )
+    tags = [_TAGS[t] for t in d.rule.tags if t in _TAGS]
+    return types.Diagnostic(
+        range=analysis.range(d.path, d.start, d.end),
+        message=d.message,
+        severity=_SEVERITY[severity],
+        code=d.code,
+        code_description=(
+            types.CodeDescription(href=f"{rules_url}#{_anchor(d)}") if rules_url else None
+        ),
+        source=SOURCE,
+        tags=tags or None,
+        related_information=related or None,
+    )
+
+
+def for_path(analysis: Analysis, path: str, rules_url: str = "") -> list[types.Diagnostic]:
+    out = [to_lsp(analysis, d, sev, rules_url) for d, sev in analysis.kept.get(path, ())]
+    if analysis.config_error:
+        out.insert(
+            0,
+            types.Diagnostic(
+                range=types.Range(start=types.Position(0, 0), end=types.Position(0, 0)),
+                message=f"configuration error (diagnostics are off): {analysis.config_error}",
+                severity=types.DiagnosticSeverity.Error,
+                source=SOURCE,
+            ),
+        )
+    return out
+
+
+def result_id(version: int | None, diags: list[types.Diagnostic]) -> str:
+    """Per version, and per content: an includer's edit changes a fragment's diagnostics
+    without changing the fragment's version."""
+    blob = json.dumps([(d.range.start.line, d.range.start.character, d.code, d.message)
+                       for d in diags]).encode()  # fmt: skip
+    return f"{version}:{hashlib.blake2b(blob, digest_size=8).hexdigest()}"
+
+
+class Debouncer:
+    """Runs `action` once, `delay` seconds after the last `poke` (typing resets the clock)."""
+
+    def __init__(self, action: Callable[[], object], delay: float = DEBOUNCE_S) -> None:
+        self.action = action
+        self.delay = delay
+        self._handle: asyncio.TimerHandle | None = None
+
+    def poke(self) -> None:
+        if self._handle is not None:
+            self._handle.cancel()
+        self._handle = asyncio.get_running_loop().call_later(self.delay, self._fire)
+
+    def _fire(self) -> None:
+        self._handle = None
+        self.action()

@@ -1,0 +1,54 @@
+"""Helpers for driving the real server over stdio with pytest-lsp."""
+
+from __future__ import annotations
+
+import asyncio
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from lsprotocol import types
+from pytest_lsp import ClientServerConfig, LanguageClient
+
+ROOT = Path(__file__).resolve().parents[2]
+CORPUS = ROOT / "corpus"
+SERVER = ClientServerConfig(server_command=[sys.executable, "-m", "mgfe_lsp.server.app"])
+#: Generous: a loaded CI machine may be slow to start a process; the wait ends as soon as the
+#: condition holds, so a fast run never waits this long.
+WAIT_S = 20.0
+
+
+async def wait_until(cond: Callable[[], object], what: str) -> None:
+    """Poll recorded client state (a notification may arrive before we start waiting)."""
+
+    async def poll() -> None:
+        while not cond():
+            await asyncio.sleep(0.02)
+
+    try:
+        await asyncio.wait_for(poll(), WAIT_S)
+    except TimeoutError:
+        raise AssertionError(f"timed out waiting for {what}") from None
+
+
+def open_doc(client: LanguageClient, uri: str, text: str, language: str = "mgf") -> None:
+    client.text_document_did_open(
+        types.DidOpenTextDocumentParams(
+            text_document=types.TextDocumentItem(
+                uri=uri, language_id=language, version=1, text=text
+            )
+        )
+    )
+
+
+async def diagnostics(client: LanguageClient, uri: str) -> list[types.Diagnostic]:
+    await wait_until(lambda: uri in client.diagnostics, f"diagnostics for {uri}")
+    return list(client.diagnostics[uri])
+
+
+def pos(line: int, character: int) -> types.Position:
+    return types.Position(line=line, character=character)
+
+
+def doc_id(uri: str) -> types.TextDocumentIdentifier:
+    return types.TextDocumentIdentifier(uri=uri)
