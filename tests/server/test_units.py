@@ -1,0 +1,121 @@
+"""The server's plain functions, without any LSP machinery."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from lsprotocol import types
+
+from mgfe_lsp.semantics.loader import norm
+from mgfe_lsp.server import completion, hover, symbols
+from mgfe_lsp.server.documents import DocumentStore, IncluderIndex
+from mgfe_lsp.server.positions import UTF8, UTF16, UTF32, LineIndex, apply_change
+
+EMOJI = "\U0001f600"
+TRI = "v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 0 1 0\n"
+
+
+def p(line: int, ch: int) -> types.Position:
+    return types.Position(line=line, character=ch)
+
+
+@pytest.mark.parametrize(("encoding", "col"), [(UTF16, 4), (UTF8, 6), (UTF32, 3)])
+def test_columns_after_a_non_bmp_character(encoding: str, col: int) -> None:
+    text = f"v a =\n# {EMOJI}x\n"
+    index = LineIndex(text, encoding)
+    x = text.index("x")
+    assert index.position(x) == p(1, col)
+    assert index.offset(p(1, col)) == x
+
+
+def test_lines_end_at_lf_crlf_and_cr_but_not_form_feed() -> None:
+    text = "a\r\nb\rc\n\fd"
+    index = LineIndex(text)
+    assert [index.position(text.index(ch)) for ch in "abcd"] == [p(0, 0), p(1, 0), p(2, 0), p(3, 1)]
+    assert index.offset(p(0, 99)) == 1  # clamped to the line, before its terminator
+    assert index.offset(p(9, 0)) == len(text)
+
+
+def test_incremental_change_in_utf16_units() -> None:
+    text = f"f {EMOJI} zz\n"
+    change = types.TextDocumentContentChangePartial(
+        range=types.Range(start=p(0, 5), end=p(0, 7)), text="c"
+    )
+    assert apply_change(text, change, UTF16) == f"f {EMOJI} c\n"
+    whole = types.TextDocumentContentChangeWholeDocument(text="o\n")
+    assert apply_change(text, whole, UTF16) == "o\n"
+
+
+def test_includers_are_found_transitively_and_rescanned_on_mtime(tmp_path: Path) -> None:
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "top.mgf").write_text("i mid.mgf\n")
+    (tmp_path / "mid.mgf").write_text("i sub/leaf.mgf -t 1 0 0\n")
+    (tmp_path / "sub" / "leaf.mgf").write_text("f a b c\n")
+    (tmp_path / "other.mgfe").write_text("v a =\n")
+    leaf, root = norm(tmp_path / "sub" / "leaf.mgf"), norm(tmp_path)
+    index = IncluderIndex()
+    assert index.includers({leaf}, [root], {}) == {
+        norm(tmp_path / "mid.mgf"),
+        norm(tmp_path / "top.mgf"),
+    }
+    mid = tmp_path / "mid.mgf"
+    mid.write_text("# no include any more\n")
+    st = mid.stat()
+    os.utime(mid, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
+    assert index.includers({leaf}, [root], {}) == set()
+    # Editor text wins over the disk.
+    assert index.includers({leaf}, [root], {norm(mid): "i sub/leaf.mgf\n"}) == {
+        norm(mid),
+        norm(tmp_path / "top.mgf"),
+    }
+
+
+def _store(tmp: Path, text: str) -> tuple[DocumentStore, str]:
+    store = DocumentStore()
+    doc = store.open((tmp / "a.mgf").as_uri(), text, 1)
+    return store, doc.path
+
+
+def test_analysis_is_cached_per_generation_and_sees_edits(tmp_path: Path) -> None:
+    store, path = _store(tmp_path, TRI + "f a b zz\n")
+    first = store.analyze()
+    assert store.analyze() is first
+    assert sorted(d.code for d, _ in first.kept[path]) == ["MG201", "MG211"]  # c is unused
+    uri = next(iter(store.docs))
+    store.change(uri, 2, [types.TextDocumentContentChangeWholeDocument(text=TRI + "f a b c\n")])
+    assert store.analyze() is not first
+    assert store.analyze().kept.get(path, []) == []
+
+
+def test_suppression_and_configured_ignore_come_from_the_linter(tmp_path: Path) -> None:
+    (tmp_path / "mgfe.toml").write_text('ignore = ["MG211"]\n')
+    store = DocumentStore()
+    text = "v a =\n  p 0 0 0\nv b =\n  p 0 0 0\n# mgfe: ignore[MG201]\nf a a zz\n"
+    doc = store.open((tmp_path / "s.mgf").as_uri(), text, 1)
+    assert store.analyze().kept.get(doc.path, []) == []
+
+
+def test_completion_names_defined_before_the_cursor(tmp_path: Path) -> None:
+    store, path = _store(
+        tmp_path, "v a =\n  p 0 0 0\nc red =\n  cxy .6 .3\nf a \nv late =\n  p 1 1 1\ncmix 1 \n"
+    )
+    a = store.analyze()
+    items = completion.complete(a, path, p(4, 4)).items
+    assert [i.label for i in items] == ["a"]
+    assert [i.label for i in completion.complete(a, path, p(7, 7)).items] == ["red"]
+
+
+def test_hover_on_an_argument_and_on_a_keyword(tmp_path: Path) -> None:
+    store, path = _store(tmp_path, "v a =\n  p 0 0 0\nsph a 2\n")
+    a = store.analyze()
+    assert "**radius** of `sph`" in hover.hover(a, path, p(2, 6)).contents.value
+    assert hover.hover(a, path, p(2, 1)).contents.value.startswith("```mgf\nsph vc radius")
+
+
+def test_symbols_of_an_object_left_open_run_to_the_end(tmp_path: Path) -> None:
+    store, path = _store(tmp_path, "o lamp\nv a =\n  p 0 0 0\n")
+    (lamp,) = symbols.document_symbols(store.analyze(), path)
+    assert lamp.name == "lamp" and [c.name for c in lamp.children] == ["a"]
+    assert lamp.range.end == p(3, 0)
