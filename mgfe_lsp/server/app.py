@@ -69,6 +69,9 @@ class MgfeServer(LanguageServer):
             refresh = False
             for doc in list(self.store.docs.values()):
                 items = diag.for_path(analysis, doc.path, self.rules_url)
+                index = analysis.line_index(doc.path)
+                if index.text is doc.text and index.encoding == self.store.encoding:
+                    doc.index = index  # the next incremental change need not rescan the text
                 version = analysis.versions.get(doc.path)
                 rid = diag.result_id(version, items)
                 old = self.published.get(doc.uri)

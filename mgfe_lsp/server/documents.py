@@ -53,6 +53,8 @@ class Document:
     path: str
     version: int
     text: str
+    #: Positions in `text`, when known (reused by the next incremental change).
+    index: LineIndex | None = None
 
 
 class IncluderIndex:
@@ -190,11 +192,16 @@ class Analysis:
             if text is None:
                 text = parse.text if parse is not None else ""
                 hit = (LineIndex(text, self.encoding, parse.line_starts if parse else None), 0)
+            elif parse is not None and not parse.bom and parse.text == text:
+                hit = (LineIndex(text, self.encoding, parse.line_starts), 0)  # the parser's own
             else:
                 shift = 1 if parse is not None and parse.bom and text.startswith("\ufeff") else 0
                 hit = (LineIndex(text, self.encoding), shift)
             self._indexes[path] = hit
         return hit
+
+    def line_index(self, path: str) -> LineIndex:
+        return self._index(path)[0]
 
     def range(self, path: str, start: int, end: int) -> types.Range:
         index, shift = self._index(path)
@@ -241,7 +248,8 @@ class DocumentStore:
             if doc is None:
                 return None
             for ch in changes:
-                doc.text = apply_change(doc.text, ch, self.encoding)
+                doc.text = apply_change(doc.text, ch, self.encoding, doc.index)
+                doc.index = None
             doc.version = version
             self.generation += 1
         return doc

@@ -74,12 +74,14 @@ class LineIndex:
         return end
 
 
-def apply_change(text: str, change: object, encoding: str) -> str:
-    """The text after one `didChange` content change (whole document or a range)."""
+def apply_change(text: str, change: object, encoding: str, index: LineIndex | None = None) -> str:
+    """The text after one `didChange` content change (whole document or a range); `index`, if
+    given, must index `text` (it saves a scan of a large document)."""
     rng = getattr(change, "range", None)
     new = change.text  # type: ignore[attr-defined]
     if rng is None:
         return new
-    index = LineIndex(text, encoding)
+    if index is None or index.text is not text or index.encoding != encoding:
+        index = LineIndex(text, encoding)
     start, end = index.offset(rng.start), index.offset(rng.end)
     return text[:start] + new + text[max(start, end) :]
