@@ -16,7 +16,7 @@ import bisect
 import hashlib
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
 from functools import cache
 from typing import TYPE_CHECKING, Any
@@ -30,6 +30,7 @@ if TYPE_CHECKING:
 
     from mgfe_lsp.semantics.checker import CheckResult
     from mgfe_lsp.semantics.loader import Loader
+    from mgfe_lsp.syntax.tree import ParseResult
 
 #: Source lines kept per finding for its code frame (longer ranges are elided).
 FRAME_LINES = 4
@@ -246,8 +247,6 @@ def lint_component(
     geometry: bool = True,
 ) -> ComponentResult:
     """Check `inputs` together (one `check_files` call) and turn the result into findings."""
-    from mgfe_lsp.lint import suppress
-
     loader = _lint_loader_class()(overlays, lambda p: resolver.for_file(p).dialect())
     result = check_files(inputs, loader=loader)
     raw: list[Diagnostic] = list(result.diagnostics)
@@ -262,6 +261,30 @@ def lint_component(
                 if chains.get(d.path):
                     d.chain = chains[d.path]
             raw.append(d)
+    kept = apply_settings(raw, result.parses, resolver, geometry_ran=run_geometry)
+
+    pos = _Positions(result, loader)
+    findings = [_finding(d, sev, pos) for d, sev in kept]
+    findings.sort(key=Finding.sort_key)
+    deps = {p: content_hash(p, overlays) for p in sorted(loader.touched | set(result.parses))}
+    return ComponentResult(findings, deps, sorted(result.parses))
+
+
+def apply_settings(
+    diagnostics: Iterable[Diagnostic],
+    parses: dict[str, ParseResult],
+    resolver: Resolver,
+    *,
+    geometry_ran: bool,
+) -> list[tuple[Diagnostic, Severity]]:
+    """The diagnostics the linter reports, with their configured severity.
+
+    Applies each file's `select`/`ignore`/`severity` settings and its `# mgfe: ignore[...]`
+    suppressions, and adds the suppression problems (malformed, unknown, unused). Shared by the
+    CLI (`lint_component`) and the language server, so both report exactly the same.
+    """
+    from mgfe_lsp.lint import suppress
+
     codes: list[str] = []
     geo: frozenset[str] = frozenset()
 
@@ -273,15 +296,13 @@ def lint_component(
 
                 codes, geo = sorted(load_rules()), geometry_codes()
             return any(
-                c.startswith(sel) and settings.enabled(c) and (run_geometry or c not in geo)
+                c.startswith(sel) and settings.enabled(c) and (geometry_ran or c not in geo)
                 for c in codes
             )
 
         return is_active
 
-    sups: dict[str, suppress.FileSuppressions] = {}
-    for path, parse in result.parses.items():
-        sups[path] = suppress.scan(parse, path)
+    sups = {path: suppress.scan(parse, path) for path, parse in parses.items()}
     kept: list[tuple[Diagnostic, Severity]] = []
 
     def consider(d: Diagnostic, settings: Settings) -> None:
@@ -292,7 +313,7 @@ def lint_component(
             return
         kept.append((d, settings.severity_for(d.code, d.effective_severity)))
 
-    for d in raw:
+    for d in diagnostics:
         consider(d, resolver.for_file(d.path))
     for path, fs in sups.items():
         if not fs.items and not fs.problems:
@@ -300,12 +321,7 @@ def lint_component(
         settings = resolver.for_file(path)
         for d in [*fs.problems, *suppress.unused(fs, active(settings))]:
             consider(d, settings)
-
-    pos = _Positions(result, loader)
-    findings = [_finding(d, sev, pos) for d, sev in kept]
-    findings.sort(key=Finding.sort_key)
-    deps = {p: content_hash(p, overlays) for p in sorted(loader.touched | set(result.parses))}
-    return ComponentResult(findings, deps, sorted(result.parses))
+    return kept
 
 
 def _finding(d: Diagnostic, severity: Severity, pos: _Positions) -> Finding:
