@@ -16,29 +16,16 @@ from functools import cache
 from pathlib import Path
 
 import pytest
-
-try:
-    from oracle import (
-        REPO_ROOT,
-        VERDICTS_TSV,
-        Verdict,
-        expected_ok,
-        mgf2rad_verdict,
-        mgfilt_run,
-        radiance_bin,
-        verdict_cases,
-    )
-except ImportError:  # tests/ imported as a package
-    from tests.oracle import (
-        REPO_ROOT,
-        VERDICTS_TSV,
-        Verdict,
-        expected_ok,
-        mgf2rad_verdict,
-        mgfilt_run,
-        radiance_bin,
-        verdict_cases,
-    )
+from oracle import (
+    REPO_ROOT,
+    VERDICTS_TSV,
+    Verdict,
+    expected_ok,
+    mgf2rad_verdict,
+    mgfilt_run,
+    radiance_bin,
+    verdict_cases,
+)
 
 CORPUS = REPO_ROOT / "corpus"
 VALID = CORPUS / "valid"

@@ -32,8 +32,8 @@ from mgfe_lsp.lint.fixes import (
     unified_diff,
     write_atomic,
 )
-from mgfe_lsp.lint.paths import norm
 from mgfe_lsp.lint.runner import Inputs, RunOptions, RunResult, collect, package_version, run
+from mgfe_lsp.util import norm
 
 OK, FINDINGS, ERROR = 0, 1, 2
 

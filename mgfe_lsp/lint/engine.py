@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.lint.config import Resolver, Settings
-from mgfe_lsp.lint.paths import norm
+from mgfe_lsp.util import norm
 
 if TYPE_CHECKING:
     from types import ModuleType

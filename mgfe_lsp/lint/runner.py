@@ -19,7 +19,7 @@ from pathlib import Path, PurePosixPath
 
 from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Overrides, Resolver, glob_match
 from mgfe_lsp.lint.engine import ComponentResult, Finding, content_hash, lint_component
-from mgfe_lsp.lint.paths import norm
+from mgfe_lsp.util import norm, sniff_mascot
 
 SUFFIXES = (".mgf", ".mgfe")
 #: `i file` at the start of a logical line; continuations are joined before matching.
@@ -108,13 +108,6 @@ def is_mascot(path: str, text: str | None = None) -> bool:
             return False
     else:
         head = text[:4096]
-    # Both of the checker's markers are ASCII, so they are in the raw bytes whenever they are in
-    # the decoded text: the checker (numpy, the parser) is only imported for a likely match.
-    marks = (b"BEGIN IONS", b"PEPMASS=") if isinstance(head, bytes) else ("BEGIN IONS", "PEPMASS=")
-    if not any(m in head for m in marks):  # type: ignore[operator]
-        return False
-    from mgfe_lsp.semantics.checker import sniff_mascot
-
     return sniff_mascot(head)
 
 

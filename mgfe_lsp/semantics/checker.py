@@ -21,6 +21,7 @@ from pathlib import PurePosixPath
 
 import numpy as np
 
+from mgfe_lsp import util
 from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
 from mgfe_lsp.entities import ENTITIES, is_name, is_number
 from mgfe_lsp.semantics import rules as R
@@ -937,13 +938,5 @@ def check_text(text: str, path: str = "untitled.mgf", **kw) -> CheckResult:
 
 
 def sniff_mascot(head: str | bytes | ParseResult) -> bool:
-    """True when a .mgf file is a Mascot Generic Format peak list, not a scene.
-
-    Only the first 4 KB are looked at, and nothing is parsed: this runs on every input file.
-    """
-    if isinstance(head, ParseResult):
-        head = head.text
-    if isinstance(head, bytes):
-        head = head.decode("utf-8", "replace")
-    head = head[:4096]
-    return "BEGIN IONS" in head or "PEPMASS=" in head
+    """True when a .mgf file is a Mascot Generic Format peak list, not a scene."""
+    return util.sniff_mascot(head.text if isinstance(head, ParseResult) else head)

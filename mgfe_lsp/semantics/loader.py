@@ -8,12 +8,9 @@ from pathlib import Path
 
 from mgfe_lsp.syntax.parser import Parser
 from mgfe_lsp.syntax.tree import ParseResult
-from mgfe_lsp.util import gc_paused
+from mgfe_lsp.util import gc_paused, norm
 
-
-def norm(path: str | os.PathLike) -> str:
-    """The key a file is known by: absolute, normalised, with `/` separators."""
-    return Path(os.path.abspath(path)).as_posix()
+__all__ = ["Loader", "norm"]
 
 
 @dataclass

@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 from lintkit import CORPUS, REPO, TRIANGLE
 
 from mgfe_lsp.lint import report
-from mgfe_lsp.lint.paths import norm
 from mgfe_lsp.lint.runner import is_mascot, package_version
+from mgfe_lsp.util import norm
 
 HEAVY = ("numpy", "lark", "manifold3d", "colour", "trimesh", "mgfe_lsp.semantics.checker",
          "mgfe_lsp.syntax.parser", "mgfe_lsp.syntax.grammar", "mgfe_lsp.geometry")  # fmt: skip
