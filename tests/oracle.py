@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-VERDICTS_TSV = REPO_ROOT.parent / "shared" / "reference" / "mgflib-verdicts.tsv"
+VERDICTS_TSV = REPO_ROOT / "tests" / "data" / "mgflib-verdicts.tsv"
 
 
 class OracleUnavailable(RuntimeError):

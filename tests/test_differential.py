@@ -11,7 +11,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from oracle import REPO_ROOT, VERDICTS_TSV, mgf2rad_verdict, radiance_bin, verdict_cases
+from oracle import REPO_ROOT, mgf2rad_verdict, radiance_bin, verdict_cases
 
 from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.semantics.checker import check_files
@@ -69,11 +69,8 @@ def _compare(label: str, path: Path) -> str | None:
 
 
 def _corpus_files() -> list[Path]:
-    files = sorted((REPO_ROOT / "corpus").rglob("*.mgf"))
-    real = REPO_ROOT.parent / "shared" / "corpus" / "real"
-    if real.is_dir():
-        files += sorted(real.glob("*.mgf"))
-    return files
+    # corpus/real holds the published scenes
+    return sorted((REPO_ROOT / "corpus").rglob("*.mgf"))
 
 
 def test_corpus_files_agree_with_mgf2rad() -> None:
@@ -83,7 +80,6 @@ def test_corpus_files_agree_with_mgf2rad() -> None:
     assert not problems, "\n".join(problems)
 
 
-@pytest.mark.skipif(not VERDICTS_TSV.is_file(), reason="verdict table not present")
 def test_verdict_cases_agree_with_mgf2rad(tmp_path: Path) -> None:
     jobs = []
     for i, (case, _code, text) in enumerate(verdict_cases()):
@@ -98,7 +94,7 @@ def test_verdict_cases_agree_with_mgf2rad(tmp_path: Path) -> None:
 
 def test_documented_differences_are_real(tmp_path: Path) -> None:
     """Each entry of ACCEPTED_BY_US still is a difference (or it should be removed)."""
-    cases = {c: t for c, _k, t in verdict_cases()} if VERDICTS_TSV.is_file() else {}
+    cases = {c: t for c, _k, t in verdict_cases()}
     files = {f.name: f for f in _corpus_files()}
     for label in ACCEPTED_BY_US:
         if label in files:

@@ -92,16 +92,12 @@ def _verdict_runs(tmp: str) -> dict[int, Verdict]:
 
 @pytest.fixture(scope="module")
 def verdict_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[int, Verdict]:
-    if not VERDICTS_TSV.is_file():
-        pytest.skip("mgflib-verdicts.tsv not found beside the repository")
     if radiance_bin("mgf2rad") is None:
         pytest.skip("pyradiance (Radiance binaries) not installed")
     return _verdict_runs(str(tmp_path_factory.mktemp("verdicts")))
 
 
 def _case_params() -> list[object]:
-    if not VERDICTS_TSV.is_file():
-        return []
     return [
         pytest.param(i, case, code, id=f"{i:03d}:{case[:40]}")
         for i, (case, code, _text) in enumerate(verdict_cases())
@@ -109,8 +105,7 @@ def _case_params() -> list[object]:
 
 
 def test_verdict_tsv_is_present() -> None:
-    if not VERDICTS_TSV.is_file():
-        pytest.skip("mgflib-verdicts.tsv not found beside the repository")
+    assert VERDICTS_TSV.is_file()
     cases = verdict_cases()
     assert len(cases) > 200
     for case, code, text in cases:

@@ -14,9 +14,9 @@ from mgfe_lsp.syntax.parser import Parser, parse, split_words
 from mgfe_lsp.syntax.tree import Kind
 
 ROOT = Path(__file__).resolve().parents[1]
-REAL = ROOT.parent / "shared" / "corpus" / "real"
+REAL = ROOT / "corpus" / "real"
 CORPUS_FILES = sorted(p for p in (ROOT / "corpus").rglob("*") if p.suffix in (".mgf", ".mgfe"))
-REAL_FILES = sorted(REAL.glob("*.mgf")) if REAL.is_dir() else []
+REAL_FILES = sorted(REAL.glob("*.mgf"))
 
 
 def codes(text: str, path: str = "t.mgf") -> list[str]:
@@ -30,7 +30,7 @@ def entities(text: str, path: str = "t.mgf") -> list[tuple[str, ...]]:
 # ------------------------------------------------------------------ round trip
 
 
-@pytest.mark.parametrize("path", CORPUS_FILES + REAL_FILES, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", CORPUS_FILES, ids=lambda p: p.name)
 def test_round_trip_files(path: Path) -> None:
     data = path.read_bytes()
     result = parse(data, path=str(path))
@@ -43,8 +43,8 @@ def test_round_trip_files(path: Path) -> None:
     assert off == len(result.text)
 
 
-@pytest.mark.skipif(not REAL_FILES, reason="shared real corpus not present")
 def test_real_files_parse_clean() -> None:
+    assert REAL_FILES, "corpus/real holds the published scenes"
     for path in REAL_FILES:
         result = parse(path.read_bytes(), path=str(path))
         assert not [d for d in result.diagnostics if d.rule.severity.name == "ERROR"], path
@@ -309,7 +309,7 @@ def test_every_keyword_parses(keyword: str) -> None:
 def test_hierarchical_whole_file_grammar_agrees_with_the_fast_lexer() -> None:
     """Level 1 of the grammar, run by Lark on whole files, finds the same logical lines."""
     fp = file_parser()
-    for path in CORPUS_FILES + REAL_FILES:
+    for path in CORPUS_FILES:
         text = path.read_bytes().decode("utf-8", "surrogateescape").lstrip("\ufeff")
         ours_parse = parse(text, path=str(path))
         if any(d.code == "MG107" for d in ours_parse.diagnostics):

@@ -30,7 +30,7 @@ from mgfe_lsp.syntax.parser import parse
 
 ROOT = Path(__file__).resolve().parents[1]
 VALID = ROOT / "corpus" / "valid"
-REAL = ROOT.parent / "shared" / "corpus" / "real"
+REAL = ROOT / "corpus" / "real"
 REL = 1e-3  # export tolerance, a fraction of the scene diagonal
 
 
@@ -38,8 +38,7 @@ def _scenes() -> list[Path]:
     files = sorted(p for p in VALID.rglob("*") if p.suffix in (".mgf", ".mgfe"))
     fragments = check_files([str(p) for p in files]).fragments
     roots = [p for p in files if str(p) not in fragments]
-    if REAL.is_dir():
-        roots += sorted(REAL.glob("*.mgf"))
+    roots += sorted(REAL.glob("*.mgf"))
     return roots
 
 

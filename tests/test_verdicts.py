@@ -10,13 +10,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from oracle import VERDICTS_TSV, verdict_cases
+from oracle import verdict_cases
 
 from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.semantics.checker import check_files
-
-if not VERDICTS_TSV.is_file():
-    pytest.skip(f"verdict table not found at {VERDICTS_TSV}", allow_module_level=True)
 
 CASES = verdict_cases()
 

@@ -1,5 +1,5 @@
 """What the geometry checks add to a lint: `check_files` alone vs `check_files` +
-`check_primitives`, on the largest scene of the corpus and the shared real-world corpus, and
+`check_primitives`, on the largest scene of the corpus (corpus/real included), and
 on a 60k-line synthetic scene (quads written as faces).
 
 Run as `python tests/bench/bench_geometry_lint.py`. The target is at most 0.5 s added on
@@ -29,14 +29,7 @@ TARGET_S = 0.5
 
 
 def _scenes() -> list[Path]:
-    folders = [ROOT / "corpus", ROOT.parent / "shared" / "corpus" / "real"]
-    return [
-        p
-        for folder in folders
-        if folder.is_dir()
-        for p in folder.rglob("*")
-        if p.suffix in (".mgf", ".mgfe")
-    ]
+    return [p for p in (ROOT / "corpus").rglob("*") if p.suffix in (".mgf", ".mgfe")]
 
 
 def measure(label: str, path: Path) -> float:

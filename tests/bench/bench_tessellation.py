@@ -9,7 +9,7 @@ segments around, 10 sphere bands, 20 x 20 for the torus) is the same constructio
 fixed count, so it is measured with the same code. Prints a table and writes
 docs/tess-error-vs-cost.png. Timings are medians; read them as ratios.
 
-It then prints, for every scene of corpus/valid and of the shared real-world corpus, our
+It then prints, for every scene of corpus/valid and of the published scenes in corpus/real, our
 triangle count at 0.5 px in a 256 x 256 thumbnail against mgflib's fixed count
 (`thumbnail_counts`).
 """
@@ -229,7 +229,7 @@ def thumbnail_tolerance(result: CheckResult) -> tuple[Tolerance, str] | None:
 
 
 def thumbnail_counts() -> None:
-    folders = [ROOT / "corpus" / "valid", ROOT.parent / "shared" / "corpus" / "real"]
+    folders = [ROOT / "corpus" / "valid", ROOT / "corpus" / "real"]
     paths = [p for f in folders if f.is_dir() for p in sorted(f.rglob("*"))]
     paths = [p for p in paths if p.suffix in (".mgf", ".mgfe")]
     fragments = check_files([str(p) for p in paths]).fragments

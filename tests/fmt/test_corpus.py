@@ -11,15 +11,13 @@ from mgfe_lsp.fmt.safety import stream
 from mgfe_lsp.syntax.parser import parse
 
 REPO = Path(__file__).resolve().parents[2]
-SHARED_REAL = REPO.parent / "shared" / "corpus" / "real"
+REAL = REPO / "corpus" / "real"
 SUFFIXES = (".mgf", ".mgfe")
 
 
 def _files() -> list[Path]:
-    files = sorted(p for p in (REPO / "corpus").rglob("*") if p.suffix in SUFFIXES)
-    if SHARED_REAL.is_dir():
-        files += sorted(p for p in SHARED_REAL.iterdir() if p.suffix in SUFFIXES)
-    return files
+    # corpus/real (published scenes) is inside corpus/, so it is covered here.
+    return sorted(p for p in (REPO / "corpus").rglob("*") if p.suffix in SUFFIXES)
 
 
 FILES = _files()
@@ -54,7 +52,5 @@ def test_refuses_exactly_the_files_with_errors(path: Path) -> None:
         )
 
 
-def test_shared_real_corpus_present_or_skipped() -> None:
-    if not SHARED_REAL.is_dir():
-        pytest.skip("shared real-world corpus not available")
-    assert any(p.suffix == ".mgf" for p in SHARED_REAL.iterdir())
+def test_real_corpus_is_formatted_too() -> None:
+    assert any(p.parent == REAL and p.suffix == ".mgf" for p in FILES)

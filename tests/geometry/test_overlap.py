@@ -20,7 +20,7 @@ from mgfe_lsp.semantics.checker import CheckResult, check_files, check_text
 
 ROOT = Path(__file__).resolve().parents[2]
 CORPUS = ROOT / "corpus"
-REAL = ROOT.parent / "shared" / "corpus" / "real"
+REAL = CORPUS / "real"
 
 #: checker code -> geometry codes that describe the same problem.
 OVERLAP: dict[str, frozenset[str]] = {
@@ -92,8 +92,7 @@ def test_valid_corpus_together_has_no_geometry_warnings():
     assert [d for d in geo if d.effective_severity >= Severity.WARNING] == []
 
 
-@pytest.mark.skipif(not REAL.is_dir(), reason="shared real-world corpus not present")
-@pytest.mark.parametrize("path", _files(REAL) if REAL.is_dir() else [], ids=lambda p: p.name)
+@pytest.mark.parametrize("path", _files(REAL), ids=lambda p: p.name)
 def test_real_files_have_no_duplicate_findings(path: Path):
     result, geo = run([path])
     assert result.primitives

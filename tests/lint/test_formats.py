@@ -86,8 +86,6 @@ def test_json_fix_edits_are_one_based(tree, lint):
 
 def test_sarif_validates_against_the_schema(tree, lint):
     jsonschema = pytest.importorskip("jsonschema")
-    if not SARIF_SCHEMA.is_file():
-        pytest.skip("SARIF 2.1.0 schema not available")
     root = tree({"top.mgf": "#x\ni part.mgf\n" + SCENE, "part.mgf": "xf -t 1 0 0\n"})
     r = lint("--format", "sarif", "top.mgf", cwd=root)
     sarif = json.loads(r.out)

@@ -10,8 +10,7 @@ from hypothesis import strategies as st
 
 from mgfe_lsp.semantics.ies import IesFile, IesProblem, parse_ies
 
-# Real files are not copied into the project: read them from the shared corpus when present.
-REAL = Path(__file__).resolve().parents[2].parent / "shared" / "corpus" / "real"
+REAL = Path(__file__).resolve().parents[2] / "corpus" / "real"
 
 
 def build(
@@ -65,8 +64,6 @@ def line_of(text: str, needle: str) -> int:
 
 def test_real_file():
     real = REAL / "radiance-examp1.ies"
-    if not real.is_file():
-        pytest.skip(f"shared real corpus not found at {real}")
     text = real.read_text()
     f = ok(parse_ies(text))
     assert f.version == "LM-63-1995"
