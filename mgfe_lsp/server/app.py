@@ -24,7 +24,7 @@ from pygls.lsp.server import LanguageServer
 
 from mgfe_lsp.fmt.config import ConfigCache
 from mgfe_lsp.lint.runner import package_version
-from mgfe_lsp.server import code_actions, completion, definition, formatting, hover, symbols
+from mgfe_lsp.server import code_actions, features, formatting, symbols
 from mgfe_lsp.server import diagnostics as diag
 from mgfe_lsp.server.documents import Analysis, Document, DocumentStore, uri_to_path
 
@@ -236,27 +236,6 @@ async def pull_diagnostics(ls: MgfeServer, params: types.DocumentDiagnosticParam
     return types.FullDocumentDiagnosticReport(items=items, result_id=rid)
 
 
-@server.feature(types.TEXT_DOCUMENT_HOVER)
-@guarded
-async def on_hover(ls: MgfeServer, params: types.HoverParams) -> types.Hover | None:
-    found = await _doc_and_analysis(ls, params.text_document.uri)
-    return hover.hover(found[1], found[0].path, params.position) if found else None
-
-
-@server.feature(types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[" "]))
-@guarded
-async def on_completion(ls: MgfeServer, params: types.CompletionParams) -> Any:
-    found = await _doc_and_analysis(ls, params.text_document.uri)
-    return completion.complete(found[1], found[0].path, params.position) if found else None
-
-
-@server.feature(types.TEXT_DOCUMENT_DEFINITION)
-@guarded
-async def on_definition(ls: MgfeServer, params: types.DefinitionParams) -> Any:
-    found = await _doc_and_analysis(ls, params.text_document.uri)
-    return definition.definition(found[1], found[0].path, params.position) if found else None
-
-
 @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
 @guarded
 async def on_document_symbol(ls: MgfeServer, params: types.DocumentSymbolParams) -> Any:
@@ -309,6 +288,8 @@ async def on_formatting(ls: MgfeServer, params: types.DocumentFormattingParams) 
 async def on_range_formatting(ls: MgfeServer, params: types.DocumentRangeFormattingParams) -> Any:
     return await _format(ls, params.text_document.uri, params.range)
 
+
+features.register(server, _doc_and_analysis, guarded)
 
 # ------------------------------------------------------------------ entry point
 

@@ -1,31 +1,33 @@
-"""textDocument/definition: a referenced name to where it is defined (across includes, since the
-check walks them), an `i` line's path to the included file."""
+"""textDocument/definition and declaration: a name to the definition in force where it is read
+(the right redefinition, through includes; see `names`), an `i`/`ies`/texture/grid path to its
+file."""
 
 from __future__ import annotations
 
-import os
-
 from lsprotocol import types
 
-from mgfe_lsp.semantics.loader import norm
-from mgfe_lsp.server import query
+from mgfe_lsp.server import links, names, query
 from mgfe_lsp.server.documents import Analysis, path_to_uri
+
+
+def site_location(analysis: Analysis, site: names.Site) -> types.Location:
+    start, end = site.span
+    return types.Location(uri=path_to_uri(site.path), range=analysis.range(site.path, start, end))
 
 
 def definition(analysis: Analysis, path: str, pos: types.Position) -> types.Location | None:
     parse = analysis.parse(path)
     if parse is None:
         return None
-    cur = query.at(parse, analysis.offset(path, pos))
-    if cur.word is None or cur.entity is None or cur.index <= 0:
+    offset = analysis.offset(path, pos)
+    found = names.occurrence_at(analysis, path, offset)
+    if found is not None:
+        return site_location(analysis, found[1].site)
+    cur = query.at(parse, offset)
+    if cur.node is None or cur.word is None or cur.arg is None or cur.arg.kind != "path":
         return None
-    if cur.entity.keyword in ("i", "ies") and cur.index == 1:
-        target = norm(os.path.join(os.path.dirname(path), cur.word.text.replace("\\", "/")))
-        if not os.path.isfile(target) and target not in analysis.texts:
-            return None
-        zero = types.Position(line=0, character=0)
-        return types.Location(uri=path_to_uri(target), range=types.Range(start=zero, end=zero))
-    d = analysis.definitions(path, cur.space).get(cur.word.text)
-    if d is None:
+    target = links.target(analysis, path, cur.word.text)
+    if target is None:
         return None
-    return types.Location(uri=path_to_uri(d.path), range=analysis.range(d.path, d.start, d.end))
+    zero = types.Position(line=0, character=0)
+    return types.Location(uri=path_to_uri(target), range=types.Range(start=zero, end=zero))

@@ -10,8 +10,7 @@ from lsprotocol import types
 from mgfe_lsp.entities import Entity
 from mgfe_lsp.lint import suppress
 from mgfe_lsp.lint.catalogue import load_rules
-from mgfe_lsp.semantics.checker import Definition
-from mgfe_lsp.server import query
+from mgfe_lsp.server import names, query
 from mgfe_lsp.server.documents import Analysis
 from mgfe_lsp.syntax.tree import Kind
 
@@ -35,11 +34,27 @@ def rule_doc(code: str) -> str | None:
     return "\n".join(f"- **{c}** `{rules[c].name}`: {rules[c].summary}" for c in matching)
 
 
-def definition_line(d: Definition, here: str) -> str:
-    first = d.node.text.splitlines()[0] if d.node.text else ""
-    line = d.node.line + 1
-    where = f"line {line}" if d.path == here else f"{os.path.basename(d.path)}:{line}"
-    return f"```mgf\n{first.strip()}\n```\ndefined at {where}"
+def where(path: str, line: int, here: str) -> str:
+    return f"line {line + 1}" if path == here else f"{os.path.basename(path)}:{line + 1}"
+
+
+def definition_line(site: names.Site, here: str) -> str:
+    first = site.node.text.splitlines()[0] if site.node.text else ""
+    return f"```mgf\n{first.strip()}\n```\ndefined at {where(site.path, site.node.line, here)}"
+
+
+def name_doc(ix: names.NameIndex, occ: names.Occurrence, here: str) -> str:
+    """What a name word means: the definition in force there, or a definition's uses."""
+    site = occ.site
+    if not occ.is_def:
+        return definition_line(site, here)
+    uses = len(site.refs)
+    text = f"{uses} use{'s' if uses != 1 else ''} of this definition"
+    others = [s for s in ix.sites_named(site.space, site.name) if s is not site]
+    if others:
+        lines = ", ".join(where(s.path, s.node.line, here) for s in others[:5])
+        text += f"; `{site.name}` is also defined at {lines}" + (" ..." if len(others) > 5 else "")
+    return text
 
 
 def hover(analysis: Analysis, path: str, pos: types.Position) -> types.Hover | None:
@@ -67,9 +82,9 @@ def hover(analysis: Analysis, path: str, pos: types.Position) -> types.Hover | N
             text = f"**{a.name}** of `{cur.entity.keyword}`" + (f": {a.doc}" if a.doc else "")
             if a.bounds:
                 text += f" (range {a.bounds})"
-            d = analysis.definitions(path, cur.space).get(cur.word.text)
-            if d is not None:
-                text += "\n\n" + definition_line(d, path)
+            found = names.occurrence_at(analysis, path, offset)
+            if found is not None:
+                text += "\n\n" + name_doc(found[0], found[1], path)
     if not text or span is None:
         return None
     return types.Hover(

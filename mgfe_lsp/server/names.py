@@ -1,0 +1,380 @@
+"""Scope-correct names: every reference resolved to the definition in force where it is read.
+
+MGF names are dynamic: `m a =` replaces any earlier `a` from that point on, for every later
+entity in execution order, and included files run in place (their definitions stay after the
+`i` returns). A map "name -> last definition" is therefore wrong wherever a scene reuses a name
+(vertex names reused, materials redefined, a library included after a file's own definition).
+
+`build` walks a checked component once, in the checker's order (roots first, includes followed
+in place, each array body once, as the checker does), and records for every name word which
+definition it reads. Each entity gets a sequence number in that order, so "names in scope at
+the cursor" is the set of definitions with a smaller number. A file included again is not
+walked again: the definitions its first walk made are applied as one update (definitions do
+not depend on the state they are made in), which keeps dense include graphs linear.
+
+The index needs only the parses of the component (no values, no geometry), and reads words,
+roles and spans through the public syntax API. It is built per check result and cached.
+"""
+
+from __future__ import annotations
+
+import bisect
+import os
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from mgfe_lsp.entities import ENTITIES, is_name
+from mgfe_lsp.semantics.checker import SPACES, CheckResult
+from mgfe_lsp.server import query
+from mgfe_lsp.server.query import arg_slot, slot_space
+from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
+from mgfe_lsp.util import gc_paused, norm
+
+if TYPE_CHECKING:
+    from mgfe_lsp.server.documents import Analysis
+
+OBJECT = "object"
+#: Spaces a reference can name (the named contexts and objects).
+NAME_SPACES = frozenset(SPACES.values()) | {OBJECT}
+#: File visits per root (a dense include graph has exponentially many paths).
+MAX_VISITS = 2_000
+
+
+class Site:
+    """One definition: `space name` defined by word `word` of `node` in `path`."""
+
+    __slots__ = ("space", "name", "path", "node", "word", "seq", "refs", "also")
+
+    def __init__(self, space: str, name: str, path: str, node: Node, word: int, seq: int) -> None:
+        self.space, self.name, self.path, self.node, self.word = space, name, path, node, word
+        self.seq = seq
+        #: References that read this definition: (path, node, word index).
+        self.refs: list[tuple[str, Node, int]] = []
+        #: Further `o name` lines of the same object (an object may be opened many times).
+        self.also: list[tuple[str, Node, int]] = []
+
+    @property
+    def span(self) -> tuple[int, int]:
+        w = self.node.word_spans()[self.word]
+        return w.start, w.end
+
+
+@dataclass(slots=True)
+class Occurrence:
+    """A name word under a cursor and the definition it means."""
+
+    site: Site
+    path: str
+    node: Node
+    word: int
+    is_def: bool
+
+    @property
+    def span(self) -> tuple[int, int]:
+        w = self.node.word_spans()[self.word]
+        return w.start, w.end
+
+    @property
+    def name(self) -> str:
+        return self.node.words[self.word]
+
+
+class NameIndex:
+    def __init__(self) -> None:
+        self.sites: list[Site] = []
+        #: path -> node start -> [(word index, site index, is_def)].
+        self.occ: dict[str, dict[int, list[tuple[int, int, bool]]]] = {}
+        #: path -> (entity start offsets, their sequence numbers), in walk order.
+        self.seqs: dict[str, tuple[list[int], list[int]]] = {}
+        #: space -> site indices in sequence order.
+        self.by_space: dict[str, list[int]] = {}
+
+    # ---------------------------------------------------------------- queries
+    def at(self, path: str, node: Node, word: int) -> Occurrence | None:
+        for w, si, is_def in self.occ.get(path, {}).get(node.start, ()):
+            if w == word:
+                return Occurrence(self.sites[si], path, node, word, is_def)
+        return None
+
+    def seq_at(self, path: str, offset: int) -> int | None:
+        """The sequence number of the point just before `offset` in `path` (None: not walked)."""
+        hit = self.seqs.get(path)
+        if hit is None:
+            return None
+        starts, seqs = hit
+        i = bisect.bisect_left(starts, offset) - 1
+        return seqs[i] + 1 if i >= 0 else (seqs[0] if seqs else 0)
+
+    def in_scope(self, space: str, path: str, offset: int, limit: int = 500) -> list[Site]:
+        """Definitions in force at `offset`, the most recent first, one per name."""
+        seq = self.seq_at(path, offset)
+        if seq is None:
+            return []
+        order = self.by_space.get(space, [])
+        lo, hi = 0, len(order)
+        while lo < hi:  # bisect on the sites' sequence numbers (in order by construction)
+            mid = (lo + hi) // 2
+            if self.sites[order[mid]].seq < seq:
+                lo = mid + 1
+            else:
+                hi = mid
+        end = lo
+        out: list[Site] = []
+        seen: set[str] = set()
+        for i in range(end - 1, -1, -1):
+            s = self.sites[order[i]]
+            if s.name not in seen:
+                seen.add(s.name)
+                out.append(s)
+                if len(out) >= limit:
+                    break
+        return out
+
+    def occurrences(self, site: Site) -> list[tuple[str, Node, int, bool]]:
+        """The definition and every use of it: (path, node, word, is_def)."""
+        out = [(site.path, site.node, site.word, True)]
+        out.extend((p, n, w, True) for p, n, w in site.also)
+        out.extend((p, n, w, False) for p, n, w in site.refs)
+        return out
+
+    def sites_named(self, space: str, name: str) -> list[Site]:
+        return [self.sites[i] for i in self.by_space.get(space, ()) if self.sites[i].name == name]
+
+
+class _Walker:
+    def __init__(self, parses: dict[str, ParseResult]) -> None:
+        self.parses = parses
+        self.ix = NameIndex()
+        self.state: dict[tuple[str, str], int] = {}
+        #: The occurrences of the file being walked (node start -> entries).
+        self.occ: dict[int, list[tuple[int, int, bool]]] = {}
+        self.log: list[tuple[tuple[str, str], int]] = []
+        self.deltas: dict[str, dict[tuple[str, str], int]] = {}
+        self.stack: list[str] = []
+        self.seq = 0
+        self.focus = "curve"
+        self.visits = 0
+        self.walked: set[str] = set()
+
+    # ------------------------------------------------------------------ recording
+    def define(self, space: str, path: str, node: Node, word: int) -> None:
+        name = node.words[word]
+        ix = self.ix
+        key = (space, name)
+        if space == OBJECT:
+            prev = self.state.get(key)
+            if prev is not None:  # objects are opened again, never redefined
+                ix.sites[prev].also.append((path, node, word))
+                self._occ(node, word, prev, True)
+                return
+        si = len(ix.sites)
+        ix.sites.append(Site(space, name, path, node, word, self.seq))
+        ix.by_space.setdefault(space, []).append(si)
+        self._occ(node, word, si, True)
+        self.state[key] = si
+        self.log.append((key, si))
+
+    def ref(self, space: str, path: str, node: Node, word: int) -> None:
+        si = self.state.get((space, node.words[word]))
+        if si is None:
+            return
+        self.ix.sites[si].refs.append((path, node, word))
+        self._occ(node, word, si, False)
+
+    def _occ(self, node: Node, word: int, si: int, is_def: bool) -> None:
+        hit = self.occ.get(node.start)
+        if hit is None:
+            self.occ[node.start] = [(word, si, is_def)]
+        else:
+            hit.append((word, si, is_def))
+
+    # ------------------------------------------------------------------ walking
+    def walk(self, path: str) -> None:
+        parse = self.parses.get(path)
+        if parse is None or path in self.stack:
+            return
+        self.visits += 1
+        delta = self.deltas.get(path)
+        if delta is not None:  # included again: its definitions take effect again
+            self.state.update(delta)
+            self.log.extend(delta.items())
+            return
+        if self.visits > MAX_VISITS:
+            return
+        self.stack.append(path)
+        self.walked.add(path)
+        first_log = len(self.log)
+        outer_occ = self.occ
+        self.occ = self.ix.occ.setdefault(path, {})
+        starts, seqs = self.ix.seqs.setdefault(path, ([], []))
+        entity, error = Kind.ENTITY, Kind.ERROR
+        silent = _SILENT
+        for node in parse.nodes:
+            kind = node.kind
+            if kind is entity:
+                words = node.words
+                if words[0] in silent:
+                    continue  # `p`, `rd`, ...: no names (most lines of a scene)
+                starts.append(node.start)
+                seqs.append(self.seq)
+                self.seq += 1
+                if len(words) == 3 and words[2] == "=" and words[0] in SPACES:
+                    self.define(SPACES[words[0]], path, node, 1)  # `v name =`: the common case
+                else:
+                    self.entity(path, node)
+            elif kind is error:
+                self.recover(path, node)
+        self.stack.pop()
+        self.occ = outer_occ
+        self.deltas[path] = dict(self.log[first_log:])
+
+    def recover(self, path: str, node: Node) -> None:
+        """A broken `v name = ...` still defines `name`, as in the checker."""
+        words = node.words
+        if len(words) >= 3 and words[2] == "=" and words[0] in SPACES and is_name(words[1]):
+            self.define(SPACES[words[0]], path, node, 1)
+
+    def entity(self, path: str, node: Node) -> None:
+        words = node.words
+        kw = words[0]
+        n = len(words)
+        space = SPACES.get(kw)
+        if space is not None:
+            self.context(space, path, node, words)
+            return
+        if kw == "i":
+            if n >= 2 and not words[1].startswith("/"):
+                target = norm(os.path.join(os.path.dirname(path), words[1].replace("\\", "/")))
+                self.walk(target)
+            return
+        if kw == "o":
+            if n >= 2:
+                self.define(OBJECT, path, node, 1)
+            return
+        if kw == "cvs":
+            want = "pv" if self.focus == "pcurve" else "cv"
+            for i in range(1, n):
+                self.ref(want, path, node, i)
+            return
+        if kw == "channel":
+            if n >= 2:
+                self.ref(OBJECT, path, node, 1)
+            roles = node.roles
+            first = 3
+            if n > 4 and len(roles) > 4 and roles[4] == "COORD":
+                self.ref("curve", path, node, 3)
+                first = 5
+            for i in range(first, n):
+                if words[i] not in ("[X]", "[Y]", "[Z]"):
+                    self.ref("pcurve", path, node, i)
+            return
+        for i, sp in _plan(kw, n):
+            self.ref(sp, path, node, i)
+
+    def context(self, space: str, path: str, node: Node, words: tuple[str, ...]) -> None:
+        n = len(words)
+        if space in ("curve", "pcurve"):
+            self.focus = space
+        roles = node.roles
+        if space in ("cv", "pv"):
+            if n > 1 and len(roles) > 1 and roles[1] == "NUMBER":
+                return  # `cv x y z w`: the current point's values
+            if n > 4:
+                self.define(space, path, node, 1)  # `cv id = x y z w`
+                return
+        elif space == "texture":
+            if n == 4 and len(roles) > 2 and roles[2] == "NUMBER":
+                return  # `texture file sx sy`
+            if n == 6:
+                self.define(space, path, node, 1)
+                return
+        if n == 2:
+            self.ref(space, path, node, 1)
+        elif n >= 3 and words[2] == "=":
+            if n == 4:
+                self.ref(space, path, node, 3)  # the template, read before the new definition
+            self.define(space, path, node, 1)
+
+
+_PLANS: dict[tuple[str, int], tuple[tuple[int, str], ...]] = {}
+#: Keywords whose lines never name anything (fields like `p`, `rd`, `cxy`).
+_SILENT = frozenset(
+    kw
+    for kw, e in ENTITIES.items()
+    if kw not in SPACES
+    and kw not in ("i", "o", "cvs", "channel")
+    and not any(a.kind.startswith("ref:") or a.kind == "pair" for f in e.forms for a in f)
+)
+
+
+def _plan(keyword: str, n: int) -> tuple[tuple[int, str], ...]:
+    """(word index, space) of each name reference on an entity line of `n` words."""
+    key = (keyword, n)
+    plan = _PLANS.get(key)
+    if plan is None:
+        entity = ENTITIES.get(keyword)
+        out: list[tuple[int, str]] = []
+        if entity is not None and entity.context is None:
+            for i in range(n - 1):
+                space = slot_space(entity, arg_slot(entity, n - 1, i), i)
+                if space in NAME_SPACES:
+                    out.append((i + 1, space))
+        plan = _PLANS[key] = tuple(out)
+    return plan
+
+
+def build(result: CheckResult) -> NameIndex:
+    """The names index of one checked component."""
+    w = _Walker(result.parses)
+    with gc_paused():  # many small long-lived objects: a collection would only cost time
+        for root in [*result.roots, *sorted(result.parses)]:
+            if root in w.walked:
+                continue
+            # Each root runs afresh; a file an earlier root walked is applied, not walked again.
+            w.state, w.visits, w.focus = {}, 0, "curve"
+            w.walk(root)
+    return w.ix
+
+
+_CACHE: OrderedDict[int, tuple[CheckResult, NameIndex]] = OrderedDict()
+_LOCK = threading.Lock()
+_BUILD_LOCK = threading.Lock()
+
+
+def index_for(result: CheckResult) -> NameIndex:
+    """The cached index of a check result (built once per result; a few are kept)."""
+    key = id(result)
+    with _LOCK:
+        hit = _CACHE.get(key)
+        if hit is not None and hit[0] is result:
+            _CACHE.move_to_end(key)
+            return hit[1]
+    with _BUILD_LOCK:  # one build at a time: a second caller waits for the first's result
+        with _LOCK:
+            hit = _CACHE.get(key)
+            if hit is not None and hit[0] is result:
+                return hit[1]
+        ix = build(result)
+        with _LOCK:
+            _CACHE[key] = (result, ix)
+            while len(_CACHE) > 8:
+                _CACHE.popitem(last=False)
+        return ix
+
+
+def occurrence_at(
+    analysis: Analysis, path: str, offset: int
+) -> tuple[NameIndex, Occurrence] | None:
+    """The name word at `offset` of `path` and what it means, if it is one."""
+    result = analysis.check_for(path)
+    parse = analysis.parse(path)
+    if result is None or parse is None:
+        return None
+    cur = query.at(parse, offset)
+    if cur.node is None or cur.word is None or cur.index <= 0:
+        return None
+    ix = index_for(result)
+    occ = ix.at(path, cur.node, cur.index)
+    return (ix, occ) if occ is not None else None
