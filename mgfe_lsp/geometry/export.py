@@ -1,7 +1,7 @@
 """Export tessellated primitives to glTF/GLB, OBJ and PLY through trimesh.
 
 One mesh per material (glTF and OBJ keep the materials, with the diffuse colour, `rd_xy`
-and `rd` converted to sRGB by colour-science, as the base colour). glTF stores float32
+and `rd` converted to sRGB, as the base colour). glTF stores float32
 positions, so each mesh is written relative to the centre of its bounds, and the node's
 (double-precision) transform carries the offset: a millimetre detail a kilometre away
 survives the round trip.
@@ -9,7 +9,6 @@ survives the round trip.
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,21 +18,13 @@ import numpy as np
 from mgfe_lsp.geometry.api import SceneMesh, mesh_scene
 from mgfe_lsp.geometry.tolerance import Tolerance
 from mgfe_lsp.semantics.checker import CheckResult
+from mgfe_lsp.semantics.colour import xyy_to_srgb8
 from mgfe_lsp.semantics.scene import MaterialState, Primitive
 
 if TYPE_CHECKING:
     import trimesh
 
 FORMATS = ("glb", "gltf", "obj", "ply")
-
-
-def _colour():
-    """colour-science, imported on first use (it is slow to import and warns that SciPy,
-    which only its spectral features need, is missing)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        import colour
-    return colour
 
 
 def srgb(material: MaterialState | None) -> tuple[int, int, int, int]:
@@ -46,20 +37,7 @@ def srgb(material: MaterialState | None) -> tuple[int, int, int, int]:
     if material is None:
         return (200, 200, 200, 255)
     x, y = material.rd_xy
-    big_y = min(max(material.rd, 0.0), 1.0)
-    if y <= 0:
-        return (0, 0, 0, 255)
-    colour = _colour()
-    xyz = colour.xyY_to_XYZ(np.array([x, y, big_y]))
-    e_white = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["E"]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        linear = colour.XYZ_to_sRGB(
-            xyz, e_white, chromatic_adaptation_transform="Bradford", apply_cctf_encoding=False
-        )
-    enc = colour.cctf_encoding(np.clip(linear, 0.0, 1.0), function="sRGB")
-    r, g, b = (int(round(255 * float(c))) for c in enc)
-    return (r, g, b, 255)
+    return (*xyy_to_srgb8(x, y, material.rd), 255)
 
 
 def to_trimesh_scene(mesh: SceneMesh) -> trimesh.Scene:

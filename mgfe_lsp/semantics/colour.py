@@ -5,7 +5,10 @@ samples at 380, 390, ... 780 nm, chromaticity from the CIE 1931 2 degree observe
 X, Y and Z normalised by the sum of its own observer curve (so an equal-energy spectrum is exactly
 (1/3, 1/3)), and a black body sampled on the same grid.
 
-The observer data comes from colour-science. mgflib's own tables are the same curves at 10 nm,
+The observer data comes from colour-science, through the tables `cie_data` holds (extracted by
+tools/gen_cie_data.py, and compared with colour-science by a test): importing colour-science
+costs about a second (it pulls in matplotlib and SciPy), more than a whole lint of most scenes.
+mgflib's own tables are the same curves at 10 nm,
 rounded to integers after scaling by 10000; `_mgflib_ybar` rebuilds that rounded table because
 mgflib's rejection of some spectra depends on the rounding (ybar(380 nm) becomes exactly 0).
 
@@ -15,11 +18,12 @@ All functions are pure; nothing here knows about diagnostics or source positions
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Sequence
-from functools import cache
+from functools import cache, lru_cache
 
 import numpy as np
+
+from mgfe_lsp.semantics import cie_data
 
 __all__ = [
     "GRID_WAVELENGTHS",
@@ -30,6 +34,7 @@ __all__ = [
     "in_spectrum_locus",
     "mgflib_cspec_bug",
     "xy_is_grey",
+    "xyy_to_srgb8",
 ]
 
 MIN_WL = 380.0
@@ -46,19 +51,13 @@ _WL_EPS = 1e-7  # c_sset's tolerance when matching wavelengths to grid points
 _C1 = 3.741832e-16  # W m^2
 _C2 = 1.4388e-2  # m K
 
-_CIE_1931 = "CIE 1931 2 Degree Standard Observer"
-
 
 @cache
 def _cmfs_full() -> tuple[np.ndarray, np.ndarray]:
     """(wavelengths, xbar/ybar/zbar rows) of the 1931 observer at 1 nm, 360..830 nm."""
-    with warnings.catch_warnings():
-        # colour-science warns about optional SciPy features we do not use.
-        warnings.simplefilter("ignore")
-        import colour
-
-        cmfs = colour.MSDS_CMFS[_CIE_1931]
-        return np.asarray(cmfs.wavelengths, dtype=float), np.asarray(cmfs.values, dtype=float)
+    values = np.array(cie_data.CMFS_1931, dtype=float)
+    wl = cie_data.CMFS_START + cie_data.CMFS_STEP * np.arange(len(values), dtype=float)
+    return wl, values
 
 
 @cache
@@ -95,6 +94,7 @@ def _point_segment_distance(px: float, py: float, a: np.ndarray, b: np.ndarray) 
     return float(np.sqrt(((cx - px) ** 2 + (cy - py) ** 2).min()))
 
 
+@lru_cache(maxsize=4096)
 def in_spectrum_locus(x: float, y: float) -> bool:
     """True when (x, y) lies inside the CIE 1931 horseshoe or on its edge.
 
@@ -393,3 +393,25 @@ def cmix_xy(pairs: Sequence[tuple[float, tuple[float, float], bool]]) -> tuple[f
                 cx, cy = (a * cx + b * x2) / (a + b), (a * cy + b * y2) / (a + b)
         weight += w2
     return float(cx), float(cy)
+
+
+def _srgb_encode(v: float) -> float:
+    """The sRGB transfer function (IEC 61966-2-1) of a linear value in [0, 1]."""
+    return 12.92 * v if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055
+
+
+def xyy_to_srgb8(x: float, y: float, big_y: float) -> tuple[int, int, int]:
+    """8-bit sRGB of CIE xyY, a colour relative to the equal-energy white (as MGF's are).
+
+    Adapted from illuminant E to sRGB's D65 (Bradford), so a neutral MGF grey stays neutral;
+    colours outside the gamut are clipped. Y is clipped to [0, 1]; y <= 0 gives black.
+    """
+    big_y = min(max(big_y, 0.0), 1.0)
+    if y <= 0:
+        return (0, 0, 0)
+    xyz = (x * big_y / y, big_y, (1.0 - x - y) * big_y / y)
+    out = []
+    for row in cie_data.XYZ_E_TO_LINEAR_SRGB:
+        lin = min(max(row[0] * xyz[0] + row[1] * xyz[1] + row[2] * xyz[2], 0.0), 1.0)
+        out.append(int(round(255 * _srgb_encode(lin))))
+    return (out[0], out[1], out[2])

@@ -17,8 +17,7 @@ from importlib import resources
 from pathlib import Path
 
 import lark
-from lark.exceptions import UnexpectedToken
-from lark.lexer import Lexer, Token
+from lark.lexer import Lexer
 
 _GRAMMAR_NAME = "mgfe.lark"
 
@@ -63,6 +62,8 @@ class Shape:
 
 
 _NOT_GENERIC = Shape(False, (), -2)
+#: A persistent LALR state stack: (state, rest of the stack), None at the bottom.
+_Stack = tuple[int, "_Stack | None"]
 #: Parser feeds one line's search may spend (lines are short; this only bounds pathologies).
 _SEARCH_BUDGET = 20_000
 
@@ -119,7 +120,7 @@ class Grammar:
             rf"{blank}*[^ \t\n\r\f\v]+(?:{blank}+(?:{self._number.pattern}))+{blank}*\Z"
         )
         self._verdicts: dict[tuple[int, ...], Shape] = {}
-        self._parse_table = self.entity_parser.parser.parser.parser.parse_table
+        self._build_table(self.entity_parser.parser.parser.parser.parse_table)
         #: Entity rule name -> its keyword (the literal its expansions start with).
         self.literals_by_rule: dict[str, str] = {}
         for r in self.entity_parser.rules:
@@ -131,6 +132,12 @@ class Grammar:
         self.entity_rules = sorted(
             {str(r.origin.name) for r in self.entity_parser.rules if r.origin.name.startswith("e_")}
         )
+
+    def clear_caches(self) -> None:
+        """Forget every memoised word class and line verdict (for measurements)."""
+        self._word_sig.clear()
+        self._numeric.clear()
+        self._verdicts.clear()
 
     # -- words
     def signature(self, word: str) -> int:
@@ -205,21 +212,84 @@ class Grammar:
         That holds when, at every position, exactly one terminal that some number could match
         can really come next: then every number gets that terminal and there is no choice.
         """
-        ip = self.entity_parser.parse_interactive(None, start="entity")
+        stack: _Stack | None = (self._start, None)
         lit = self.literals.get(words[0])
-        if lit is None or lit not in self._viable(ip):
+        if lit is None or lit not in self._viable(stack):
             return _NOT_GENERIC
-        ip.feed_token(Token(lit, ""))
+        stack = self._feed(stack, lit)
         variants = [set(self._sigs[self._full_signature(v)]) for v in ("1", "-1", "1.5", "-1.5")]
         number_terms = set().union(*variants)
         for _ in words[1:]:
-            viable = [t for t in self._viable(ip) if t in number_terms]
+            viable = [t for t in self._viable(stack) if t in number_terms]
             if len(viable) > 1 or viable and not all(viable[0] in v for v in variants):
                 return _NOT_GENERIC
             if not viable:
                 break
-            ip.feed_token(Token(viable[0], ""))
+            stack = self._feed(stack, viable[0])
         return self._parse_shape(tuple(self.signature(w) for w in words))
+
+    # -- an LALR recogniser over Lark's table
+    # Lark's interactive parser copies its value stack (a deep copy) for every trial token,
+    # which made a line of N words cost O(N^2). Only the verdict is needed here, so the
+    # recogniser keeps just the states, on a persistent stack (a linked list of
+    # `(state, parent)` pairs): a trial token shares everything below it and costs O(1).
+
+    def _build_table(self, parse_table: object) -> None:
+        from lark.parsers.lalr_analysis import Shift
+
+        rules: dict[object, int] = {}
+        reduce: list[tuple[int, str]] = []
+        table: dict[int, dict[str, int]] = {}
+        for state, row in parse_table.states.items():  # type: ignore[attr-defined]
+            out: dict[str, int] = {}
+            for sym, (action, arg) in row.items():
+                if action is Shift:
+                    out[sym] = arg
+                else:
+                    k = rules.get(id(arg))
+                    if k is None:
+                        k = rules[id(arg)] = len(reduce)
+                        reduce.append((len(arg.expansion), arg.origin.name))
+                    out[sym] = ~k
+            table[state] = out
+        self._table = table
+        self._reduce = reduce
+        self._start = parse_table.start_states["entity"]  # type: ignore[attr-defined]
+        self._end = parse_table.end_states["entity"]  # type: ignore[attr-defined]
+        #: Per state, the terminals (and "$END") its row lists.
+        self._row_terminals = {
+            state: tuple(t for t in row if t == "$END" or t in self.terminals)
+            for state, row in table.items()
+        }
+
+    def _feed(self, stack: _Stack, terminal: str) -> _Stack | None:
+        """The stack after shifting `terminal` (and the reductions before it), or None."""
+        table, reduce = self._table, self._reduce
+        while True:
+            code = table[stack[0]].get(terminal)
+            if code is None:
+                return None
+            if code >= 0:
+                return (code, stack)
+            size, origin = reduce[~code]
+            for _ in range(size):
+                stack = stack[1]  # type: ignore[assignment]
+            stack = (table[stack[0]][origin], stack)
+
+    def _accepts_end(self, stack: _Stack) -> bool:
+        """True when the line may end here."""
+        table, reduce, end = self._table, self._reduce, self._end
+        while True:
+            code = table[stack[0]].get("$END")
+            if code is None or code >= 0:
+                return False
+            size, origin = reduce[~code]
+            for _ in range(size):
+                stack = stack[1]  # type: ignore[assignment]
+            state = table[stack[0]][origin]
+            if state == end:
+                return True
+            stack = (state, stack)
 
     def _parse_shape(self, key: tuple[int, ...]) -> Shape:
         """Depth-first over the words' candidate terminals, in priority order.
@@ -228,72 +298,54 @@ class Grammar:
         the `1.5` is a vertex and `2` the length, as mgflib reads it). When nothing parses, the
         error is reported where the furthest attempt stopped.
         """
-        ip = self.entity_parser.parse_interactive(None, start="entity")
-        best: list = [-1, (), ()]  # furthest error: index, roles, expected
-        budget = _SEARCH_BUDGET
+        start: _Stack = (self._start, None)
         n = len(key)
-        roles: list[str] = [""] * n
-        states = self._parse_table.states
-        # An explicit stack (lines may have a thousand words): (word index, parser, choices).
-        stack: list[tuple[int, object, Iterator[str]]] = [(0, ip, iter(self._sigs[key[0]]))]
         if n == 0:
-            stack = []
-        while stack:
-            i, cur, choices = stack[-1]
-            acceptable = states[cur.parser_state.position]
+            if self._accepts_end(start):
+                return Shape(True, ())
+            return Shape(False, (), 0, self._expected(self._viable(start)))
+        best_i = -1
+        best_roles: tuple[str, ...] = ()
+        best_stack: _Stack = start
+        budget = _SEARCH_BUDGET
+        roles: list[str] = [""] * n
+        sigs, labels, feed = self._sigs, self._labels, self._feed
+        # An explicit stack (lines may have a thousand words): (word index, parser, choices).
+        todo: list[tuple[int, _Stack, Iterator[str]]] = [(0, start, iter(sigs[key[0]]))]
+        while todo:
+            i, cur, choices = todo[-1]
             pushed = False
             for cand in choices:
-                if cand not in acceptable or budget <= 0:
-                    continue
+                if budget <= 0:
+                    break
                 budget -= 1
                 # LALR merges lookaheads: a terminal the state lists may still fail after the
-                # reductions it triggers, so each choice is tried on a copy.
-                trial = cur.copy()
-                try:
-                    trial.feed_token(Token(cand, ""))
-                except UnexpectedToken:
+                # reductions it triggers, so each choice is really fed.
+                trial = feed(cur, cand)
+                if trial is None:
                     continue
-                roles[i] = self._labels.get(cand, cand)
+                roles[i] = labels.get(cand, cand)
                 if i + 1 == n:
-                    try:
-                        trial.copy().feed_eof()
+                    if self._accepts_end(trial):
                         return Shape(True, tuple(roles))
-                    except UnexpectedToken:
-                        self._note_failure(best, n, roles[:n], trial)
-                        continue
-                stack.append((i + 1, trial, iter(self._sigs[key[i + 1]])))
+                    if n > best_i:
+                        best_i, best_roles, best_stack = n, tuple(roles), trial
+                    continue
+                todo.append((i + 1, trial, iter(sigs[key[i + 1]])))
                 pushed = True
                 break
             if not pushed:
-                self._note_failure(best, i, roles[:i], cur)
-                stack.pop()
-        if n == 0:
-            try:
-                ip.copy().feed_eof()
-                return Shape(True, ())
-            except UnexpectedToken:
-                self._note_failure(best, 0, [], ip)
-        return Shape(False, tuple(best[1]), best[0], self._expected(best[2]))
+                if i > best_i:
+                    best_i, best_roles, best_stack = i, tuple(roles[:i]), cur
+                todo.pop()
+        return Shape(False, best_roles, best_i, self._expected(self._viable(best_stack)))
 
-    def _note_failure(self, best: list, i: int, roles: list[str], ip) -> None:
-        if i > best[0]:
-            best[0], best[1], best[2] = i, tuple(roles), self._viable(ip)
-
-    def _viable(self, ip: lark.parsers.lalr_interactive_parser.InteractiveParser) -> list[str]:
+    def _viable(self, stack: _Stack) -> list[str]:
         """Terminals that really can come next (the state's list, minus LALR's spurious ones)."""
         out = []
-        for t in self._parse_table.states[ip.parser_state.position]:
-            if t != "$END" and t not in self.terminals:
-                continue
-            trial = ip.copy()
-            try:
-                if t == "$END":
-                    trial.feed_eof()
-                else:
-                    trial.feed_token(Token(t, ""))
-            except UnexpectedToken:
-                continue
-            out.append(t)
+        for t in self._row_terminals[stack[0]]:
+            if self._accepts_end(stack) if t == "$END" else self._feed(stack, t) is not None:
+                out.append(t)
         return out
 
     def _expected(self, acceptable: Iterable[str]) -> tuple[str, ...]:
