@@ -39,11 +39,17 @@ def _best(fn: Callable[[], object], reps: int) -> float:
 def exponent(run: Callable[[int], Callable[[], object]], n: int, reps: int = 3) -> float:
     """log2 of cost(2n) / cost(n); `run(n)` prepares the input and returns the timed call."""
     small, big = run(n), run(2 * n)
-    small()  # warm-up: imports, grammar, caches of shapes
-    t_small, t_big = math.inf, math.inf
-    for _ in range(reps):  # interleaved, so a slow spell hits both sizes
-        t_small = min(t_small, _best(small, 1))
-        t_big = min(t_big, _best(big, 1))
+    small()  # warm-up: imports, the grammar
+    # What earlier tests left on the heap is not this stage's: keep the collector off it.
+    gc.collect()
+    gc.freeze()
+    try:
+        t_small, t_big = math.inf, math.inf
+        for _ in range(reps):  # interleaved, so a slow spell hits both sizes
+            t_small = min(t_small, _best(small, 1))
+            t_big = min(t_big, _best(big, 1))
+    finally:
+        gc.unfreeze()
     return math.log2(t_big / t_small)
 
 
@@ -71,7 +77,13 @@ def _parse(make: Callable[[int], str]) -> Callable[[int], Callable[[], object]]:
 def _check(make: Callable[[int], str]) -> Callable[[int], Callable[[], object]]:
     def run(n: int) -> Callable[[], object]:
         text = make(n)
-        return lambda: check_text(text, "scene.mgf")
+        grammar = default_grammar()
+
+        def check() -> object:
+            grammar.clear_caches()
+            return check_text(text, "scene.mgf")
+
+        return check
 
     return run
 
@@ -82,7 +94,7 @@ PARSE = [
     ("lines", grow.many_lines, 40_000),
 ]
 CHECK = [
-    ("words per line (face)", grow.long_face, 2000),
+    ("words per line (face)", grow.long_face, 4000),
     ("words per line (cspec)", grow.long_spectra, 3000),
     ("lines", grow.many_lines, 20_000),
     ("entities", grow.many_entities, 2000),
