@@ -47,8 +47,9 @@ class Entity:
     # -- the current contexts
     @property
     def material(self) -> MaterialState:
-        st = self._checker.current["material"].state  # type: ignore[attr-defined]
-        st.name = self._checker.current_name["material"]
+        material = self._checker.ctx.material
+        st = material.value.state
+        st.name = material.name
         return st
 
     @property
@@ -59,8 +60,8 @@ class Entity:
 
     @property
     def phase_function(self) -> tuple[str, dict[str, float]]:
-        p = self._checker.current["phf"]
-        return p.type, {k: v[0] for k, v in p.params.items()}  # type: ignore[attr-defined]
+        p = self._checker.ctx.phf.value
+        return p.type, {k: v[0] for k, v in p.params.items()}
 
     @property
     def objects(self) -> tuple[str, ...]:
@@ -68,11 +69,10 @@ class Entity:
 
     def vertex(self, name: str) -> Vertex | None:
         """A named vertex as it stands now (local coordinates), or None if undefined."""
-        d = self._checker.defs["vertex"].get(name)
-        if d is None:
+        v = self._checker.ctx.vertex.defs.get(name)
+        if v is None:
             return None
-        v = d.value
-        return Vertex(name, v.point, v.normal)  # type: ignore[attr-defined]
+        return Vertex(name, v.point, v.normal)
 
     # -- the current transform (mgflib's xf_xfmpoint, xf_xfmvect, xf_rotvect, xf_scale)
     def xf_xfmpoint(self, p: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -147,7 +147,8 @@ class Reader:
         checker.check_root(root)
         return CheckResult(sorted(checker.diags, key=lambda d: d.sort_key()), checker.parses,
                            checker.prims, set(checker.parses) - {root}, [root],
-                           checker.defs, set(checker.object_names), checker.cameras)  # fmt: skip
+                           checker.definitions(), set(checker.object_names),
+                           checker.cameras)  # fmt: skip
 
     def _dispatch(self, event: Event) -> None:
         h = self.handler_for(event.keyword)

@@ -16,18 +16,29 @@ import itertools
 import os
 import re
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import PurePosixPath
-
-import numpy as np
+from typing import Any
 
 from mgfe_lsp import util
 from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
 from mgfe_lsp.entities import ENTITIES, is_name, is_number
 from mgfe_lsp.semantics import rules as R
 from mgfe_lsp.semantics import values as V
+from mgfe_lsp.semantics.contexts import (
+    CamVal,
+    Contexts,
+    Definition,
+    Frame,
+    Namespace,
+    Value,
+    VertexDef,
+    VertexSpace,
+    VertexVal,
+    World,
+)
 from mgfe_lsp.semantics.loader import Loader, norm
-from mgfe_lsp.semantics.scene import IDENTITY, MaterialState, Primitive, Vertex
+from mgfe_lsp.semantics.scene import Primitive, Vertex
 from mgfe_lsp.semantics.transforms import ARRAY_EXPLOSION, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
@@ -49,204 +60,6 @@ _UNDEFINED_RULE = {"vertex": R.UNDEFINED_VERTEX, "colour": R.UNDEFINED_COLOUR,
 _REPORT_UNUSED = {"vertex", "colour", "material", "phf", "mpm", "curve", "pcurve", "cv", "pv"}
 
 
-class _Located:
-    """The range of a definition's name word, computed on demand (most are never reported)."""
-
-    __slots__ = ()
-    node: Node
-    word: int
-    _span: tuple[int, int] | None
-
-    def _name_span(self) -> tuple[int, int]:
-        if self._span is None:
-            w = self.node.word_spans()[self.word]
-            self._span = (w.start, w.end)
-        return self._span
-
-    @property
-    def start(self) -> int:
-        return self._name_span()[0]
-
-    @property
-    def end(self) -> int:
-        return self._name_span()[1]
-
-
-class Definition(_Located):
-    """A named context as defined by one entity."""
-
-    __slots__ = ("space", "name", "path", "node", "word", "value", "used", "in_root", "_span")
-
-    def __init__(self, space: str, name: str, path: str, node: Node, word: int, value: object,
-                 in_root: bool = True) -> None:  # fmt: skip
-        self.space, self.name, self.path, self.node, self.word = space, name, path, node, word
-        self.value = value
-        self.used = False
-        self.in_root = in_root
-        self._span: tuple[int, int] | None = None
-
-
-class VertexDef(Vertex, _Located):
-    """A named vertex: its definition and its current value in one object.
-
-    Geometry keeps references to the vertices it uses (as `Vertex` records), so the object is
-    copied on write: once `shared`, the next `p` or `n` makes a new one (mgflib copies values
-    at the moment of use, and later changes must not reach geometry already emitted).
-    """
-
-    __slots__ = ("path", "node", "word", "used", "in_root", "_span", "has_point", "shared")
-    space = "vertex"
-
-    def __init__(self, name: str, path: str, node: Node, word: int, in_root: bool,
-                 point: tuple[float, float, float] = (0.0, 0.0, 0.0),
-                 normal: tuple[float, float, float] | None = None,
-                 has_point: bool = False) -> None:  # fmt: skip
-        self.name, self.point, self.normal = name, point, normal
-        self.path, self.node, self.word, self.in_root = path, node, word, in_root
-        self.used = False
-        self._span = None
-        self.has_point = has_point
-        self.shared = False
-
-    @property
-    def value(self) -> VertexDef:
-        return self
-
-    def copy(self) -> VertexVal:
-        return VertexVal(self.point, self.normal, self.has_point)
-
-    def fork(self) -> VertexDef:
-        """A writable copy carrying the same definition (used when `shared`)."""
-        v = VertexDef(self.name, self.path, self.node, self.word, self.in_root, self.point,
-                      self.normal, self.has_point)  # fmt: skip
-        v.used = self.used
-        v._span = self._span
-        return v
-
-
-@dataclass(slots=True)
-class VertexVal:
-    point: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    normal: tuple[float, float, float] | None = None
-    has_point: bool = False
-    #: Never shared: the unnamed vertex cannot be referenced by geometry.
-    shared: bool = False
-
-    def copy(self) -> VertexVal:
-        return VertexVal(self.point, self.normal, self.has_point)
-
-
-@dataclass(slots=True)
-class ColourVal:
-    xy: tuple[float, float] = (1 / 3, 1 / 3)
-    spectral: bool = False
-
-    def copy(self) -> ColourVal:
-        return ColourVal(self.xy, self.spectral)
-
-
-@dataclass(slots=True)
-class MaterialVal:
-    state: MaterialState = field(default_factory=MaterialState)
-    #: Where each reflectance/transmittance component was last set: (path, start, end).
-    where: dict[str, tuple[str, int, int]] = field(default_factory=dict)
-    checked: bool = False
-
-    def copy(self) -> MaterialVal:
-        s = self.state
-        st = MaterialState(**{k: getattr(s, k) for k in MaterialState.__dataclass_fields__})
-        return MaterialVal(st, dict(self.where), False)
-
-
-@dataclass(slots=True)
-class PhfVal:
-    type: str = "Isotropic"
-    params: dict[str, tuple[float, str, int, int]] = field(default_factory=dict)
-    type_where: tuple[str, int, int] | None = None
-    checked: bool = False
-
-    def copy(self) -> PhfVal:
-        return PhfVal(self.type, dict(self.params), self.type_where, False)
-
-
-@dataclass(slots=True)
-class MpmVal:
-    albedo: float = 0.0
-    em: float = 0.0
-    kt: float = 0.0
-    ktgridfile: str | None = None
-    albedogridfile: str | None = None
-    touched: bool = False
-
-    def copy(self) -> MpmVal:
-        return MpmVal(self.albedo, self.em, self.kt, self.ktgridfile, self.albedogridfile,
-                      self.touched)  # fmt: skip
-
-
-@dataclass(slots=True)
-class CamVal:
-    eye: tuple[float, float, float] | None = None
-    center: tuple[float, float, float] | None = None
-    up: tuple[float, float, float] | None = None
-    view: tuple[float, float] | None = None
-    where: dict[str, tuple[str, int, int]] = field(default_factory=dict)
-
-    def copy(self) -> CamVal:
-        return CamVal(self.eye, self.center, self.up, self.view, dict(self.where))
-
-
-@dataclass(slots=True)
-class CurveVal:
-    deg: int | None = None
-    knots: list[float] | None = None
-    cvs: list[str] | None = None
-    where: dict[str, tuple[str, int, int]] = field(default_factory=dict)
-
-    def copy(self) -> CurveVal:
-        return CurveVal(self.deg, self.knots, self.cvs, dict(self.where))
-
-
-@dataclass(slots=True)
-class PcurveVal:
-    pre: str = "PRE_CONSTANT"
-    post: str = "POST_CONSTANT"
-    cvs: list[str] | None = None
-
-    def copy(self) -> PcurveVal:
-        return PcurveVal(self.pre, self.post, self.cvs)
-
-
-@dataclass(slots=True)
-class PointVal:
-    """A cv (x y z w) or pv (keyframe) value."""
-
-    values: tuple = ()
-
-    def copy(self) -> PointVal:
-        return PointVal(self.values)
-
-
-_FACTORY: dict[str, Callable[[], object]] = {
-    "vertex": VertexVal, "colour": ColourVal, "material": MaterialVal, "phf": PhfVal,
-    "mpm": MpmVal, "cam": CamVal, "curve": CurveVal, "pcurve": PcurveVal, "cv": PointVal,
-    "pv": PointVal, "texture": PointVal,
-}  # fmt: skip
-
-
-@dataclass(slots=True)
-class _Frame:
-    """An open hierarchical context: `o name` or `xf ...`."""
-
-    kind: str  # "o" or "xf"
-    path: str
-    start: int
-    end: int
-    world: list[tuple[np.ndarray, tuple[int, ...], bool]] | None = None
-    mirrored: bool = False
-    is_array: bool = False
-    name: str = ""
-
-
 @dataclass(slots=True)
 class _FileState:
     path: str
@@ -257,7 +70,7 @@ class _FileState:
 
 @dataclass
 class Event:
-    """What a parser-API handler sees for one entity (see mgfe_lsp.semantics.api)."""
+    """What a parser-API handler sees for one entity (see `mgfe_lsp.api.Reader`)."""
 
     keyword: str
     args: tuple[str, ...]
@@ -293,31 +106,44 @@ class Checker:
         self.collect = collect
         self.listener = listener
         self.max_instances = max_instances
-        self.diags: list[Diagnostic] = []
-        self.prims: list[Primitive] = []
         self.parses: dict[str, ParseResult] = {}
-        self.defs: dict[str, dict[str, Definition]] = {s: {} for s in _FACTORY}
-        self.all_defs: list[Definition] = []
-        self.current: dict[str, object] = {s: f() for s, f in _FACTORY.items()}
-        self.current_name: dict[str, str | None] = dict.fromkeys(_FACTORY)
-        self.current_def: dict[str, Definition | None] = dict.fromkeys(_FACTORY)
-        self.frames: list[_Frame] = []
-        #: (world matrix, array instance, mirrored) for each instance in force.
-        self.world: list[tuple[np.ndarray, tuple[int, ...], bool]] = [(IDENTITY, (), False)]
-        self.mirrored = False
+        #: Every piece of walking state (named and hierarchical contexts, facts, outputs).
+        self.ctx = Contexts()
         self.file_stack: list[_FileState] = []
-        self.object_names: dict[str, tuple[str, int, int]] = {}
-        self.channels: list[tuple[str, int, int, tuple[str, ...], tuple[str, ...], tuple]] = []
-        self.cameras: dict[str, CamVal] = {}
-        self.curve_focus: str = ""  # "curve" or "pcurve": which one `cvs` fills
-        self._truncated = False
-        self._visits = 0
-        self._visits_reported = False
         self._handlers: dict[str, Callable[[Node, tuple[str, ...]], None]] = {}
         for kw in ENTITIES:
             h = getattr(self, f"_e_{_ident(kw)}", None)
             if h is not None:
                 self._handlers[kw] = h
+
+    # ------------------------------------------------------------------ state
+    @property
+    def diags(self) -> list[Diagnostic]:
+        return self.ctx.out.diagnostics
+
+    @property
+    def prims(self) -> list[Primitive]:
+        return self.ctx.out.primitives
+
+    @property
+    def frames(self) -> list[Frame]:
+        return self.ctx.frames
+
+    @property
+    def world(self) -> World:
+        return self.ctx.world
+
+    @property
+    def object_names(self) -> dict[str, tuple[str, int, int]]:
+        return self.ctx.objects.to_dict()
+
+    @property
+    def cameras(self) -> dict[str, CamVal]:
+        return self.ctx.cameras.to_dict()
+
+    def definitions(self) -> dict[str, dict[str, Any]]:
+        """The last definition of each name, by space."""
+        return {ns.space: ns.defs.to_dict() for ns in self.ctx.spaces()}
 
     # ------------------------------------------------------------------ reporting
     @property
@@ -325,9 +151,21 @@ class Checker:
         return self.file_stack[-1].path
 
     @property
+    def dialect(self) -> str:
+        return self.file_stack[-1].parse.dialect
+
+    @property
+    def chain(self) -> tuple[tuple[str, int], ...]:
+        return self.file_stack[-1].chain
+
+    @property
     def medium_active(self) -> bool:
         """A participating medium is selected (named, or the unnamed one was given values)."""
-        return self.current_name["mpm"] is not None or self.current["mpm"].touched  # type: ignore[attr-defined]
+        mpm = self.ctx.mpm
+        return mpm.name is not None or mpm.value.touched
+
+    def read_text(self, path: str) -> str | None:
+        return self.loader.read_text(path)
 
     def report(self, rule: Rule, message: str, start: int, end: int, *,
                related: Iterable[Related] = (), severity: Severity | None = None,
@@ -392,24 +230,28 @@ class Checker:
         """
         words = node.words
         kw = words[0]
+        ctx = self.ctx
         if len(words) == 3 and kw not in ENTITIES and all(is_number(w) for w in words):
             # `0 0 0` where `p 0 0 0` was meant (MG103): read it as the position it is.
-            if self.current_name["vertex"] is not None and not self.current["vertex"].has_point:
+            if ctx.vertex.name is not None and not ctx.vertex.value.has_point:
                 self._e_p(node, ("p", *words))
             return
         if kw not in ENTITIES or len(words) < 2:
             return
         ws = node.word_spans()
         if kw in ("xf", "o"):
-            self.frames.append(_Frame(kw, self.path, ws[0].start, ws[-1].end, world=self.world,
-                                      mirrored=self.mirrored, name=words[1]))  # fmt: skip
+            self.frames.append(Frame(kw, self.path, ws[0].start, ws[-1].end, world=ctx.world,
+                                     mirrored=ctx.mirrored, name=words[1]))  # fmt: skip
             if kw == "o":
-                self.object_names.setdefault(words[1], (self.path, ws[1].start, ws[1].end))
+                ctx.objects.setdefault(words[1], (self.path, ws[1].start, ws[1].end))
         elif kw in SPACES and len(words) >= 3 and words[2] == "=" and is_name(words[1]):
-            space = SPACES[kw]
-            if words[1] not in self.defs[space]:
-                d = self._define(space, words[1], _FACTORY[space](), node)
+            ns = self._space(kw)
+            if words[1] not in ns.defs:
+                d = self.define(ns.space, words[1], ns.fresh(), node)
                 d.used = True
+
+    def _space(self, keyword: str) -> VertexSpace | Namespace[Any]:
+        return self.ctx.vertex if keyword == "v" else self.ctx.space(keyword)
 
     def _close_file(self, fs: _FileState) -> None:
         included = len(self.file_stack) > 1
@@ -431,26 +273,32 @@ class Checker:
             self._restore_world(fr)
 
     def _finish(self) -> None:
-        for v in self.defs["vertex"].values():
+        ctx = self.ctx
+        for v in ctx.vertex.defs.values():
             if not v.used and v.in_root:
                 self.diags.append(Diagnostic(R.UNUSED_DEFINITION, f"vertex `{v.name}` is defined "
                                              "but never used", v.start, v.end, v.path))  # fmt: skip
-        for d in self.all_defs:
-            if d.used or not d.in_root or d.space not in _REPORT_UNUSED:
+        for ns in ctx.named:
+            if ns.space not in _REPORT_UNUSED:
                 continue
-            self.diags.append(
-                Diagnostic(
-                    R.UNUSED_DEFINITION,
-                    f"{_SPACE_LABEL[d.space]} `{d.name}` is defined but never used",
-                    d.start,
-                    d.end,
-                    d.path,
+            for d in ns.all_definitions():
+                if d.used or not d.in_root:
+                    continue
+                self.diags.append(
+                    Diagnostic(
+                        R.UNUSED_DEFINITION,
+                        f"{ns.label} `{d.name}` is defined but never used",
+                        d.start,
+                        d.end,
+                        d.path,
+                    )
                 )
-            )
         seen: dict[tuple[str, str], tuple[str, int, int]] = {}
-        for path, start, end, words, _roles, chain in self.channels:
+        objects = ctx.objects
+        for c in ctx.channels:
+            path, start, end, words, chain = c.path, c.start, c.end, c.words, c.chain
             obj, ctype = words[1], words[2]
-            if obj not in self.object_names:
+            if obj not in objects:
                 self.diags.append(Diagnostic(R.CHANNEL_OBJECT, f"no object `{obj}` in the scene "
                                              "(define it with `o " + obj + "`)", start, end, path,
                                              chain=chain))  # fmt: skip
@@ -465,41 +313,40 @@ class Checker:
 
     # ------------------------------------------------------------------ named contexts
     def lookup(self, space: str, name: str, node: Node, index: int, *, kind: str = "") -> (
-            Definition | None):  # fmt: skip
-        d = self.defs[space].get(name)
+            Any | None):  # fmt: skip
+        """The definition `name` refers to, marked used; reported when undefined."""
+        ns = self.ctx.by_space(space)
+        d = ns.defs.get(name)
         if d is None:
             rule = _UNDEFINED_RULE.get(space, R.UNDEFINED_NAME)
-            label = kind or _SPACE_LABEL[space]
+            label = kind or ns.label
             self.at_word(node, index, rule, f"undefined {label} `{name}`")
             return None
-        d.used = True
-        return d
+        return ns.use(d)
 
-    def _context(self, node: Node, words: tuple[str, ...]) -> None:
+    def context_entity(self, node: Node, words: tuple[str, ...]) -> None:
         """The four forms of `v`, `c`, `m`, `phf`, `mpm`, `cam`, `curve`, `pcurve`, ..."""
-        space = SPACES[words[0]]
+        kw = words[0]
         n = len(words)
-        if n == 3 and space == "vertex":
+        if n == 3 and kw == "v":
             # `v name =`, by far the most common definition: the shortest path.
             if words[1][0] == "_":
                 self.at_word(node, 1, R.RESERVED_NAME, f"`{words[1]}`: names starting with `_` "
                              "are reserved for the parser's own vertices")  # fmt: skip
             self._define_vertex(words[1], node, None)
             return
+        ns = self._space(kw)
+        space = ns.space
         if space in ("curve", "pcurve"):
-            self.curve_focus = space
+            self.ctx.curve_focus = space
         if n == 1:
-            self.current[space] = _FACTORY[space]()
-            self.current_name[space] = None
-            self.current_def[space] = None
+            ns.reset()
             return
         name = words[1]
         if n == 2:
             d = self.lookup(space, name, node, 1)
             if d is not None:
-                self.current[space] = d.value
-                self.current_name[space] = name
-                self.current_def[space] = d
+                ns.select(d)
             return
         if name.startswith("_"):
             self.at_word(node, 1, R.RESERVED_NAME, f"`{name}`: names starting with `_` are "
@@ -507,96 +354,76 @@ class Checker:
         if n == 4:
             tname = words[3]
             if tname == name:
-                prev = self.defs[space].get(name)
+                prev = ns.defs.get(name)
                 if prev is None:
                     self.at_word(node, 3, R.SELF_TEMPLATE, f"`{name}` is its own template but is "
                                  "not defined yet")  # fmt: skip
-                    self._define(space, name, _FACTORY[space](), node)
+                    self.define(space, name, ns.fresh(), node)
                     return
-                prev.used = True
+                prev = ns.use(prev)
                 self.at_word(node, 3, R.SELF_TEMPLATE, f"`{words[0]} {name} = {name}` changes "
                              "nothing", severity=Severity.INFO)  # fmt: skip
-                self.current[space] = prev.value
-                self.current_name[space] = name
-                self.current_def[space] = prev
+                ns.select(prev)
                 return
-            t = self.lookup(space, tname, node, 3, kind=f"{_SPACE_LABEL[space]} template")
-            value = t.value.copy() if t is not None else _FACTORY[space]()  # type: ignore[attr-defined]
+            t = self.lookup(space, tname, node, 3, kind=f"{ns.label} template")
+            value = t.value.copy() if t is not None else ns.fresh()
         else:
-            value = _FACTORY[space]()
-        self._define(space, name, value, node)
+            value = ns.fresh()
+        self.define(space, name, value, node)
 
-    def _define_vertex(self, name: str, node: Node, value: VertexVal | None,
+    def _define_vertex(self, name: str, node: Node, value: VertexVal | VertexDef | None,
                        word: int = 1) -> VertexDef:  # fmt: skip
-        table = self.defs["vertex"]
-        prev = table.get(name)
+        vs = self.ctx.vertex
+        prev = vs.defs.get(name)
         fs = self.file_stack[-1]
         if value is None:
-            d = VertexDef(name, fs.path, node, word, len(self.file_stack) == 1)
+            d = VertexDef(name, fs.path, node, word, len(self.file_stack) == 1, epoch=vs.epoch)
         else:
             d = VertexDef(name, fs.path, node, word, len(self.file_stack) == 1, value.point,
-                          value.normal, value.has_point)  # fmt: skip
+                          value.normal, value.has_point, vs.epoch)  # fmt: skip
         if prev is not None and prev.node is node:  # the same entity again (an include twice)
             d.used = prev.used
-        table[name] = d
-        self.current["vertex"] = d
-        self.current_name["vertex"] = name
-        self.current_def["vertex"] = d
+        vs.define(d)
         return d
 
-    def _writable_vertex(self) -> VertexVal | VertexDef:
-        """The current vertex, forked first if geometry already holds it."""
-        v = self.current["vertex"]
-        if type(v) is VertexDef and v.shared:
-            v = v.fork()
-            self.defs["vertex"][v.name] = v
-            self.current["vertex"] = v
-            self.current_def["vertex"] = v
-        return v  # type: ignore[return-value]
-
-    def _define(self, space: str, name: str, value: object, node: Node, word: int = 1
-                ) -> Definition:  # fmt: skip
+    def define(self, space: str, name: str, value: Value, node: Node, word: int = 1) -> Any:
+        """Enter a definition of `name` in `space` and make it current."""
         if space == "vertex":
-            return self._define_vertex(name, node, value, word)  # type: ignore[arg-type,return-value]
-        table = self.defs[space]
-        prev = table.get(name)
+            assert isinstance(value, VertexVal | VertexDef)
+            return self._define_vertex(name, node, value, word)
+        ns = self.ctx.by_space(space)
         fs = self.file_stack[-1]
-        d = Definition(space, name, fs.path, node, word, value, len(self.file_stack) == 1)
+        d = ns.new(name, fs.path, node, word, value, len(self.file_stack) == 1)
+        prev = ns.defs.get(name)
         if prev is not None:
             if prev.node is node:  # the same entity again (a file included twice)
                 d.used = prev.used
-            elif space != "vertex":
+            else:
                 # Vertices are routinely redefined (rad2mgf output, array bodies): no note.
-                self.at_word(node, word, R.REDEFINITION, f"{_SPACE_LABEL[space]} `{name}` is "
+                self.at_word(node, word, R.REDEFINITION, f"{ns.label} `{name}` is "
                              "redefined", related=(Related(prev.path, prev.start, prev.end,
                                                            "previous definition"),))  # fmt: skip
-        table[name] = d
-        self.all_defs.append(d)
-        self.current[space] = value
-        self.current_name[space] = name
-        self.current_def[space] = d
+        ns.define(d)
         return d
 
-    _e_v = _e_c = _e_m = _e_phf = _e_mpm = _e_cam = _e_curve = _e_pcurve = _context
+    _e_v = _e_c = _e_m = _e_phf = _e_mpm = _e_cam = _e_curve = _e_pcurve = context_entity
 
     # ------------------------------------------------------------------ vertices
     def _e_p(self, node: Node, words: tuple[str, ...]) -> None:
-        v = self.current["vertex"]
-        if v.shared:  # type: ignore[attr-defined]
-            v = self._writable_vertex()
+        vs = self.ctx.vertex
+        v = vs.writable()
         v.point = (float(words[1]), float(words[2]), float(words[3]))
         v.has_point = True
-        if self.current_name["vertex"] is None:
+        if vs.name is None:
             self.at_node(node, R.UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
                          "entity can reference")  # fmt: skip
 
     def _e_n(self, node: Node, words: tuple[str, ...]) -> None:
-        v = self.current["vertex"]
-        if v.shared:  # type: ignore[attr-defined]
-            v = self._writable_vertex()
+        vs = self.ctx.vertex
+        v = vs.writable()
         n = (float(words[1]), float(words[2]), float(words[3]))
         v.normal = None if n == (0.0, 0.0, 0.0) else n
-        if self.current_name["vertex"] is None:
+        if vs.name is None:
             self.at_node(node, R.UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
                          "entity can reference")  # fmt: skip
 
@@ -625,8 +452,8 @@ class Checker:
             self._pop(node, "o")
             return
         name = words[1]
-        self.object_names.setdefault(name, (self.path, ws[1].start, ws[1].end))
-        self.frames.append(_Frame("o", self.path, ws[0].start, ws[-1].end, name=name))
+        self.ctx.objects.setdefault(name, (self.path, ws[1].start, ws[1].end))
+        self.frames.append(Frame("o", self.path, ws[0].start, ws[-1].end, name=name))
 
     def _e_xf(self, node: Node, words: tuple[str, ...]) -> None:
         if len(words) == 1:
@@ -643,14 +470,15 @@ class Checker:
         return xf
 
     def _push_xf(self, xf: Xform, start: int, end: int) -> None:
-        fr = _Frame("xf", self.path, start, end, world=self.world, mirrored=self.mirrored,
-                    is_array=xf.is_array)  # fmt: skip
+        ctx = self.ctx
+        fr = Frame("xf", self.path, start, end, world=ctx.world, mirrored=ctx.mirrored,
+                   is_array=xf.is_array)  # fmt: skip
         self.frames.append(fr)
         total = len(self.world) * len(xf.instances)
         pairs = itertools.islice(itertools.product(self.world, xf.instances), self.max_instances)
         world = [(outer @ inner, oi + ii, om != im) for (outer, oi, om), (inner, ii, im) in pairs]
         if total > self.max_instances:
-            if not self._truncated:
+            if not ctx.truncated:
                 self.report(
                     ARRAY_EXPLOSION,
                     f"nested arrays make {total} instances; "
@@ -658,9 +486,9 @@ class Checker:
                     start,
                     end,
                 )
-                self._truncated = True
-        self.world = world
-        self.mirrored = self.mirrored != xf.mirrored
+                ctx.truncated = True
+        ctx.world = world
+        ctx.mirrored = ctx.mirrored != xf.mirrored
 
     def _pop(self, node: Node, kind: str) -> None:
         ws = node.word_spans()
@@ -701,15 +529,15 @@ class Checker:
         if fr.kind == "xf":
             self._restore_world(fr)
 
-    def _restore_world(self, fr: _Frame) -> None:
+    def _restore_world(self, fr: Frame) -> None:
         """Popping an xf frame restores the world that was in force when it was pushed."""
         if fr.kind == "xf" and fr.world is not None:
-            self.world = fr.world
-            self.mirrored = fr.mirrored
+            self.ctx.world = fr.world
+            self.ctx.mirrored = fr.mirrored
 
     # ------------------------------------------------------------------ includes
     def _e_i(self, node: Node, words: tuple[str, ...]) -> None:
-        target = self._file_ref(node, 1, "include")
+        target = self.file_ref(node, 1, "include")
         if target is None:
             return
         if self.loader.is_dir(target):
@@ -720,13 +548,14 @@ class Checker:
             self.at_word(node, 1, R.INCLUDE_CYCLE, f"`{words[1]}` is already being included "
                          f"({chain} → {PurePosixPath(target).name})")  # fmt: skip
             return
-        if self._visits >= MAX_INCLUDE_VISITS:
-            if not self._visits_reported:
-                self._visits_reported = True
+        ctx = self.ctx
+        if ctx.include_visits >= MAX_INCLUDE_VISITS:
+            if not ctx.visits_reported:
+                ctx.visits_reported = True
                 self.at_word(node, 1, R.INCLUDE_DEPTH, f"more than {MAX_INCLUDE_VISITS} includes "
                              "from one file: the rest are not followed")  # fmt: skip
             return
-        self._visits += 1
+        ctx.include_visits += 1
         if len(self.file_stack) >= MAX_INCLUDE_DEPTH:
             self.at_word(node, 1, R.INCLUDE_DEPTH, f"includes nest deeper than "
                          f"{MAX_INCLUDE_DEPTH} files")  # fmt: skip
@@ -745,7 +574,7 @@ class Checker:
             fr = self.frames.pop()
             self._restore_world(fr)
 
-    def _file_ref(self, node: Node, index: int, what: str) -> str | None:
+    def file_ref(self, node: Node, index: int, what: str) -> str | None:
         """Resolve a path word relative to the current file; report problems."""
         word = node.words[index]
         if word.startswith("/") or re.match(r"[A-Za-z]:[\\/]", word):
@@ -763,7 +592,7 @@ class Checker:
         return target
 
     def _e_ies(self, node: Node, words: tuple[str, ...]) -> None:
-        target = self._file_ref(node, 1, "IES")
+        target = self.file_ref(node, 1, "IES")
         first_xf = 4 if len(words) > 2 and words[2] == "-m" else 2
         if len(words) > first_xf:
             self._xform(node, first_xf)
@@ -784,18 +613,18 @@ class Checker:
         if not self.collect:
             return
         if len(self.prims) + len(self.world) > MAX_PRIMITIVES:
-            if not self._truncated:
+            if not self.ctx.truncated:
                 self.at_node(
                     node,
                     ARRAY_EXPLOSION,
                     f"the scene has more than "
                     f"{MAX_PRIMITIVES} primitives; the rest are not expanded",
                 )
-                self._truncated = True
+                self.ctx.truncated = True
             return
         objects = tuple(f.name for f in self.frames if f.kind == "o") if self.frames else ()
-        mat = self.current["material"].state  # type: ignore[attr-defined]
-        mat.name = self.current_name["material"]
+        mat = self.ctx.material.value.state
+        mat.name = self.ctx.material.name
         medium = V.medium_state(self)
         path = self.path
         end = node.content_end()
@@ -824,13 +653,6 @@ class Checker:
 
     def _e_channel(self, node: Node, words: tuple[str, ...]) -> None:
         V.channel(self, node, words)
-
-
-_SPACE_LABEL = {
-    "vertex": "vertex", "colour": "colour", "material": "material", "phf": "phase function",
-    "mpm": "medium", "cam": "camera", "curve": "curve", "pcurve": "pcurve", "cv": "cv point",
-    "pv": "pv keyframe", "texture": "texture",
-}  # fmt: skip
 
 
 def _ident(keyword: str) -> str:
@@ -913,7 +735,7 @@ def check_files(
             prims.extend(ch.prims)
             parses.update(ch.parses)
             reached.update(ch.parses)
-            for space, d in ch.defs.items():
+            for space, d in ch.definitions().items():
                 defs.setdefault(space, {}).update(d)
             objects.update(ch.object_names)
             cameras.update(ch.cameras)

@@ -1,36 +1,79 @@
 """Value checks of the semantic checker, entity by entity (the rules are in rules.py).
 
-Each function takes the running `Checker`, the entity's node and its words. They read and write
-the checker's current contexts exactly as mgflib's context handlers do (copying the current
-colour into a material component, resetting on `=`), and report what is out of range.
+Each function takes the running checker as a `Host` (the narrow view below), the entity's node
+and its words. They read and write the host's `Contexts` exactly as mgflib's context handlers
+do (copying the current colour into a material component, resetting on `=`), and report what
+is out of range. A value is changed only through `Namespace.writable()`, so snapshots of the
+contexts never see later edits.
 """
 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Iterable, Sequence
+from typing import Any, Protocol
 
-from mgfe_lsp.diagnostics import Related, Severity
+from mgfe_lsp.diagnostics import Related, Rule, Severity
 from mgfe_lsp.semantics import colour
 from mgfe_lsp.semantics import rules as R
+from mgfe_lsp.semantics.contexts import CamVal, Channel, Contexts, CurveVal, Value
 from mgfe_lsp.semantics.scene import MediumState, Vertex
 from mgfe_lsp.syntax.tree import Node
 
-if TYPE_CHECKING:
-    from mgfe_lsp.semantics.checker import Checker
-
 FTINY = 1e-6
+
+
+class Host(Protocol):
+    """What value checks may use of the checker running them."""
+
+    ctx: Contexts
+
+    @property
+    def path(self) -> str: ...
+
+    @property
+    def dialect(self) -> str: ...
+
+    @property
+    def chain(self) -> tuple[tuple[str, int], ...]: ...
+
+    @property
+    def medium_active(self) -> bool: ...
+
+    def report(self, rule: Rule, message: str, start: int, end: int, *,
+               related: Iterable[Related] = (), severity: Severity | None = None,
+               path: str | None = None) -> None: ...  # fmt: skip
+
+    def at_word(self, node: Node, index: int, rule: Rule, message: str, **kw: Any) -> None: ...
+
+    def at_node(self, node: Node, rule: Rule, message: str, **kw: Any) -> None: ...
+
+    def lookup(self, space: str, name: str, node: Node, index: int, *,
+               kind: str = "") -> Any | None: ...  # fmt: skip
+
+    def define(self, space: str, name: str, value: Value, node: Node,
+               word: int = 1) -> Any: ...  # fmt: skip
+
+    def context_entity(self, node: Node, words: tuple[str, ...]) -> None: ...
+
+    def file_ref(self, node: Node, index: int, what: str) -> str | None: ...
+
+    def read_text(self, path: str) -> str | None: ...
+
+    def emit(self, node: Node, keyword: str, vertices: list[Vertex], numbers: list[float],
+             closed: bool, holes: list[int] | None = None) -> None: ...  # fmt: skip
+
 
 # ------------------------------------------------------------------ colours
 
 
-def _set_colour(ch: Checker, xy: tuple[float, float], spectral: bool) -> None:
-    c = ch.current["colour"]
-    c.xy = xy  # type: ignore[attr-defined]
-    c.spectral = spectral  # type: ignore[attr-defined]
+def _set_colour(ch: Host, xy: tuple[float, float], spectral: bool) -> None:
+    c = ch.ctx.colour.writable()
+    c.xy = xy
+    c.spectral = spectral
 
 
-def cxy(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def cxy(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     x, y = float(words[1]), float(words[2])
     if x < 0 or y < 0 or x + y > 1:
         ch.at_node(node, R.ILLEGAL_VALUE, f"cxy {words[1]} {words[2]}: x and y must be ≥ 0 with "
@@ -43,7 +86,7 @@ def cxy(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
     _set_colour(ch, (x, y), False)
 
 
-def cspec(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def cspec(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     lmin, lmax = float(words[1]), float(words[2])
     vals = [float(w) for w in words[3:]]
     problems = colour.cspec_problems(lmin, lmax, vals)
@@ -62,7 +105,7 @@ def cspec(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
         pass
 
 
-def cct(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def cct(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     t = float(words[1])
     if t < 1000:
         ch.at_word(node, 1, R.ILLEGAL_VALUE, f"cct {words[1]}: the temperature must be ≥ 1000 K")
@@ -70,7 +113,7 @@ def cct(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
     _set_colour(ch, colour.cct_to_xy(t), True)
 
 
-def cmix(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def cmix(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     pairs = []
     names: list[str] = []
     ok = True
@@ -81,7 +124,7 @@ def cmix(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
             ok = False
             continue
         names.append(name)
-        pairs.append((w, d.value.xy, d.value.spectral))  # type: ignore[attr-defined]
+        pairs.append((w, d.value.xy, d.value.spectral))
     total = sum(float(words[i]) for i in range(1, len(words), 2))
     if total <= 0:
         ch.at_node(node, R.ILLEGAL_VALUE, f"cmix weights sum to {total:g}; the sum must be > 0")
@@ -103,10 +146,10 @@ def cmix(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
 _UNIT = {"rd", "td", "rs", "ts"}
 
 
-def material_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def material_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     kw = words[0]
-    mat = ch.current["material"]
-    st = mat.state  # type: ignore[attr-defined]
+    mat = ch.ctx.material.writable()
+    st = mat.state
     if kw == "sides":
         n = int(words[1])
         if n not in (1, 2):
@@ -136,39 +179,36 @@ def material_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
             ch.at_word(node, 2, R.ROUGHNESS, f"roughness {words[2]} is unusually high (> 0.2)")
         setattr(st, f"{kw}_a", rough)
     # The current colour is copied into the component (by value, as mgflib does).
-    cdef = ch.current_def["colour"]
-    if cdef is not None:
-        cdef.used = True
-    xy = ch.current["colour"].xy  # type: ignore[attr-defined]
+    ch.ctx.colour.use_current()
+    xy = ch.ctx.colour.value.xy
     setattr(st, kw, a)
     if kw == "rd":
         st.rd_xy = xy
     elif kw == "ed":
         st.ed_xy = xy
     ws = node.word_spans()
-    mat.where[kw] = (ch.path, ws[0].start, ws[-1].end)  # type: ignore[attr-defined]
-    mat.checked = False  # type: ignore[attr-defined]
+    mat.where[kw] = (ch.path, ws[0].start, ws[-1].end)
+    mat.checked = False
 
 
-def check_material_use(ch: Checker, node: Node) -> None:
+def check_material_use(ch: Host, node: Node) -> None:
     """rd + td + rs + ts < 1, checked when geometry first uses the material (as mgf2rad does)."""
-    mat = ch.current["material"]
-    d = ch.current_def["material"]
-    if d is not None:
-        d.used = True
-    if mat.checked:  # type: ignore[attr-defined]
+    ns = ch.ctx.material
+    ns.use_current()
+    if ns.value.checked:
         return
-    mat.checked = True  # type: ignore[attr-defined]
-    st = mat.state  # type: ignore[attr-defined]
+    mat = ns.writable()
+    mat.checked = True
+    st = mat.state
     total = st.rd + st.td + st.rs + st.ts
     if total < 1 or st.ed > 0.1 and total <= 1:
         return
-    where = mat.where  # type: ignore[attr-defined]
+    where = mat.where
     last = max((k for k in _UNIT if k in where), key=lambda k: where[k][1], default=None)
     if last is None:
         return
     path, s, e = where[last]
-    name = ch.current_name["material"]
+    name = ns.name
     label = f"material `{name}`" if name else "the unnamed material"
     used = [k for k in ("rd", "td", "rs", "ts") if getattr(st, k)]
     parts = " + ".join(f"{k} {getattr(st, k):g}" for k in used)
@@ -185,10 +225,11 @@ def check_material_use(ch: Checker, node: Node) -> None:
 # ------------------------------------------------------------------ geometry
 
 
-def _vertices(ch: Checker, node: Node, indices: list[int]) -> list[Vertex] | None:
+def _vertices(ch: Host, node: Node, indices: list[int]) -> list[Vertex] | None:
     out: list[Vertex] = []
     ok = True
-    vdefs = ch.defs["vertex"]
+    vs = ch.ctx.vertex
+    vdefs = vs.defs
     words = node.words
     for i in indices:
         name = words[i]
@@ -197,9 +238,9 @@ def _vertices(ch: Checker, node: Node, indices: list[int]) -> list[Vertex] | Non
             ch.lookup("vertex", name, node, i)
             ok = False
             continue
-        d.used = True
-        d.shared = True  # type: ignore[attr-defined]
-        out.append(d)  # type: ignore[arg-type]
+        if not (d.used and d.shared):
+            d = vs.use(d, share=True)
+        out.append(d)
     return out if ok else None
 
 
@@ -233,33 +274,30 @@ def _area_normal(points) -> tuple[float, float, float]:
     return (nx, ny, nz)
 
 
-def _dialect(ch: Checker) -> str:
-    return ch.file_stack[-1].parse.dialect
+def _dialect(ch: Host) -> str:
+    return ch.dialect
 
 
-def _medium_active(ch: Checker) -> bool:
+def _medium_active(ch: Host) -> bool:
     return ch.medium_active
 
 
-def medium_state(ch: Checker) -> MediumState | None:
+def medium_state(ch: Host) -> MediumState | None:
     if not _medium_active(ch):
         return None
-    m = ch.current["mpm"]
-    p = ch.current["phf"]
-    return MediumState(
-        ch.current_name["mpm"], m.albedo, m.em, m.kt, m.ktgridfile, m.albedogridfile,  # type: ignore[attr-defined]
-        ch.current_name["phf"], p.type,  # type: ignore[attr-defined]
-        *(p.params.get(k, (0.0,))[0] for k in ("k", "l", "r")),  # type: ignore[attr-defined]
-    )  # fmt: skip
+    ctx = ch.ctx
+    m = ctx.mpm.value
+    p = ctx.phf.value
+    k, l, r = (p.params[x][0] if x in p.params else 0.0 for x in ("k", "l", "r"))  # noqa: E741
+    return MediumState(ctx.mpm.name, m.albedo, m.em, m.kt, m.ktgridfile, m.albedogridfile,
+                       ctx.phf.name, p.type, k, l, r)  # fmt: skip
 
 
-def _use_medium(ch: Checker, node: Node, closed: bool) -> None:
+def _use_medium(ch: Host, node: Node, closed: bool) -> None:
     if not _medium_active(ch):
         return
-    for space in ("mpm", "phf"):
-        d = ch.current_def[space]
-        if d is not None:
-            d.used = True
+    ch.ctx.mpm.use_current()
+    ch.ctx.phf.use_current()
     _check_phf_use(ch)
     if not closed:
         kw = node.words[0]
@@ -272,19 +310,19 @@ _PHF_USES = {"Isotropic": (), "Henyey-Greenstein": ("k",), "Schlick": ("k",),
              "Schlick2": ("k", "l", "r")}  # fmt: skip
 
 
-def _check_phf_use(ch: Checker) -> None:
-    p = ch.current["phf"]
-    if p.checked:  # type: ignore[attr-defined]
+def _check_phf_use(ch: Host) -> None:
+    if ch.ctx.phf.value.checked:
         return
-    p.checked = True  # type: ignore[attr-defined]
-    uses = _PHF_USES.get(p.type, ())  # type: ignore[attr-defined]
-    for k, (_, path, s, e) in p.params.items():  # type: ignore[attr-defined]
+    p = ch.ctx.phf.writable()
+    p.checked = True
+    uses = _PHF_USES.get(p.type, ())
+    for k, (_, path, s, e) in p.params.items():
         if k not in uses:
-            ch.report(R.PHF_IGNORED, f"`{k}` is ignored by a {p.type} phase function",  # type: ignore[attr-defined]
+            ch.report(R.PHF_IGNORED, f"`{k}` is ignored by a {p.type} phase function",
                       s, e, path=path)  # fmt: skip
 
 
-def geometry(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     kw = words[0]
     if kw == "fullspace":
         if not _medium_active(ch):
@@ -414,7 +452,7 @@ def geometry(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
         ch.emit(node, kw, verts, [], True)
 
 
-def _face_checks(ch: Checker, node: Node, verts: list[Vertex], holes: list[int]) -> bool:
+def _face_checks(ch: Host, node: Node, verts: list[Vertex], holes: list[int]) -> bool:
     """Repeats, zero area and planarity of a face (pure Python: faces are the common case).
 
     False when the face is degenerate: such a face is not passed on to geometry.
@@ -471,10 +509,10 @@ def _face_checks(ch: Checker, node: Node, verts: list[Vertex], holes: list[int])
 # ------------------------------------------------------------------ includes and files
 
 
-def check_ies(ch: Checker, node: Node, target: str) -> None:
+def check_ies(ch: Host, node: Node, target: str) -> None:
     from mgfe_lsp.semantics.ies import parse_ies
 
-    text = ch.loader.read_text(target)
+    text = ch.read_text(target)
     if text is None:
         return
     result = parse_ies(text)
@@ -487,13 +525,13 @@ def check_ies(ch: Checker, node: Node, target: str) -> None:
                        related=(Related(target, 0, 0, "the IES file"),))  # fmt: skip
 
 
-def _grid(ch: Checker, node: Node, kind: str) -> str | None:
+def _grid(ch: Host, node: Node, kind: str) -> str | None:
     from mgfe_lsp.semantics.gridfile import parse_grid
 
-    target = ch._file_ref(node, 1, "grid")
+    target = ch.file_ref(node, 1, "grid")
     if target is None:
         return None
-    text = ch.loader.read_text(target)
+    text = ch.read_text(target)
     if text is None:
         return None
     result = parse_grid(text, kind)
@@ -516,19 +554,20 @@ _FIELD_SPACE = {
 }  # fmt: skip
 
 
-def mgfe_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     kw = words[0]
     if kw == "cvs":
         _cvs(ch, node, words)
         return
     space = _FIELD_SPACE[kw]
-    val = ch.current[space]
+    ctx = ch.ctx
     ws = node.word_spans()
     where = (ch.path, ws[0].start, ws[-1].end)
     if space == "phf":
+        phf = ctx.phf.writable()
         if kw == "type":
-            val.type = words[1]  # type: ignore[attr-defined]
-            val.type_where = where  # type: ignore[attr-defined]
+            phf.type = words[1]
+            phf.type_where = where
         else:
             x = float(words[1])
             ok = 0 <= x <= 1 if kw == "r" else abs(x) < 1
@@ -541,16 +580,15 @@ def mgfe_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
                     + ("must be within [0, 1]" if kw == "r" else "|" + kw + "| must be < 1"),
                 )
                 return
-            val.params[kw] = (x, *where)  # type: ignore[attr-defined]
-        val.checked = False  # type: ignore[attr-defined]
+            phf.params[kw] = (x, *where)
+        phf.checked = False
         return
     if space == "mpm":
-        val.touched = True  # type: ignore[attr-defined]
-        cdef = ch.current_def["colour"]
-        if cdef is not None:
-            cdef.used = True
+        mpm = ctx.mpm.writable()
+        mpm.touched = True
+        ctx.colour.use_current()
         if kw in ("ktgridfile", "albedogridfile"):
-            setattr(val, kw, _grid(ch, node, "kt" if kw == "ktgridfile" else "albedo"))
+            setattr(mpm, kw, _grid(ch, node, "kt" if kw == "ktgridfile" else "albedo"))
             return
         x = float(words[1])
         if x < 0 or kw == "albedo" and x > 1:
@@ -562,34 +600,37 @@ def mgfe_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
                 + ("must be within [0, 1]" if kw == "albedo" else "must be ≥ 0"),
             )
             return
-        setattr(val, kw, x)
+        setattr(mpm, kw, x)
         return
     if space == "cam":
+        cam = ctx.cam.writable()
         nums = tuple(float(w) for w in words[1:])
-        setattr(val, kw, nums)
-        val.where[kw] = where  # type: ignore[attr-defined]
+        setattr(cam, kw, nums)
+        cam.where[kw] = where
         if kw == "view":
             bad = [w for w, x in zip(words[1:], nums, strict=True) if not 0 < x < 180]
             if bad:
                 ch.at_node(node, R.CAMERA, f"aperture {', '.join(bad)}: must be within (0°, 180°)")
-        name = ch.current_name["cam"] or ""
-        ch.cameras[name] = val  # type: ignore[assignment]
-        if val.eye and val.center and kw in ("eye", "center", "up"):  # type: ignore[attr-defined]
-            _check_camera(ch, node, val)
+        name = ctx.cam.name or ""
+        ctx.cameras[name] = cam
+        if cam.eye and cam.center and kw in ("eye", "center", "up"):
+            _check_camera(ch, node, cam)
         return
-    if ch.current_name[space] is None and ch.curve_focus != space:
+    ns = ctx.pcurve if space == "pcurve" else ctx.curve
+    if ns.name is None and ctx.curve_focus != space:
         ch.at_word(node, 0, R.UNNAMED_CONTEXT_CHANGE, f"`{kw}` sets a field of the unnamed "
                    f"{space}: no {space} is current")  # fmt: skip
     if kw in ("in", "out"):
-        setattr(val, "pre" if kw == "in" else "post", words[1])
+        setattr(ctx.pcurve.writable(), "pre" if kw == "in" else "post", words[1])
     elif kw == "deg":
         d = int(words[1])
         if d < 1:
             ch.at_word(node, 1, R.NURBS_DEGREE, f"degree {words[1]}: must be ≥ 1")
             return
-        val.deg = d  # type: ignore[attr-defined]
-        val.where["deg"] = where  # type: ignore[attr-defined]
-        _check_nurbs(ch, val)
+        curve = ctx.curve.writable()
+        curve.deg = d
+        curve.where["deg"] = where
+        _check_nurbs(ch, curve)
     elif kw == "knt":
         knots = [float(w) for w in words[1:]]
         for i, (a, b) in enumerate(zip(knots, knots[1:], strict=False)):
@@ -597,12 +638,17 @@ def mgfe_field(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
                 ch.at_word(node, i + 2, R.NURBS_KNOTS, f"knot {words[i + 2]} is below the one "
                            f"before it ({words[i + 1]}): knots must not decrease")  # fmt: skip
                 return
-        val.knots = knots  # type: ignore[attr-defined]
-        val.where["knt"] = where  # type: ignore[attr-defined]
-        _check_nurbs(ch, val)
+        curve = ctx.curve.writable()
+        curve.knots = knots
+        curve.where["knt"] = where
+        _check_nurbs(ch, curve)
 
 
-def _check_camera(ch: Checker, node: Node, cam) -> None:
+Vec = Sequence[float]
+
+
+def _check_camera(ch: Host, node: Node, cam: CamVal) -> None:
+    assert cam.center is not None and cam.eye is not None
     d = _sub(cam.center, cam.eye)
     if _norm(d) <= FTINY:
         ch.at_node(node, R.CAMERA, "the eye and the centre of interest coincide")
@@ -614,91 +660,100 @@ def _check_camera(ch: Checker, node: Node, cam) -> None:
             ch.at_node(node, R.CAMERA, "the up vector is parallel to the view direction")
 
 
-def _check_nurbs(ch: Checker, val) -> None:
+def _check_nurbs(ch: Host, val: CurveVal) -> None:
     if val.deg is None or val.knots is None or val.cvs is None:
         return
     need = len(val.cvs) + val.deg + 1
     if len(val.knots) != need:
-        path, s, e = val.where.get("knt", val.where.get("deg"))
+        path, s, e = val.where.get("knt") or val.where["deg"]
         ch.report(R.NURBS_KNOTS, f"{len(val.knots)} knots, but {len(val.cvs)} control points of "
                   f"degree {val.deg} need {need}", s, e, path=path)  # fmt: skip
 
 
-def _cvs(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
-    focus = ch.curve_focus
+def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
+    ctx = ch.ctx
+    focus = ctx.curve_focus
     if not focus:
         ch.at_word(node, 0, R.UNNAMED_CONTEXT_CHANGE, "`cvs` outside a curve or pcurve")
         return
     want, other = ("pv", "cv") if focus == "pcurve" else ("cv", "pv")
+    points, others = (ctx.pv, ctx.cv) if want == "pv" else (ctx.cv, ctx.pv)
     names: list[str] = []
     xs: list[tuple[float, int]] = []
     for i, name in enumerate(words[1:], 1):
-        d = ch.defs[want].get(name)
+        d = points.defs.get(name)
         if d is None:
-            if name in ch.defs[other]:
+            if name in others.defs:
                 ch.at_word(node, i, R.CVS_KIND, f"`{name}` is a {other}; a {focus} lists "
                            f"{want} points")  # fmt: skip
             else:
                 ch.lookup(want, name, node, i)
             continue
-        d.used = True
+        d = points.use(d)
         names.append(name)
-        if want == "pv" and d.value.values:  # type: ignore[attr-defined]
-            xs.append((d.value.values[0], i))  # type: ignore[attr-defined]
+        if want == "pv" and d.value.values:
+            x = d.value.values[0]
+            if isinstance(x, float):
+                xs.append((x, i))
     for (a, _), (b, i) in zip(xs, xs[1:], strict=False):
         if not b > a:
             ch.at_word(node, i, R.PCURVE_KEYS, f"keyframe `{words[i]}` at x = {b:g} does not come "
                        f"after the previous one (x = {a:g})")  # fmt: skip
             break
-    val = ch.current[focus]
-    val.cvs = names  # type: ignore[attr-defined]
     if focus == "curve":
+        curve = ctx.curve.writable()
+        curve.cvs = names
         ws = node.word_spans()
-        val.where.setdefault("knt", (ch.path, ws[0].start, ws[-1].end))  # type: ignore[attr-defined]
-        _check_nurbs(ch, val)
+        curve.where.setdefault("knt", (ch.path, ws[0].start, ws[-1].end))
+        _check_nurbs(ch, curve)
+    else:
+        ctx.pcurve.writable().cvs = names
 
 
-def point_entity(ch: Checker, node: Node, words: tuple[str, ...], space: str) -> None:
+def point_entity(ch: Host, node: Node, words: tuple[str, ...], space: str) -> None:
     """`cv`/`pv`: a context form, `cv x y z w` (current point) or `cv id = x y z w`."""
     roles = node.roles
+    ns = ch.ctx.cv if space == "cv" else ch.ctx.pv
     if len(words) > 1 and roles[1] == "NUMBER":
         values = words[1:]
-        target = ch.current[space]
+        target = ns.writable()
     elif len(words) > 4:
         if words[1].startswith("_"):
             ch.at_word(node, 1, R.RESERVED_NAME, f"`{words[1]}`: names starting with `_` are "
                        "reserved")  # fmt: skip
-        target = ch._define(space, words[1], type(ch.current[space])(), node).value
+        target = ch.define(space, words[1], ns.fresh(), node).value
         values = words[3:]
     else:
-        ch._context(node, words)
+        ch.context_entity(node, words)
         return
     vals = tuple(float(w) if r == "NUMBER" else w for w, r in
                  zip(values, roles[len(words) - len(values):], strict=True))  # fmt: skip
-    if space == "cv" and vals[3] <= 0:
+    w = vals[3] if space == "cv" else 1.0
+    if isinstance(w, float) and w <= 0:
         ch.at_word(node, len(words) - 1, R.CV_WEIGHT, f"weight {values[3]}: must be > 0")
-    target.values = vals  # type: ignore[attr-defined]
+    target.values = vals
 
 
-def texture(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def texture(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     roles = node.roles
     n = len(words)
+    ns = ch.ctx.texture
     if n == 4 and roles[2] == "NUMBER":
         first = 1
     elif n == 6:
-        ch._define("texture", words[1], type(ch.current["texture"])(), node)
+        ch.define("texture", words[1], ns.fresh(), node)
         first = 3
     else:
-        ch._context(node, words)
+        ch.context_entity(node, words)
         return
-    ch._file_ref(node, first, "texture")
+    ch.file_ref(node, first, "texture")
     for i in (first + 1, first + 2):
         if float(words[i]) <= 0:
             ch.at_word(node, i, R.ILLEGAL_VALUE, f"texture size {words[i]}: must be > 0")
-    ch.current["texture"].values = tuple(words[first:])  # type: ignore[attr-defined]
+    ns.writable().values = tuple(words[first:])
 
 
-def channel(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
+def channel(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     roles = node.roles
     ws = node.word_spans()
     rest = list(range(3, len(words)))
@@ -713,5 +768,4 @@ def channel(ch: Checker, node: Node, words: tuple[str, ...]) -> None:
         ch.lookup("pcurve", words[i], node, i)
     if not rest:
         ch.at_node(node, R.CHANNEL_SHAPE, "the channel names no keyframe curve (pcurve)")
-    fs = ch.file_stack[-1]
-    ch.channels.append((ch.path, ws[1].start, ws[1].end, words, roles, fs.chain))
+    ch.ctx.channels.append(Channel(ch.path, ws[1].start, ws[1].end, words, roles, ch.chain))

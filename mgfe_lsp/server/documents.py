@@ -21,7 +21,8 @@ from pygls.uris import from_fs_path, to_fs_path
 
 from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, ConfigError, Resolver
 from mgfe_lsp.lint.runner import components, include_refs
-from mgfe_lsp.semantics.checker import CheckResult, Definition, check_files
+from mgfe_lsp.semantics.checker import CheckResult, check_files
+from mgfe_lsp.semantics.contexts import Definition
 from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.server.findings import Kept, lint_view
 from mgfe_lsp.server.positions import UTF16, LineIndex, apply_change
