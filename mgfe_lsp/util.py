@@ -40,3 +40,45 @@ def gc_paused() -> Iterator[None]:
     finally:
         if was_enabled:
             gc.enable()
+
+
+#: Code points a terminal acts on or hides: C0 and C1 controls, DEL, line and paragraph
+#: separators, bidirectional overrides and isolates (they reorder what is shown). Tab is kept:
+#: code frames expand it. Lone surrogates (bytes that were not UTF-8, decoded with
+#: `surrogateescape`) are escaped too.
+_UNSAFE = (
+    *range(0x09), *range(0x0A, 0x20), 0x7F, *range(0x80, 0xA0), 0x2028, 0x2029,
+    *range(0x202A, 0x202F), *range(0x2066, 0x206A), *range(0xD800, 0xE000),
+)  # fmt: skip
+
+
+def _escaped(c: int) -> str:
+    if 0xDC80 <= c <= 0xDCFF:  # a byte that was not UTF-8
+        return f"\\x{c - 0xDC00:02x}"
+    return f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}"
+
+
+_ESCAPES = {c: _escaped(c) for c in _UNSAFE}
+
+
+def printable(text: str) -> str:
+    """`text` with every control character, bidi override and invalid byte spelled out (`\\x1b`,
+    `\\xff`, `\\u202e`), so that scene text shown in a message or a code frame can neither drive
+    the terminal nor make the output invalid UTF-8. Plain text is returned as is (fast path)."""
+    if text.isprintable() and not any(0x2028 <= ord(c) <= 0x2069 for c in text):
+        return text
+    return text.translate(_ESCAPES)
+
+
+def looks_binary(head: bytes) -> bool:
+    """True when the first bytes of a file are not text: more than a tenth of them (and more
+    than eight) are NUL, other control bytes or not UTF-8. A scene with a stray NUL or a few
+    Latin-1 letters stays a scene (its mistakes are reported where they are)."""
+    head = head[:8192]
+    if not head:
+        return False
+    text = head.decode("utf-8", "surrogateescape")
+    if len(head) == 8192:  # the cut may split a UTF-8 sequence
+        text = text[:-3]
+    bad = sum(1 for c in text if (c < " " and c not in "\t\n\r\f\v") or "\udc80" <= c <= "\udcff")
+    return bad > 8 and bad * 10 > len(text)

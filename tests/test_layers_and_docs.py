@@ -21,6 +21,9 @@ LAYERS = {
 }  # fmt: skip
 #: Front ends on one layer do not import each other; the server (above them) may use them.
 FRONT_ENDS = {"lint", "fmt", "api"}
+#: Deliberate exceptions: mgfe-fmt collects files and reads the configuration through the
+#: linter's collector and configuration, so that both tools see the same files and keys.
+SHARED = {("fmt", "mgfe_lsp.lint.config"), ("fmt", "mgfe_lsp.lint.runner")}
 
 
 def _layer_of(module: str) -> str:
@@ -52,7 +55,10 @@ def test_no_upward_imports() -> None:
                 continue
             if LAYERS[there] > LAYERS[here]:
                 problems.append(f"{rel} imports {mod} (upward)")
-            elif there in FRONT_ENDS and here in FRONT_ENDS and there != here:
+            elif (
+                there in FRONT_ENDS and here in FRONT_ENDS and there != here
+                and (here, mod) not in SHARED
+            ):  # fmt: skip
                 problems.append(f"{rel} imports the front end {mod}")
     assert not problems, "\n".join(problems)
 

@@ -1,7 +1,13 @@
-"""mgfe-fmt command line: format files, directories or stdin; check, diff, range, force.
+"""mgfe-fmt command line: format files, directories (default: .) or stdin; check, diff, range,
+force.
 
-Exit codes: 0 fine, 1 `--check` found files to reformat, 2 usage, configuration or syntax
-errors, 3 a safety check refused a result (nothing was written).
+Files are collected as mgfe-lint collects them (one collector: the same include and exclude
+settings, `.MGF` whatever its case, peak lists and binary files skipped), and the configuration
+is validated as mgfe-lint validates it (an unknown key is an error, exit 2).
+
+Exit codes: 0 fine, 1 `--check` or `--diff` found files to reformat, 2 usage, configuration or
+syntax errors, or no scene file in the named paths, 3 a safety check refused a result (nothing
+was written).
 """
 
 from __future__ import annotations
@@ -14,13 +20,16 @@ import tempfile
 from itertools import accumulate
 from pathlib import Path
 
+import mgfe_lsp.lint.config as lint_config
 from mgfe_lsp.fmt import FormatError, FormatOptions, SyntaxErrorsFound, format_range, format_text
 from mgfe_lsp.fmt.config import ConfigCache, ConfigError, options_with
 from mgfe_lsp.fmt.safety import UnsafeFormatError
+from mgfe_lsp.lint.runner import collect
 from mgfe_lsp.syntax.parser import parse, physical_lines
+from mgfe_lsp.util import printable
 
 OK, CHANGED, ERROR, UNSAFE = 0, 1, 2, 3
-SUFFIXES = (".mgf", ".mgfe")
+BROKEN_PIPE = 128 + 13
 
 
 def _indent(value: str) -> int | str:
@@ -50,9 +59,13 @@ def build_parser() -> argparse.ArgumentParser:
         prog="mgfe-fmt",
         description="Format MGF / MGFE scene files without changing what they mean.",
     )
-    p.add_argument("paths", nargs="*", help="files or directories (*.mgf, *.mgfe); - for stdin")
+    p.add_argument(
+        "paths", nargs="*", help="files or directories (*.mgf, *.mgfe; default: .); - for stdin"
+    )
     p.add_argument("--check", action="store_true", help="exit 1 if any file would change")
-    p.add_argument("--diff", action="store_true", help="print a unified diff, write nothing")
+    p.add_argument(
+        "--diff", action="store_true", help="print a unified diff, write nothing; exit 1 on changes"
+    )
     p.add_argument("--range", type=_range, metavar="START:END", help="1-based lines to format")
     p.add_argument("--force", action="store_true", help="format despite syntax errors")
     p.add_argument("--normalize-numbers", action="store_true", default=None, help="respell numbers")
@@ -118,25 +131,11 @@ def write_atomic(path: Path, text: str) -> None:
         raise
 
 
-def _files(paths: list[str]) -> tuple[list[Path], list[str]]:
-    files: list[Path] = []
-    missing: list[str] = []
-    for raw in paths:
-        p = Path(raw)
-        if p.is_dir():
-            found = (
-                f
-                for f in p.rglob("*")
-                if f.suffix.lower() in SUFFIXES
-                and f.is_file()
-                and not any(part.startswith(".") for part in f.relative_to(p).parts)
-            )
-            files.extend(sorted(found))
-        elif p.is_file():
-            files.append(p)
-        else:
-            missing.append(raw)
-    return files, missing
+def _shown(path: str) -> str:
+    """A collected (absolute) path as the messages show it: relative to the current directory
+    when under it, with unsafe characters escaped."""
+    rel = os.path.relpath(path)
+    return printable(path if rel.startswith("..") else rel)
 
 
 def _offsets(text: str, lines: tuple[int, int]) -> tuple[int, int]:
@@ -184,15 +183,27 @@ def _format_one(
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except lint_config.ConfigError as e:
+        _err(f"mgfe-fmt: configuration error: {e}")
+        return ERROR
+    except BrokenPipeError:  # `mgfe-fmt --diff | head`: end quietly, as a SIGPIPE would
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return BROKEN_PIPE
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as e:  # argparse exits on --help (0) and on usage errors (2)
         return int(e.code or 0)
     if not args.paths:
-        parser.print_usage(sys.stderr)
-        _err("mgfe-fmt: error: no files given (use - for stdin)")
-        return ERROR
+        args.paths = ["."]
     stdin = "-" in args.paths
     if stdin and len(args.paths) > 1:
         _err("mgfe-fmt: error: - (stdin) cannot be combined with other paths")
@@ -202,6 +213,8 @@ def main(argv: list[str] | None = None) -> int:
         return ERROR
     overrides = overrides_from(args)
     configs = ConfigCache(args.config.resolve() if args.config else None)
+    # mgfe-lint's reading of the same files: it validates every key and holds the file globs.
+    resolver = lint_config.Resolver(str(args.config) if args.config else None)
 
     def options_for(path: Path) -> FormatOptions:
         _, base = configs.for_file(path)
@@ -209,10 +222,11 @@ def main(argv: list[str] | None = None) -> int:
 
     if stdin:
         name = args.stdin_filename or "-"
+        resolver.for_file(Path(args.stdin_filename or "stdin.mgf").resolve().as_posix())
         try:
             options = options_for(Path(args.stdin_filename or "stdin.mgf"))
         except (ConfigError, ValueError) as e:
-            _err(f"mgfe-fmt: error: {e}")
+            _err(f"mgfe-fmt: configuration error: {e}")
             return ERROR
         text = _read_stdin()
         code, new = _format_one(
@@ -227,54 +241,72 @@ def main(argv: list[str] | None = None) -> int:
         _write_stdout(new)
         return OK
 
-    files, missing = _files(args.paths)
+    inputs = collect(args.paths, resolver)
     worst = OK
-    for m in missing:
-        _err(f"mgfe-fmt: error: {m}: no such file or directory")
+    for m in inputs.missing:
+        _err(f"mgfe-fmt: error: {printable(m)}: no such file or directory")
         worst = ERROR
+    for path, reason in inputs.skipped:
+        _err(f"mgfe-fmt: note: skipped {_shown(path)}: {reason}")
+    # Every configuration is read before any file is written: a broken one changes nothing.
+    for path in inputs.files:
+        resolver.for_file(path)
+    named = [p for p in args.paths if p not in inputs.missing]
+    for p in named:
+        base = Path(p).resolve().as_posix()
+        if not any(f == base or f.startswith(base.rstrip("/") + "/") for f in inputs.files):
+            _err(f"mgfe-fmt: error: {printable(p)}: no scene file (*.mgf, *.mgfe) found")
+            worst = ERROR
+    files = [Path(f) for f in inputs.files]
     if args.range is not None and len(files) != 1:
         _err("mgfe-fmt: error: --range needs exactly one file")
         return ERROR
     changed = unchanged = 0
+    skipped = len(inputs.skipped)
     for f in files:
+        shown = _shown(f.as_posix())
         try:
             options = options_for(f)
         except (ConfigError, ValueError) as e:
-            _err(f"mgfe-fmt: error: {e}")
+            _err(f"mgfe-fmt: configuration error: {e}")
             worst = max(worst, ERROR)
+            skipped += 1
             continue
         try:
             text = f.read_bytes().decode("utf-8", "surrogateescape")
         except OSError as e:
-            _err(f"mgfe-fmt: error: {f}: {e.strerror}")
+            _err(f"mgfe-fmt: error: {shown}: {e.strerror}")
             worst = max(worst, ERROR)
+            skipped += 1
             continue
-        code, new = _format_one(str(f), text, args, options)
+        code, new = _format_one(shown, text, args, options, f.as_posix())
         worst = max(worst, code)
         if code != OK:
+            skipped += 1
             continue
         if new == text:
             unchanged += 1
             continue
         changed += 1
         if args.diff:
-            _write_stdout(_unified(str(f), text, new))
-        if args.check:
+            _write_stdout(_unified(shown, text, new))
+        if args.check or args.diff:
             worst = max(worst, CHANGED)
-            if not args.quiet:
-                _err(f"would reformat {f}")
-        elif not args.diff:
+            if args.check and not args.quiet:
+                _err(f"would reformat {shown}")
+        else:
             try:
                 write_atomic(f, new)
             except OSError as e:
-                _err(f"mgfe-fmt: error: {f}: cannot write: {e.strerror}")
+                _err(f"mgfe-fmt: error: {shown}: cannot write: {e.strerror}")
                 worst = max(worst, ERROR)
                 continue
             if not args.quiet:
-                _err(f"reformatted {f}")
-    if not args.quiet and files:
+                _err(f"reformatted {shown}")
+    if not args.quiet and (files or skipped):
         verb = "would be reformatted" if args.check or args.diff else "reformatted"
-        _err(f"{changed} file(s) {verb}, {unchanged} file(s) unchanged")
+        note = f", {skipped} file(s) skipped" if skipped else ""
+        _err(f"{changed} file(s) {verb}, {unchanged} file(s) unchanged{note}")
     return worst
 
 

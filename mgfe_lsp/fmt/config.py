@@ -8,10 +8,11 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
+import mgfe_lsp.lint.config as lint_config
 from mgfe_lsp.fmt.options import FormatOptions
 
-#: Keys a configuration may set (`force` is a command-line decision, never a file's).
-KEYS = ("indent", "width", "max_blank_lines", "normalize_numbers")
+#: Keys a configuration may set, shared with mgfe-lint's check of the same table.
+KEYS = lint_config.FORMAT_KEYS
 
 
 class ConfigError(Exception):
@@ -38,13 +39,16 @@ def _table(path: Path) -> dict[str, Any] | None:
 
 def settings(path: Path) -> dict[str, Any]:
     """Validated settings of one config file (keys as in `FormatOptions`)."""
-    table = _table(path) or {}
-    out: dict[str, Any] = {}
-    for key, value in table.items():
-        name = key.replace("-", "_")
-        if name not in KEYS:
-            raise ConfigError(f"{path}: unknown format setting `{key}` (known: {', '.join(KEYS)})")
-        out[name] = value
+    return validate(_table(path) or {}, path)
+
+
+def validate(table: dict[str, Any], path: Path | str) -> dict[str, Any]:
+    """The format table's settings, checked; unknown keys as mgfe-lint refuses them."""
+    try:
+        lint_config.check_format_keys(table, Path(path).as_posix())
+    except lint_config.ConfigError as e:
+        raise ConfigError(str(e)) from e
+    out = {key.replace("-", "_"): value for key, value in table.items()}
     try:
         FormatOptions(**out)
     except (TypeError, ValueError) as e:

@@ -1,7 +1,9 @@
 """mgfe-lint: lint MGF / MGFE scenes from the command line or CI.
 
 Exit codes: 0 no finding at or above `--fail-on` (default error), 1 findings (or, with `--diff`,
-fixes to apply), 2 usage, configuration or internal errors.
+fixes to apply), 2 usage, configuration or internal errors, or no scene file in the named paths.
+When the reader of the report goes away (`mgfe-lint | head`) the run ends quietly with 141, the
+status of a process stopped by SIGPIPE.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ from mgfe_lsp.lint.runner import Inputs, RunOptions, RunResult, collect, package
 from mgfe_lsp.util import norm
 
 OK, FINDINGS, ERROR = 0, 1, 2
+BROKEN_PIPE = 128 + 13  # what a shell reports for a process killed by SIGPIPE
 
 
 class _UsageError(Exception):
@@ -78,6 +81,20 @@ def build_parser() -> argparse.ArgumentParser:
     out.add_argument("--statistics", action="store_true", help="count findings per rule")
     out.add_argument("--color", choices=("auto", "always", "never"), default="auto")
     out.add_argument("-q", "--quiet", action="store_true", help="no summary line")
+    out.add_argument(
+        "--show-severity",
+        choices=LEVELS,
+        help="lowest severity the full and concise reports show (default: warning; the "
+        "summary counts the rest; json and sarif show everything)",
+    )
+    out.add_argument(
+        "--max-per-rule",
+        type=int,
+        default=report.MAX_PER_RULE,
+        metavar="N",
+        help=f"show at most N findings of one rule per file in the full and concise reports, "
+        f"counting the rest (default: {report.MAX_PER_RULE}; 0: no limit)",
+    )
     sel = p.add_argument_group("rule selection")
     sel.add_argument(
         "--select",
@@ -159,10 +176,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         return e.code if isinstance(e.code, int) else ERROR
     except KeyboardInterrupt:
         return ERROR
+    except BrokenPipeError:
+        _silence_stdout()
+        return BROKEN_PIPE
     except Exception:  # noqa: BLE001 - an internal error must still exit 2 with the traceback
         print("mgfe-lint: internal error (please report it):", file=sys.stderr)
         traceback.print_exc()
         return ERROR
+
+
+def _silence_stdout() -> None:
+    """The reader closed the pipe: send what is still buffered nowhere, so that the interpreter's
+    final flush does not print a second BrokenPipeError."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 def _main(argv: list[str]) -> int:
@@ -177,6 +207,8 @@ def _main(argv: list[str]) -> int:
         return OK
     if args.jobs < 0:
         raise _UsageError("--jobs must be 0 (one per CPU) or more")
+    if args.max_per_rule < 0:
+        raise _UsageError("--max-per-rule must be 0 (no limit) or more")
     paths = args.paths or ["."]
     if paths.count("-") > 1:
         raise _UsageError("stdin (-) can be given once")
@@ -191,8 +223,10 @@ def _main(argv: list[str]) -> int:
         exclude=tuple(_flat(args.exclude)),
         include=tuple(_flat(args.include)) if args.include else None,
         fail_on=args.fail_on,
+        show_severity=args.show_severity,
     )
     resolver = Resolver(args.config, args.isolated, cli)
+    args.resolver = resolver
     cwd = norm(os.getcwd())
     if args.show_settings:
         return _show_settings(paths, args, resolver, cwd)
@@ -207,6 +241,12 @@ def _main(argv: list[str]) -> int:
     for path, reason in inputs.skipped:
         print(f"mgfe-lint: note: skipped {report.display_path(path, cwd)}: {reason}",
               file=sys.stderr)  # fmt: skip
+    empty = _without_scenes(paths, inputs)
+    for path in empty:
+        print(f"mgfe-lint: error: {report.printable(path)}: no scene file (*.mgf, *.mgfe) found",
+              file=sys.stderr)  # fmt: skip
+    if empty:
+        return ERROR
     # Resolve every configuration up front: a broken one fails the run before any work.
     for f in inputs.files:
         resolver.for_file(f)
@@ -247,6 +287,21 @@ def _main(argv: list[str]) -> int:
                 return _exit_code(result, fail_on, args)
     _print_report(result, args, cwd, fixed)
     return _exit_code(result, fail_on, args)
+
+
+def _without_scenes(paths: list[str], inputs: Inputs) -> list[str]:
+    """The named paths (files or directories) that contributed no scene to check."""
+    if "-" in paths and inputs.overlays:
+        paths = [p for p in paths if p != "-"]
+    if "-" in paths:
+        return ["-"]
+    empty = []
+    for raw in paths:
+        p = norm(raw)
+        under = p.rstrip("/") + "/"
+        if not any(f == p or f.startswith(under) for f in inputs.files):
+            empty.append(raw)
+    return empty
 
 
 def _exit_code(result: RunResult, fail_on: Severity, args: argparse.Namespace) -> int:
@@ -319,20 +374,23 @@ def _print_report(result: RunResult, args: argparse.Namespace, cwd: str, fixed: 
     colour = args.color == "always" or (
         args.color == "auto" and to_tty and not os.environ.get("NO_COLOR")
     )
+    # People read full, concise and the GitHub annotations: they show what is worth acting on.
+    show = args.resolver.show_severity(cwd)
+    shown = report.select_shown(findings, show, args.max_per_rule)
     if args.statistics:
         text = report.render_statistics(findings, fmt)
     elif fmt == "full":
-        text = report.render_full(findings, cwd, colour)
+        text = report.render_full(shown, cwd, colour)
     elif fmt == "concise":
-        text = report.render_concise(findings, cwd, colour)
+        text = report.render_concise(shown, cwd, colour)
     elif fmt == "json":
         text = report.render_json(findings, len(result.files), cwd)
     elif fmt == "sarif":
         text = report.render_sarif(findings, cwd, package_version())
     else:
-        text = report.render_github(findings, cwd)
+        text = report.render_github([f for f in findings if f.level >= show], cwd)
     if fmt in ("full", "concise") and not args.quiet:
-        text += report.summary_line(findings, len(result.files), fixed) + "\n"
+        text += report.summary_line(findings, len(result.files), fixed, shown) + "\n"
     _emit(text, args.output_file, stream)
 
 
@@ -358,6 +416,7 @@ def _show_settings(paths: list[str], args: argparse.Namespace, resolver: Resolve
     settings = resolver.for_file(target).as_dict()
     shown = {"file": report.display_path(shown_path, cwd) or ".", **settings}
     shown["fail-on"] = Severity.parse(shown["fail-on"]).label
+    shown["show-severity"] = Severity.parse(shown["show-severity"]).label
     shown["config"] = report.display_path(shown["config"], cwd) if shown["config"] else None
     print(json.dumps(shown, indent=2))
     return OK

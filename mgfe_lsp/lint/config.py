@@ -31,8 +31,10 @@ DEFAULT_EXCLUDE = (
 DEFAULT_INCLUDE = ("*.mgf", "*.mgfe")
 KEYS = (
     "select", "extend-select", "ignore", "per-file-ignores", "severity", "dialect", "include",
-    "exclude", "extend-exclude", "fail-on", "format",
+    "exclude", "extend-exclude", "fail-on", "show-severity", "format",
 )  # fmt: skip
+#: Keys of the `[format]` table (`force` is a command-line decision, never a file's).
+FORMAT_KEYS = ("indent", "width", "max_blank_lines", "normalize_numbers")
 
 
 class ConfigError(Exception):
@@ -114,6 +116,8 @@ class FileSettings:
     include: tuple[str, ...] = DEFAULT_INCLUDE
     exclude: tuple[str, ...] = ()
     fail_on: str = "error"
+    #: lowest severity the terminal report shows (JSON and SARIF show everything)
+    show_severity: str = "warning"
 
 
 def parse_table(table: dict[str, Any], source: str, root: str) -> FileSettings:
@@ -126,7 +130,8 @@ def parse_table(table: dict[str, Any], source: str, root: str) -> FileSettings:
         if key == "format":
             if not isinstance(value, dict):
                 raise ConfigError(f"{where}: the formatter settings must be a table")
-            continue  # the formatter validates its own table
+            check_format_keys(value, source)
+            continue
         if key in ("select", "extend-select", "ignore"):
             kw[key.replace("-", "_")] = _selectors(value, where)
         elif key == "per-file-ignores":
@@ -154,7 +159,19 @@ def parse_table(table: dict[str, Any], source: str, root: str) -> FileSettings:
             kw["exclude"] = kw.get("exclude", ()) + _globs(value, where)
         elif key == "fail-on":
             kw["fail_on"] = _level(value, where)
+        elif key == "show-severity":
+            kw["show_severity"] = _level(value, where)
     return FileSettings(source=source, root=root, **kw)
+
+
+def check_format_keys(table: dict[str, Any], source: str) -> None:
+    """Refuse an unknown key in the `[format]` table (mgfe-fmt checks the values itself and uses
+    this check too, so that both tools refuse the same files with the same message)."""
+    for key in table:
+        if key.replace("-", "_") not in FORMAT_KEYS:
+            raise ConfigError(
+                f"{source}: unknown format setting `{key}` (known: {', '.join(FORMAT_KEYS)})"
+            )
 
 
 def read_config(path: Path) -> FileSettings | None:
@@ -187,6 +204,7 @@ class Overrides:
     exclude: tuple[str, ...] = ()
     include: tuple[str, ...] | None = None
     fail_on: str | None = None
+    show_severity: str | None = None
 
 
 def _best(code: str, table: tuple[tuple[str, Any], ...]) -> Any:
@@ -249,6 +267,7 @@ class Settings:
             "include": list(c.include if c.include is not None else f.include),
             "exclude": [*f.exclude, *c.exclude],
             "fail-on": c.fail_on or f.fail_on,
+            "show-severity": c.show_severity or f.show_severity,
         }
 
     def fingerprint(self) -> str:
@@ -333,4 +352,8 @@ class Resolver:
 
     def fail_on(self, cwd: str) -> Severity:
         level = self.cli.fail_on or self.file_settings(cwd).fail_on
+        return Severity.parse(level)
+
+    def show_severity(self, cwd: str) -> Severity:
+        level = self.cli.show_severity or self.file_settings(cwd).show_severity
         return Severity.parse(level)

@@ -19,7 +19,7 @@ from pathlib import Path, PurePosixPath
 
 from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Overrides, Resolver, glob_match
 from mgfe_lsp.lint.engine import ComponentResult, Finding, content_hash, lint_component
-from mgfe_lsp.util import norm, sniff_mascot
+from mgfe_lsp.util import looks_binary, norm, sniff_mascot
 
 SUFFIXES = (".mgf", ".mgfe")
 #: `i file` at the start of a logical line; continuations are joined before matching.
@@ -84,9 +84,12 @@ def _excluded(path: str, resolver: Resolver) -> bool:
 
 
 def _included(path: str, resolver: Resolver) -> bool:
+    """Whether a file met in a directory is collected; names match whatever their case
+    (DOS-era scenes are `SCENE.MGF`)."""
     settings = resolver.for_file(path)
     patterns = settings.cli.include if settings.cli.include is not None else settings.file.include
-    return any(glob_match(p, settings.rel) for p in patterns)
+    rel = settings.rel.lower()
+    return any(glob_match(p.lower(), rel) for p in patterns)
 
 
 def _relative(path: str, base: str) -> str:
@@ -94,6 +97,20 @@ def _relative(path: str, base: str) -> str:
         return PurePosixPath(path).relative_to(base).as_posix()
     except ValueError:
         return path
+
+
+def not_a_scene(path: str) -> str | None:
+    """Why a collected file is not checked as a scene (a peak list, a binary file), or None."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8192)
+    except OSError:
+        return None  # the checker reports files it cannot read
+    if path.lower().endswith(".mgf") and sniff_mascot(head):
+        return "Mascot Generic Format peak list, not a scene"
+    if looks_binary(head):
+        return "binary file, not a scene"
+    return None
 
 
 def is_mascot(path: str, text: str | None = None) -> bool:
@@ -139,8 +156,9 @@ def collect(
         else:
             out.missing.append(raw)
     for f in sorted(found):
-        if f not in out.overlays and is_mascot(f):
-            out.skipped.append((f, "Mascot Generic Format peak list, not a scene"))
+        reason = None if f in out.overlays else not_a_scene(f)
+        if reason:
+            out.skipped.append((f, reason))
         else:
             out.files.append(f)
     return out

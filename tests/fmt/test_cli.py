@@ -30,11 +30,73 @@ def test_check_exit_codes(write, capsys) -> None:
     assert main(["--check", str(clean)]) == 0
 
 
-def test_diff_writes_nothing(write, capsys) -> None:
+def test_diff_writes_nothing_and_exits_1_on_pending_changes(write, capsys) -> None:
     f = write("a.mgf", MESSY)
-    assert main(["--diff", str(f)]) == 0
+    assert main(["--diff", str(f)]) == 1  # as `mgfe-lint --diff`: changes are pending
     out = capsys.readouterr().out
     assert "-p   0 0 0" in out and "+  p 0 0 0" in out
+    assert f.read_text() == MESSY
+    clean = write("c.mgf", CLEAN)
+    assert main(["--diff", str(clean)]) == 0
+
+
+def test_default_path_is_the_current_directory(write, monkeypatch, capsys) -> None:
+    f = write("d/sub/a.mgf", MESSY)
+    monkeypatch.chdir(f.parent.parent)
+    assert main(["--check"]) == 1
+    assert "would reformat sub/a.mgf" in capsys.readouterr().err
+
+
+def test_no_scene_file_is_an_error(tmp_path: Path, monkeypatch, capsys) -> None:
+    (tmp_path / "notes.txt").write_text(MESSY)
+    monkeypatch.chdir(tmp_path)
+    assert main([]) == 2
+    assert "no scene file" in capsys.readouterr().err
+
+
+def test_collects_what_the_linter_collects(write, monkeypatch) -> None:
+    from mgfe_lsp.lint.config import Resolver
+    from mgfe_lsp.lint.runner import collect
+
+    root = write("r/UPPER.MGF", MESSY).parent
+    write("r/Lower.Mgfe", "phf x =\ntype Isotropic\n")
+    write("r/build/skipped.mgf", MESSY)
+    write("r/old/x.mgf", MESSY)
+    write("r/mgfe.toml", 'exclude = ["old"]\n')
+    write("r/peaks.mgf", "BEGIN IONS\nPEPMASS=1\nEND IONS\n")
+    (root / "bin.mgf").write_bytes(bytes(range(256)) * 8)
+    monkeypatch.chdir(root)
+    linted = collect(["."], Resolver()).files
+    assert [Path(p).name for p in linted] == ["Lower.Mgfe", "UPPER.MGF"]
+    assert main(["."]) == 0
+    assert (root / "UPPER.MGF").read_text() == CLEAN
+    assert (root / "old" / "x.mgf").read_text() == MESSY
+    assert (root / "build" / "skipped.mgf").read_text() == MESSY
+
+
+def test_summary_counts_skipped_files(write, capsys) -> None:
+    d = write("s/a.mgf", MESSY).parent
+    write("s/bad.mgf", "v a =\np 1 2\n")
+    write("s/peaks.mgf", "BEGIN IONS\nPEPMASS=1\nEND IONS\n")
+    assert main(["--check", str(d)]) == 2
+    assert "1 file(s) would be reformatted, 0 file(s) unchanged, 2 file(s) skipped" in (
+        capsys.readouterr().err
+    )
+
+
+@pytest.mark.parametrize("where", ["top", "format"])
+def test_unknown_keys_rejected_like_the_linter(write, capsys, where) -> None:
+    from mgfe_lsp.lint.cli import main as lint_main
+
+    content = "colour = 1\n" if where == "top" else "[format]\ncolour = 1\n"
+    write("k/mgfe.toml", content)
+    f = write("k/a.mgf", MESSY)
+    assert main([str(f)]) == 2
+    fmt_err = capsys.readouterr().err
+    assert lint_main([str(f)]) == 2
+    lint_err = capsys.readouterr().err
+    assert "unknown" in fmt_err and "`colour`" in fmt_err
+    assert fmt_err.split("configuration error: ")[1] == lint_err.split("configuration error: ")[1]
     assert f.read_text() == MESSY
 
 
@@ -76,7 +138,7 @@ def test_range_in_lines(write) -> None:
     assert f.read_text() == "v a =\np   0 0 0\nv b =\n  p 1 0 0\n"
 
 
-@pytest.mark.parametrize("argv", [["--range", "3:1", "x"], ["--width", "abc", "x"], []])
+@pytest.mark.parametrize("argv", [["--range", "3:1", "x"], ["--width", "abc", "x"]])
 def test_usage_errors_exit_2(argv) -> None:
     assert main(argv) == 2
 
