@@ -24,8 +24,8 @@ from pygls.lsp.server import LanguageServer
 
 from mgfe_lsp.fmt.config import ConfigCache
 from mgfe_lsp.lint.runner import package_version
-from mgfe_lsp.server import code_actions, features, formatting, symbols
 from mgfe_lsp.server import diagnostics as diag
+from mgfe_lsp.server import features, formatting, symbols
 from mgfe_lsp.server.documents import Analysis, Document, DocumentStore, uri_to_path
 
 log = logging.getLogger("mgfe_lsp.server")
@@ -151,6 +151,7 @@ def initialize(ls: MgfeServer, params: types.InitializeParams) -> None:
     ls.push = mode == "push" or (mode != "pull" and not pulls)
     if isinstance(opts.get("rulesUrl"), str):
         ls.rules_url = opts["rulesUrl"]
+    features.SETTINGS.update(opts)
 
 
 @server.feature(types.WORKSPACE_DID_CHANGE_WORKSPACE_FOLDERS)
@@ -220,7 +221,7 @@ def _config_changed(ls: MgfeServer) -> None:
 @server.feature(
     types.TEXT_DOCUMENT_DIAGNOSTIC,
     types.DiagnosticOptions(identifier="mgfe", inter_file_dependencies=True,
-                            workspace_diagnostics=False),
+                            workspace_diagnostics=True),
 )  # fmt: skip
 @guarded
 async def pull_diagnostics(ls: MgfeServer, params: types.DocumentDiagnosticParams) -> Any:
@@ -248,19 +249,6 @@ async def on_document_symbol(ls: MgfeServer, params: types.DocumentSymbolParams)
     if syms is not None and not (ds and ds.hierarchical_document_symbol_support):
         return symbols.flatten(syms, params.text_document.uri)
     return syms
-
-
-@server.feature(
-    types.TEXT_DOCUMENT_CODE_ACTION,
-    types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]),
-)
-@guarded
-async def on_code_action(ls: MgfeServer, params: types.CodeActionParams) -> Any:
-    found = await _doc_and_analysis(ls, params.text_document.uri)
-    if found is None:
-        return None
-    doc, analysis = found
-    return code_actions.quick_fixes(analysis, doc.path, doc.uri, params.range, ls.rules_url)
 
 
 async def _format(ls: MgfeServer, uri: str, rng: types.Range | None) -> Any:

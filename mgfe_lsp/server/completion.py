@@ -36,7 +36,7 @@ def keyword_items(dialect: str) -> list[types.CompletionItem]:
     ]
 
 
-def _line_words(parse: ParseResult, offset: int) -> list[str]:
+def line_words(parse: ParseResult, offset: int) -> list[str]:
     """Words of the logical line up to the cursor (`\\` continuations followed back), the
     word being typed last ("" right after a blank)."""
     line, _ = parse.position(offset)
@@ -139,7 +139,7 @@ def complete(analysis: Analysis, path: str, pos: types.Position) -> types.Comple
     if parse is None:
         return None
     offset = analysis.offset(path, pos)
-    words = _line_words(parse, offset)
+    words = line_words(parse, offset)
     if len(words) <= 1:
         if words and words[0].startswith("#"):
             return None

@@ -52,3 +52,15 @@ def pos(line: int, character: int) -> types.Position:
 
 def doc_id(uri: str) -> types.TextDocumentIdentifier:
     return types.TextDocumentIdentifier(uri=uri)
+
+
+def accept_registrations(client: LanguageClient) -> list[types.Registration]:
+    """Answer `client/registerCapability` as an editor does (pytest-lsp has no handler for it);
+    the registrations are recorded in the returned list."""
+    got: list[types.Registration] = []
+
+    @client.feature(types.CLIENT_REGISTER_CAPABILITY)
+    def _register(params: types.RegistrationParams) -> None:
+        got.extend(params.registrations)
+
+    return got

@@ -12,7 +12,16 @@ import pytest
 import pytest_lsp
 from lsprotocol import types
 from pytest_lsp import LanguageClient, client_capabilities
-from serverkit import CORPUS, SERVER, diagnostics, doc_id, open_doc, pos, wait_until
+from serverkit import (
+    CORPUS,
+    SERVER,
+    accept_registrations,
+    diagnostics,
+    doc_id,
+    open_doc,
+    pos,
+    wait_until,
+)
 
 pytestmark = [
     pytest.mark.asyncio(loop_scope="module"),
@@ -25,6 +34,7 @@ SCENE = "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\n"
 @pytest_lsp.fixture(scope="module", config=SERVER)
 async def client(lsp_client: LanguageClient, tmp_path_factory: pytest.TempPathFactory):
     lsp_client.tmp = tmp_path_factory.mktemp("docs")  # type: ignore[attr-defined]
+    lsp_client.registrations = accept_registrations(lsp_client)  # type: ignore[attr-defined]
     lsp_client.init_result = await lsp_client.initialize_session(  # type: ignore[attr-defined]
         types.InitializeParams(capabilities=client_capabilities("visual_studio_code"))
     )
@@ -173,8 +183,11 @@ async def test_code_action_offers_the_comment_fix(client: LanguageClient) -> Non
             context=types.CodeActionContext(diagnostics=[d]),
         )
     )
-    (action,) = actions
-    assert action.kind == types.CodeActionKind.QuickFix and action.is_preferred
+    # the fix, the suppression, then the whole document's safe fixes
+    assert [a.kind for a in actions] == ["quickfix", "quickfix", "source.fixAll.mgfe"]
+    assert actions[1].title.startswith("Suppress MG102 here")
+    action = actions[0]
+    assert action.is_preferred
     assert list(action.edit.changes[uri]) == [
         types.TextEdit(range=types.Range(start=pos(2, 1), end=pos(2, 1)), new_text=" ")
     ]
@@ -197,9 +210,12 @@ async def test_document_symbols_nest_under_objects(client: LanguageClient) -> No
     syms = await client.text_document_document_symbol_async(
         types.DocumentSymbolParams(text_document=doc_id(uri))
     )
-    assert [(s.name, s.detail) for s in syms] == [("paint", "material"), ("box", "object")]
+    assert [(s.name, s.detail) for s in syms] == [
+        ("paint", "material"),
+        ("box", "object, 3 vertices, 1 surface"),
+    ]
     box = syms[1]
-    assert [c.name for c in box.children] == ["a", "b", "c"]
+    assert not box.children
     assert box.range == types.Range(start=pos(2, 0), end=pos(10, 1))
 
 

@@ -14,7 +14,7 @@ import pytest
 import pytest_lsp
 from lsprotocol import types
 from pytest_lsp import LanguageClient, client_capabilities
-from serverkit import SERVER, doc_id, open_doc, pos
+from serverkit import SERVER, accept_registrations, doc_id, open_doc, pos
 
 pytestmark = [
     pytest.mark.asyncio(loop_scope="module"),
@@ -34,6 +34,7 @@ def line_of(text: str, after: int = 0) -> int:
 
 @pytest_lsp.fixture(scope="module", config=SERVER)
 async def client(lsp_client: LanguageClient):
+    lsp_client.registrations = accept_registrations(lsp_client)  # type: ignore[attr-defined]
     await lsp_client.initialize_session(
         types.InitializeParams(
             capabilities=client_capabilities("visual_studio_code"),

@@ -117,5 +117,5 @@ def test_hover_on_an_argument_and_on_a_keyword(tmp_path: Path) -> None:
 def test_symbols_of_an_object_left_open_run_to_the_end(tmp_path: Path) -> None:
     store, path = _store(tmp_path, "o lamp\nv a =\n  p 0 0 0\n")
     (lamp,) = symbols.document_symbols(store.analyze(), path)
-    assert lamp.name == "lamp" and [c.name for c in lamp.children] == ["a"]
+    assert lamp.name == "lamp" and lamp.children == [] and lamp.detail == "object, 1 vertex"
     assert lamp.range.end == p(3, 0)

@@ -8,7 +8,7 @@ import pytest
 import pytest_lsp
 from lsprotocol import types
 from pytest_lsp import LanguageClient, client_capabilities
-from serverkit import SERVER, diagnostics, doc_id, open_doc, pos
+from serverkit import SERVER, accept_registrations, diagnostics, doc_id, open_doc, pos
 
 pytestmark = [
     pytest.mark.asyncio(loop_scope="module"),
@@ -35,6 +35,7 @@ async def client(request: pytest.FixtureRequest, lsp_client: LanguageClient, wor
     if request.param == "in workspace":
         folders = [types.WorkspaceFolder(uri=workspace.as_uri(), name="ws")]
     lsp_client.mode = request.param  # type: ignore[attr-defined]
+    lsp_client.registrations = accept_registrations(lsp_client)  # type: ignore[attr-defined]
     await lsp_client.initialize_session(
         types.InitializeParams(
             capabilities=client_capabilities("visual_studio_code"), workspace_folders=folders
