@@ -114,6 +114,16 @@ def build_parser() -> argparse.ArgumentParser:
     cfg.add_argument("--config", metavar="PATH", help="use this mgfe.toml or pyproject.toml")
     cfg.add_argument("--isolated", action="store_true", help="ignore all configuration files")
     cfg.add_argument(
+        "--workspace-root",
+        metavar="DIR",
+        help="the folder scenes may name files from (default: nearest configuration or VCS root)",
+    )
+    cfg.add_argument(
+        "--allow-outside-workspace",
+        action="store_true",
+        help="let includes and file paths reach outside the workspace root",
+    )
+    cfg.add_argument(
         "--show-settings",
         action="store_true",
         help="print the resolved settings for the first path and exit",
@@ -224,6 +234,8 @@ def _main(argv: list[str]) -> int:
         include=tuple(_flat(args.include)) if args.include else None,
         fail_on=args.fail_on,
         show_severity=args.show_severity,
+        workspace_root=norm(args.workspace_root) if args.workspace_root else None,
+        allow_outside_workspace=args.allow_outside_workspace,
     )
     resolver = Resolver(args.config, args.isolated, cli)
     args.resolver = resolver

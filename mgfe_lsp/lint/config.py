@@ -31,7 +31,8 @@ DEFAULT_EXCLUDE = (
 DEFAULT_INCLUDE = ("*.mgf", "*.mgfe")
 KEYS = (
     "select", "extend-select", "ignore", "per-file-ignores", "severity", "dialect", "include",
-    "exclude", "extend-exclude", "fail-on", "show-severity", "format",
+    "exclude", "extend-exclude", "fail-on", "show-severity", "format", "workspace-root",
+    "allow-outside-workspace",
 )  # fmt: skip
 #: Keys of the `[format]` table (`force` is a command-line decision, never a file's).
 FORMAT_KEYS = ("indent", "width", "max_blank_lines", "normalize_numbers")
@@ -118,6 +119,9 @@ class FileSettings:
     fail_on: str = "error"
     #: lowest severity the terminal report shows (JSON and SARIF show everything)
     show_severity: str = "warning"
+    #: Where scenes may name files from (absolute; None: discovered) and whether beyond it.
+    workspace_root: str | None = None
+    allow_outside_workspace: bool = False
 
 
 def parse_table(table: dict[str, Any], source: str, root: str) -> FileSettings:
@@ -161,6 +165,14 @@ def parse_table(table: dict[str, Any], source: str, root: str) -> FileSettings:
             kw["fail_on"] = _level(value, where)
         elif key == "show-severity":
             kw["show_severity"] = _level(value, where)
+        elif key == "workspace-root":
+            if not isinstance(value, str):
+                raise ConfigError(f"{where}: expected a folder (relative to this file)")
+            kw["workspace_root"] = Path(os.path.join(root, value)).as_posix()
+        elif key == "allow-outside-workspace":
+            if not isinstance(value, bool):
+                raise ConfigError(f"{where}: expected true or false")
+            kw["allow_outside_workspace"] = value
     return FileSettings(source=source, root=root, **kw)
 
 
@@ -205,6 +217,8 @@ class Overrides:
     include: tuple[str, ...] | None = None
     fail_on: str | None = None
     show_severity: str | None = None
+    workspace_root: str | None = None
+    allow_outside_workspace: bool = False
 
 
 def _best(code: str, table: tuple[tuple[str, Any], ...]) -> Any:
@@ -268,6 +282,8 @@ class Settings:
             "exclude": [*f.exclude, *c.exclude],
             "fail-on": c.fail_on or f.fail_on,
             "show-severity": c.show_severity or f.show_severity,
+            "workspace-root": c.workspace_root or f.workspace_root,
+            "allow-outside-workspace": c.allow_outside_workspace or f.allow_outside_workspace,
         }
 
     def fingerprint(self) -> str:
@@ -349,6 +365,16 @@ class Resolver:
             s = Settings(fs, self.cli, rel, ignored)
             self._settings[path] = s
         return s
+
+    def scope_settings(self, path: str) -> tuple[str | None, bool]:
+        """The workspace root (None: discover it) and the outside opt-in for a top-level file."""
+        try:
+            s = self.for_file(path)
+        except ConfigError:
+            return self.cli.workspace_root, self.cli.allow_outside_workspace
+        f, c = s.file, s.cli
+        return (c.workspace_root or f.workspace_root,
+                c.allow_outside_workspace or f.allow_outside_workspace)  # fmt: skip
 
     def fail_on(self, cwd: str) -> Severity:
         level = self.cli.fail_on or self.file_settings(cwd).fail_on

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.lint.config import Resolver, Settings
 from mgfe_lsp.util import norm
+from mgfe_lsp.workspace import files
 
 if TYPE_CHECKING:
     from types import ModuleType
@@ -145,10 +146,26 @@ def _lint_loader_class() -> type[Loader]:
         touches (scenes, includes, IES and grid files), so the cache can tell when a result is
         stale."""
 
-        def __init__(self, overlays: dict[str, str], dialect_of: Callable[[str], str | None]):
-            super().__init__(overlays=dict(overlays))
+        def __init__(
+            self,
+            overlays: dict[str, str],
+            dialect_of: Callable[[str], str | None],
+            scope_for: Callable[[str], files.Scope] | None = None,
+        ):
+            super().__init__(overlays=dict(overlays), scope_for=scope_for or files.Scopes())
             self.dialect_of = dialect_of
             self.touched: set[str] = set()
+            #: Files the scene names that were refused (outside, devices): their stamp is
+            #: the resolved path, never their content, which is never read.
+            self.refused_deps: dict[str, str] = {}
+
+        def refusal(self, path: str, scope: files.Scope | None, word: str | None = None):  # type: ignore[no-untyped-def]
+            why = super().refusal(path, scope, word)
+            if why is None or why.kind in (files.MISSING, files.DIRECTORY):
+                self.touched.add(path)
+            else:
+                self.refused_deps[path] = refused_stamp(path)
+            return why
 
         def exists(self, path: str) -> bool:
             self.touched.add(path)
@@ -170,18 +187,26 @@ def _lint_loader_class() -> type[Loader]:
     return LintLoader
 
 
+def refused_stamp(path: str) -> str:
+    """What a refused file's finding depends on: where the path leads, and what kind of thing
+    is there (found without reading it)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        mode = 0
+    return f"refused:{os.path.realpath(path)}:{mode:o}"
+
+
 def content_hash(path: str, overlays: dict[str, str]) -> str:
     """Hash of what a file holds now ("" when missing, "dir" for a directory)."""
     if path in overlays:
         data = overlays[path].encode("utf-8", "surrogateescape")
     else:
-        try:
-            with open(path, "rb") as f:
-                data = f.read()
-        except IsADirectoryError:
-            return "dir"
-        except OSError:
-            return "dir" if os.path.isdir(path) else ""
+        # Regular files only, size-capped before hashing: a device or FIFO is never opened.
+        read = files.read_bytes(path)
+        if isinstance(read, files.Refusal):
+            return {files.MISSING: "", files.DIRECTORY: "dir"}.get(read.kind, read.kind)
+        data = read
     return hashlib.blake2b(data, digest_size=16).hexdigest()
 
 
@@ -247,7 +272,11 @@ def lint_component(
     geometry: bool = True,
 ) -> ComponentResult:
     """Check `inputs` together (one `check_files` call) and turn the result into findings."""
-    loader = _lint_loader_class()(overlays, lambda p: resolver.for_file(p).dialect())
+    loader = _lint_loader_class()(
+        overlays,
+        lambda p: resolver.for_file(p).dialect(),
+        files.Scopes(settings=resolver.scope_settings),
+    )
     result = check_files(inputs, loader=loader)
     raw: list[Diagnostic] = list(result.diagnostics)
     geo_module = _geometry_module() if geometry else None
@@ -267,6 +296,7 @@ def lint_component(
     findings = [_finding(d, sev, pos) for d, sev in kept]
     findings.sort(key=Finding.sort_key)
     deps = {p: content_hash(p, overlays) for p in sorted(loader.touched | set(result.parses))}
+    deps.update(loader.refused_deps)  # type: ignore[attr-defined]
     return ComponentResult(findings, deps, sorted(result.parses))
 
 

@@ -18,8 +18,16 @@ from functools import cache
 from pathlib import Path, PurePosixPath
 
 from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Overrides, Resolver, glob_match
-from mgfe_lsp.lint.engine import ComponentResult, Finding, content_hash, lint_component
+from mgfe_lsp.lint.engine import (
+    ComponentResult,
+    Finding,
+    content_hash,
+    lint_component,
+    refused_stamp,
+)
 from mgfe_lsp.util import looks_binary, norm, sniff_mascot
+from mgfe_lsp.workspace import files as safe_files
+from mgfe_lsp.workspace.files import Scope
 
 SUFFIXES = (".mgf", ".mgfe")
 #: `i file` at the start of a logical line; continuations are joined before matching.
@@ -101,10 +109,8 @@ def _relative(path: str, base: str) -> str:
 
 def not_a_scene(path: str) -> str | None:
     """Why a collected file is not checked as a scene (a peak list, a binary file), or None."""
-    try:
-        with open(path, "rb") as f:
-            head = f.read(8192)
-    except OSError:
+    head = safe_files.read_head(path, 8192)  # regular files only: a FIFO must not block here
+    if head is None:
         return None  # the checker reports files it cannot read
     if path.lower().endswith(".mgf") and sniff_mascot(head):
         return "Mascot Generic Format peak list, not a scene"
@@ -118,10 +124,8 @@ def is_mascot(path: str, text: str | None = None) -> bool:
     if not path.lower().endswith(".mgf"):
         return False
     if text is None:
-        try:
-            with open(path, "rb") as f:
-                head: str | bytes = f.read(4096)
-        except OSError:
+        head: str | bytes | None = safe_files.read_head(path)  # a FIFO must not block here
+        if head is None:
             return False
     else:
         head = text[:4096]
@@ -150,9 +154,16 @@ def collect(
         p = norm(raw)
         if os.path.isdir(p):
             for f in _walk(p, resolver):
-                found.add(f)
-        elif os.path.isfile(p):
-            found.add(p)  # named explicitly: linted whatever its name and the excludes
+                # A symlink out of the tree, a FIFO: skipped, never opened.
+                why = safe_files.refusal(f, safe_files.Scope(p))
+                if why is None:
+                    found.add(f)
+                else:
+                    out.skipped.append((f, why.message))
+        elif os.path.exists(p):
+            # Named explicitly: linted whatever its name and the excludes (a device or FIFO is
+            # reported by the checker, never opened for a blocking read).
+            found.add(p)
         else:
             out.missing.append(raw)
     for f in sorted(found):
@@ -182,22 +193,27 @@ def include_refs(path: str, text: str) -> list[str]:
     base = os.path.dirname(path)
     joined = _CONTINUATION.sub(" ", text) if "\\" in text else text
     return [norm(os.path.join(base, m.group(1).replace("\\", "/"))) for m in
-            _INCLUDE.finditer(joined)]  # fmt: skip
+            _INCLUDE.finditer(joined) if not m.group(1).startswith("/")]  # fmt: skip
 
 
 def _read(path: str, overlays: dict[str, str]) -> str | None:
     if path in overlays:
         return overlays[path]
-    try:
-        return Path(path).read_bytes().decode("utf-8", "surrogateescape")
-    except OSError:
-        return None
+    data = safe_files.read_bytes(path)  # regular files only, size-capped
+    return safe_files.decode(data) if isinstance(data, bytes) else None
 
 
-def components(files: list[str], overlays: dict[str, str]) -> list[list[str]]:
-    """Group the inputs so that files linked by includes (through any file) stay together."""
-    if len(files) <= 1:  # nothing to group: skip reading and scanning the file once more
-        return [list(files)] if files else []
+def components(
+    inputs: list[str], overlays: dict[str, str], scope_for: Callable[[str], Scope] | None = None
+) -> list[list[str]]:
+    """Group the inputs so that files linked by includes (through any file) stay together.
+
+    Includes are followed only where the checker may follow them: inside the workspace scope
+    of the input that reaches them.
+    """
+    if len(inputs) <= 1:  # nothing to group: skip reading and scanning the file once more
+        return [list(inputs)] if inputs else []
+    scope_for = scope_for or safe_files.Scopes()
     parent: dict[str, str] = {}
 
     def find(x: str) -> str:
@@ -207,22 +223,22 @@ def components(files: list[str], overlays: dict[str, str]) -> list[list[str]]:
         return x
 
     seen: set[str] = set()
-    queue = list(files)
+    queue = [(f, scope_for(f)) for f in inputs]
     while queue:
-        f = queue.pop()
+        f, scope = queue.pop()
         if f in seen:
             continue
         seen.add(f)
         find(f)
         text = _read(f, overlays)
-        if text is None or os.path.isdir(f):
+        if text is None:
             continue
         for t in include_refs(f, text):
             parent[find(t)] = find(f)
-            if t not in seen and (t in overlays or os.path.isfile(t)):
-                queue.append(t)
+            if t not in seen and (t in overlays or safe_files.refusal(t, scope) is None):
+                queue.append((t, scope))
     groups: dict[str, list[str]] = {}
-    for f in files:
+    for f in inputs:
         groups.setdefault(find(f), []).append(f)
     return sorted((sorted(g) for g in groups.values()), key=lambda g: g[0])
 
@@ -254,7 +270,8 @@ class Cache:
             return None
         try:
             for path, h in data["deps"].items():
-                if content_hash(path, overlays) != h:
+                now = refused_stamp(path) if h.startswith("refused:") else None
+                if (now or content_hash(path, overlays)) != h:
                     return None
             for path, fp in data["settings"].items():
                 if fingerprint(path) != fp:
@@ -326,7 +343,9 @@ def _batches(comps: list[list[str]], n: int) -> list[list[list[str]]]:
 
 
 def run(inputs: Inputs, resolver: Resolver, opts: RunOptions) -> RunResult:
-    comps = components(inputs.files, inputs.overlays)
+    comps = components(
+        inputs.files, inputs.overlays, safe_files.Scopes(settings=resolver.scope_settings)
+    )
     results: dict[int, ComponentResult] = {}
     cache = None
     fp = lambda p: resolver.for_file(p).fingerprint()  # noqa: E731

@@ -42,6 +42,8 @@ from mgfe_lsp.semantics.scene import Primitive, Vertex
 from mgfe_lsp.semantics.transforms import ARRAY_EXPLOSION, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
+from mgfe_lsp.workspace import files
+from mgfe_lsp.workspace.files import Scope
 
 MAX_INCLUDE_DEPTH = 32
 #: Included files read per root file; a dense include graph has exponentially many paths.
@@ -110,6 +112,8 @@ class Checker:
         #: Every piece of walking state (named and hierarchical contexts, facts, outputs).
         self.ctx = Contexts()
         self.file_stack: list[_FileState] = []
+        #: Where the files the scene names may come from (set by `check_root`).
+        self.scope: Scope | None = None
         self._handlers: dict[str, Callable[[Node, tuple[str, ...]], None]] = {}
         for kw in ENTITIES:
             h = getattr(self, f"_e_{_ident(kw)}", None)
@@ -190,8 +194,10 @@ class Checker:
 
     # ------------------------------------------------------------------ walking
     def check_root(self, path: str) -> None:
+        path = norm(path)
+        self.scope = self.loader.scope_for(path)
         with gc_paused():
-            self._walk_file(norm(path), chain=())
+            self._walk_file(path, chain=())
             self._finish()
 
     def _walk_file(self, path: str, chain: tuple[tuple[str, int], ...]) -> bool:
@@ -575,7 +581,11 @@ class Checker:
             self._restore_world(fr)
 
     def file_ref(self, node: Node, index: int, what: str) -> str | None:
-        """Resolve a path word relative to the current file; report problems."""
+        """Resolve a path word relative to the current file; report problems.
+
+        A path that is absolute, outside the workspace, not a regular file or too large is
+        reported and never read (None); a directory is returned for the caller to report.
+        """
         word = node.words[index]
         if word.startswith("/") or re.match(r"[A-Za-z]:[\\/]", word):
             self.at_word(node, index, R.ABSOLUTE_PATH, f"absolute path `{word}`: MGF paths must be "
@@ -586,10 +596,15 @@ class Checker:
             self.at_word(node, index, R.PATH_PORTABILITY, f"`{word}`: {problem}")
         base = os.path.dirname(self.path)
         target = norm(os.path.join(base, word.replace("\\", "/")))
-        if not self.loader.exists(target) and not self.loader.is_dir(target):
-            self.at_word(node, index, R.FILE_NOT_FOUND, f"{what} file `{word}` not found")
-            return None
-        return target
+        why = self.loader.refusal(target, self.scope, word)
+        if why is None or why.kind == files.DIRECTORY:
+            return target
+        rule = _REFUSAL_RULE.get(why.kind, R.FILE_NOT_FOUND)
+        if why.kind == files.MISSING:
+            self.at_word(node, index, rule, f"{what} file `{word}` not found")
+        else:
+            self.at_word(node, index, rule, f"{what} file `{word}`: {why.message}")
+        return None
 
     def _e_ies(self, node: Node, words: tuple[str, ...]) -> None:
         target = self.file_ref(node, 1, "IES")
@@ -653,6 +668,13 @@ class Checker:
 
     def _e_channel(self, node: Node, words: tuple[str, ...]) -> None:
         V.channel(self, node, words)
+
+
+_REFUSAL_RULE = {
+    files.MISSING: R.FILE_NOT_FOUND, files.ABSOLUTE: R.ABSOLUTE_PATH,
+    files.OUTSIDE: R.OUTSIDE_WORKSPACE, files.SPECIAL: R.NOT_REGULAR,
+    files.UNREADABLE: R.NOT_REGULAR, files.TOO_LARGE: R.FILE_TOO_LARGE,
+}  # fmt: skip
 
 
 def _ident(keyword: str) -> str:
@@ -728,7 +750,11 @@ def check_files(
         for root in pending:
             ch = Checker(loader, collect=collect)
             if loader.parse(root) is None:
-                diags.append(Diagnostic(R.FILE_NOT_FOUND, "cannot read the file", 0, 0, root))
+                why = loader.refused.get(root)
+                rule = _REFUSAL_RULE.get(why.kind, R.FILE_NOT_FOUND) if why else R.FILE_NOT_FOUND
+                msg = f"cannot read the file: {why.message}" if why else "cannot read the file"
+                diags.append(Diagnostic(rule, msg, 0, 0, root))
+                reached.add(root)  # reported: never picked again as a root
                 continue
             ch.check_root(root)
             diags.extend(ch.diags)

@@ -257,6 +257,32 @@ BAD_GRID = Rule(
     good='mpm fog =\n  ktgridfile fog.grd\n# fog.grd: `2 2 2` then 8 values\n',
 )  # fmt: skip
 
+OUTSIDE_WORKSPACE = Rule(
+    "MG410", "path-outside-workspace", E, "An included or referenced file lies outside the "
+    "workspace root (after resolving symlinks), so it is not read.",
+    "A scene may only name files inside its workspace: the configured root, else the nearest "
+    "folder holding an mgfe configuration or a version-control root, else the folder of the "
+    "file being checked. `../` that climbs out of it, or a symlink that points out of it, is "
+    "refused, so a scene cannot make the linter read (and quote) files such as `/etc/passwd`. "
+    "`allow-outside-workspace = true` in the configuration, `--allow-outside-workspace` or the "
+    "server setting `allowOutsideWorkspace` lifts this.",
+    bad="i ../../../../etc/passwd\n", good="i lib/lamp.mgf\n",
+)  # fmt: skip
+NOT_REGULAR = Rule(
+    "MG411", "unreadable-file", E, "An included or referenced path is not a regular file that "
+    "can be read: a device, a FIFO, a socket, or a file without read permission.",
+    "Only regular files are read: `/dev/zero` would fill memory and a FIFO would wait for a "
+    "writer for ever. mgflib reads whatever it is given.",
+    bad="ies /dev/zero\n", good="ies lamp.ies\n",
+)  # fmt: skip
+FILE_TOO_LARGE = Rule(
+    "MG412", "file-too-large", E, "A scene, include, IES, grid or texture file is larger than "
+    "mgfe reads (64 MiB).",
+    "The cap is applied before anything reads the file in full, so an enormous file cannot "
+    "exhaust memory.",
+    bad="i huge.mgf\n# huge.mgf: 100 MB\n", good="# split the scene into includes\n",
+)  # fmt: skip
+
 # ------------------------------------------------------------------ MG5xx MGFE
 PHF_RANGE = Rule(
     "MG501", "phase-parameter-range", E, "A phase-function parameter is out of range: |k| < 1, "

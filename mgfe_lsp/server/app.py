@@ -149,6 +149,7 @@ def initialize(ls: MgfeServer, params: types.InitializeParams) -> None:
     pulls = bool(td and td.diagnostic)
     mode = opts.get("diagnosticMode", "auto")
     ls.push = mode == "push" or (mode != "pull" and not pulls)
+    ls.store.allow_outside = opts.get("allowOutsideWorkspace") is True
     if isinstance(opts.get("rulesUrl"), str):
         ls.rules_url = opts["rulesUrl"]
     features.SETTINGS.update(opts)

@@ -28,6 +28,7 @@ from mgfe_lsp.server.findings import Kept, lint_view
 from mgfe_lsp.server.positions import UTF16, LineIndex, apply_change
 from mgfe_lsp.syntax.parser import Parser
 from mgfe_lsp.syntax.tree import ParseResult
+from mgfe_lsp.workspace import files as safe_files
 
 log = logging.getLogger(__name__)
 
@@ -113,11 +114,10 @@ class IncluderIndex:
         hit = self._refs.get(path)
         if hit is not None and hit[0] == stamp:
             return hit[1]
-        try:
-            with open(path, "rb") as f:
-                text = f.read().decode("utf-8", "surrogateescape")
-        except OSError:
+        data = safe_files.read_bytes(path)  # regular files only, size-capped: a FIFO cannot block
+        if isinstance(data, safe_files.Refusal):
             return []
+        text = safe_files.decode(data)
         refs = include_refs(path, text) if "i" in text else []
         self._refs[path] = (stamp, refs)
         return refs
@@ -143,8 +143,9 @@ class _ServerLoader(Loader):
     """The checker's loader with one long-lived parser (its line cache makes a re-parse after
     an edit cost only the changed lines) and each file's configured dialect."""
 
-    def __init__(self, parser: Parser, resolver: Resolver) -> None:
-        super().__init__(parser=parser)
+    def __init__(self, parser: Parser, resolver: Resolver, allow_outside: bool = False) -> None:
+        scopes = safe_files.Scopes(allow_outside=allow_outside, settings=resolver.scope_settings)
+        super().__init__(parser=parser, scope_for=scopes)
         self.resolver = resolver
 
     def parse(self, path: str) -> ParseResult | None:
@@ -225,6 +226,8 @@ class DocumentStore:
     def __init__(self) -> None:
         self.docs: dict[str, Document] = {}
         self.roots: list[str] = []
+        #: The `allowOutsideWorkspace` setting: includes may reach outside the workspace root.
+        self.allow_outside = False
         self.encoding = UTF16
         self.generation = 0
         self.includers = IncluderIndex()
@@ -282,7 +285,7 @@ class DocumentStore:
             versions = {d.path: d.version for d in self.docs.values()}
             if self._resolver is None or self._loader is None:
                 self._resolver = Resolver()
-                self._loader = _ServerLoader(self.parser, self._resolver)
+                self._loader = _ServerLoader(self.parser, self._resolver, self.allow_outside)
             resolver, loader = self._resolver, self._loader
         loader.overlays = dict(texts)
         paths = set(texts)
