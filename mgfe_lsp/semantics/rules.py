@@ -273,7 +273,7 @@ NOT_REGULAR = Rule(
     "can be read: a device, a FIFO, a socket, or a file without read permission.",
     "Only regular files are read: `/dev/zero` would fill memory and a FIFO would wait for a "
     "writer for ever. mgflib reads whatever it is given.",
-    bad="ies /dev/zero\n", good="ies lamp.ies\n",
+    bad="ies lamp.ies\n# lamp.ies: a named pipe (FIFO)\n", good="ies lamp.ies\n",
 )  # fmt: skip
 FILE_TOO_LARGE = Rule(
     "MG412", "file-too-large", E, "A scene, include, IES, grid or texture file is larger than "
