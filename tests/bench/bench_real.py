@@ -1,0 +1,163 @@
+"""Benchmark: cold `mgfe-lint` on real and real-shaped scenes, beside `mgf2rad` and `str.split`.
+
+    python tests/bench/bench_real.py [--repeat 5] [--extra DIR ...] [--big] [--huge]
+
+Every row is a new process (interpreter start, imports and all, as a user runs it), timed
+beside two references measured in the same run on the same file: Radiance's `mgf2rad` (C,
+mgflib; pyradiance ships it) and a Python process that only reads the file and splits its lines
+into words (`str.split`, the floor for any Python reader). Figures are the median of --repeat
+runs (the minimum in brackets), with the peak RSS of the lint process. Nothing is asserted; the
+targets of issue 10 are printed beside the figures.
+
+Rows:
+1. every real scene in corpus/real/ (and in each --extra directory);
+2. a real-shaped 59k-line office scene (`realistic.real_shaped_scene`);
+3. the whole pipeline on a 100k-line synthetic scene with primitives, in lines per second;
+4. with --big, 1e6 vertices (24 MB): time and peak RSS against 15x the file plus the
+   interpreter's baseline; with --huge, a 100 MB scene as well (takes minutes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+sys.path[:0] = [str(HERE), str(HERE.parent), str(REPO)]
+
+from oracle import _radiance_env, radiance_bin  # noqa: E402
+from realistic import primitive_scene, write_real_shaped  # noqa: E402
+from synth import synthetic_scene  # noqa: E402
+
+SPLIT = (
+    "import sys\nfor line in open(sys.argv[1], encoding='utf-8', errors='replace'):\n line.split()"
+)
+
+
+def run(cmd: list[str], cwd: Path, env: dict[str, str] | None = None) -> tuple[float, int, int]:
+    """(wall seconds, peak RSS in bytes, exit status) of one child process."""
+    t = time.perf_counter()
+    p = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)  # fmt: skip
+    _, status, usage = os.wait4(p.pid, 0)
+    p.returncode = os.waitstatus_to_exitcode(status)
+    return time.perf_counter() - t, usage.ru_maxrss * 1024, p.returncode
+
+
+class Row:
+    def __init__(self, times: list[float], rss: int, status: int) -> None:
+        self.med, self.min, self.rss, self.status = (
+            statistics.median(times),
+            min(times),
+            rss,
+            status,
+        )
+
+
+def measure(cmd: list[str], cwd: Path, repeat: int, env: dict[str, str] | None = None) -> Row:
+    times, rss, status = [], 0, 0
+    for _ in range(repeat):
+        t, r, status = run(cmd, cwd, env)
+        times.append(t)
+        rss = max(rss, r)
+    return Row(times, rss, status)
+
+
+def lint_cmd(path: Path) -> list[str]:
+    return [sys.executable, "-m", "mgfe_lsp.lint.cli", "--no-cache", "--exit-zero",
+            "--format", "json", "--output-file", os.devnull, path.name]  # fmt: skip
+
+
+def lint_env() -> dict[str, str]:
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    # An installed package has its bytecode compiled; a checkout run with this set would
+    # compile every module from source on every run (0.1-0.2 s).
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+def compare(label: str, path: Path, repeat: int, target: str = "") -> Row:
+    """One file: lint, mgf2rad and str.split, each a new process, interleaved."""
+    exe = radiance_bin("mgf2rad")
+    ours = measure(lint_cmd(path), path.parent, repeat, lint_env())
+    split = measure([sys.executable, "-c", SPLIT, path.name], path.parent, repeat)
+    c = measure([str(exe), path.name], path.parent, repeat, _radiance_env()) if exe else None
+    size = path.stat().st_size
+    nlines = path.read_bytes().count(b"\n")
+    ref = "mgf2rad not installed"
+    if c is not None:
+        failed = "" if c.status == 0 else ", mgf2rad failed"
+        ref = f"mgf2rad {c.med * 1000:7.1f} ms ({ours.med / c.med:5.1f}x{failed})"
+    print(
+        f"{label:<32} {nlines:>8,} lines {size / 1e6:6.2f} MB  lint {ours.med * 1000:7.1f} ms "
+        f"[{ours.min * 1000:6.1f}] {ours.rss / 2**20:5.0f} MB | split {split.med * 1000:6.1f} ms "
+        f"({ours.med / split.med:4.1f}x) | {ref}{'  target ' + target if target else ''}"
+    )
+    return ours
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--extra", action="append", default=[], help="another folder of real scenes")
+    ap.add_argument("--big", action="store_true", help="also 1e6 vertices (24 MB)")
+    ap.add_argument("--huge", action="store_true", help="also a 100 MB scene (minutes)")
+    args = ap.parse_args()
+
+    print("cold mgfe-lint --no-cache, new process each run; median [min] wall, peak RSS")
+    warm_up = Path(tempfile.mkdtemp(prefix="mgfe-bench-")) / "a.mgf"
+    warm_up.write_text("v a =\n  p 0 0 0\n")
+    run(lint_cmd(warm_up), warm_up.parent, lint_env())  # writes the bytecode once
+    real = sorted((REPO / "corpus" / "real").glob("*.mgf"))
+    for d in args.extra:
+        real += sorted(Path(d).glob("*.mgf"))
+    for f in real:
+        small = f.stat().st_size < 1000
+        compare(f.name, f, args.repeat, "<= 300 ms" if small else "")
+
+    with tempfile.TemporaryDirectory(prefix="mgfe-bench-") as tmp:
+        root = Path(tmp)
+        office = Path(write_real_shaped(tmp))
+        compare("real-shaped office (59k lines)", office, args.repeat, "<= 500 ms")
+
+        prims = root / "primitives.mgf"
+        prims.write_text(primitive_scene(100_000))
+        row = compare("synthetic + primitives (100k)", prims, args.repeat)
+        n = prims.read_bytes().count(b"\n")
+        print(
+            f"{'':<34} pipeline: {n / row.med:,.0f} lines/s (best {n / row.min:,.0f}); "
+            "target >= 167,000 lines/s"
+        )
+
+        if args.big or args.huge:
+            tiny = root / "tiny.mgf"
+            tiny.write_text("v a =\n  p 0 0 0\n")
+            base = measure(lint_cmd(tiny), root, 1, lint_env()).rss
+            print(f"interpreter baseline (lint of a 2-line file): {base / 2**20:.0f} MB RSS")
+            sizes = [("1e6 vertices", 2_250_000, "<= 15 s and <= 500 MB")]
+            if args.huge:
+                sizes.append(("100 MB scene", 9_400_000, "within 2 GB"))
+            for label, lines, target in sizes:
+                big = root / "big.mgf"
+                big.write_text(synthetic_scene(lines))
+                size = big.stat().st_size
+                row = compare(label, big, 1, target)
+                bound = 15 * size + base
+                print(
+                    f"{'':<34} peak RSS {row.rss / 2**20:.0f} MB = {row.rss / size:.1f}x the "
+                    f"file; bound 15x file + baseline = {bound / 2**20:.0f} MB; "
+                    f"exit status {row.status}"
+                )
+                big.unlink()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
