@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic
+from mgfe_lsp.geometry.batch import small_faces
 from mgfe_lsp.geometry.checks import TransformInfo, analyse, diag, lint_small_face
 from mgfe_lsp.geometry.confirm import DEFAULT_CACHE, ConfirmCache
 from mgfe_lsp.geometry.plan import Planned, plan
@@ -40,7 +41,13 @@ def _analyse_all(
     items: list[tuple[int, Primitive, Shape]] = []
     out: list[Diagnostic] = []
     fast_triangles = 0
+    # Triangles and quads with nothing to report are decided in arrays; the rest one by one.
+    batched: set[int] = set()
+    if checked:
+        batched, fast_triangles = small_faces(prim_list, transforms)
     for i, prim in enumerate(prim_list):
+        if i in batched:
+            continue
         if checked and prim.keyword == "f":
             tris = lint_small_face(prim, transforms, out)
             if tris is not None:

@@ -36,14 +36,18 @@ def make_axes(w: np.ndarray) -> np.ndarray:
     v starts as the first coordinate axis with |w_i| < 0.6, u = v x w, v = w x u, so our
     seams sit where mgflib's do.
     """
-    w = np.asarray(w, dtype=np.float64)
-    w = w / np.linalg.norm(w)
-    i = next(i for i in range(3) if abs(w[i]) < 0.6)
-    v = np.eye(3)[i]
-    u = np.cross(v, w)
-    u /= np.linalg.norm(u)
-    v = np.cross(w, u)
-    return np.column_stack([u, v, w])
+    # Plain floats: np.cross and np.linalg.norm cost ~20 us a call on 3-vectors (one per
+    # cylinder, cone and ring of a scene); the arithmetic is the same.
+    wx, wy, wz = (float(c) for c in w)
+    n = math.sqrt(wx * wx + wy * wy + wz * wz)
+    wx, wy, wz = wx / n, wy / n, wz / n
+    i = next(i for i, c in enumerate((wx, wy, wz)) if abs(c) < 0.6)
+    vx, vy, vz = (1.0 if i == 0 else 0.0), (1.0 if i == 1 else 0.0), (1.0 if i == 2 else 0.0)
+    ux, uy, uz = vy * wz - vz * wy, vz * wx - vx * wz, vx * wy - vy * wx
+    n = math.sqrt(ux * ux + uy * uy + uz * uz)
+    ux, uy, uz = ux / n, uy / n, uz / n
+    vx, vy, vz = wy * uz - wz * uy, wz * ux - wx * uz, wx * uy - wy * ux
+    return np.array([[ux, vx, wx], [uy, vy, wy], [uz, vz, wz]])
 
 
 def rigid(rotation: np.ndarray, origin: np.ndarray) -> np.ndarray:

@@ -1,0 +1,78 @@
+"""The batched small-face path only ever says what the scalar path says: nothing to report."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mgfe_lsp.geometry import batch, check_primitives
+from mgfe_lsp.geometry.checks import TransformInfo, lint_small_face
+from mgfe_lsp.semantics.checker import check_text
+from mgfe_lsp.semantics.scene import Primitive, Vertex
+
+coord = st.one_of(
+    st.floats(-10, 10),
+    st.sampled_from([0.0, 1.0, 1e-9, 1e7, -1e7, 1e12, math.nan, math.inf]),
+)
+point = st.tuples(coord, coord, coord)
+
+
+def _transform(kind: int, s: float) -> np.ndarray:
+    m = np.eye(4)
+    if kind == 1:
+        m[:3, 3] = (1e9, -3.0, 2.0)
+    elif kind == 2:
+        m[:3, :3] *= s
+    elif kind == 3:
+        m[0, 0] = -1.0  # a mirror
+    elif kind == 4:
+        m[2, 2] = 0.0  # singular
+    return m
+
+
+def _face(points: list[tuple[float, float, float]], m: np.ndarray) -> Primitive:
+    vs = [Vertex(f"v{i}", p, None) for i, p in enumerate(points)]
+    return Primitive("f", vs, [], m, bool(np.linalg.det(m[:3, :3]) < 0), False, "s.mgf", 0, 1)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.lists(point, min_size=3, max_size=4), min_size=1, max_size=12),
+    st.integers(0, 4),
+    st.sampled_from([1.0, 1e-8, 1e6]),
+)
+def test_batched_faces_are_the_scalar_path_with_nothing_to_report(faces, kind, s):
+    m = _transform(kind, s)
+    prims = [_face(f, m) for f in faces]
+    # Regular quads and squares scaled far away, so the batch has something to decide.
+    prims += [_face([(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)], m),
+              _face([(1e6, 0, 0), (1e6 + 1e-2, 0, 0), (1e6, 1e-2, 0)], m)]  # fmt: skip
+    batch._verdicts.clear()
+    transforms = TransformInfo()
+    handled, triangles = batch.small_faces(prims, transforms)
+    expected = 0
+    for i in handled:
+        out: list = []
+        assert lint_small_face(prims[i], transforms, out) == len(prims[i].vertices) - 2
+        assert out == []
+        expected += len(prims[i].vertices) - 2
+    assert triangles == expected
+    # The cache answers the second time exactly as the arrays did the first.
+    assert batch.small_faces(prims, transforms) == (handled, triangles)
+
+
+def test_batch_decides_the_common_faces():
+    text = "".join(
+        f"v a{i} =\n  p {i} 0 0\nv b{i} =\n  p {i + 1} 0 0\nv c{i} =\n  p {i + 1} 1 0\n"
+        f"v d{i} =\n  p {i} 1 0\nf a{i} b{i} c{i} d{i}\nf a{i} b{i} c{i}\n"
+        for i in range(50)
+    )
+    r = check_text(text + "v w =\n  p 0 0 1\nf a0 b0 w c0\n", "s.mgf")
+    handled, triangles = batch.small_faces(r.primitives, TransformInfo())
+    assert len(handled) == 100 and triangles == 150
+    # The warped quad is left to the scalar path, which still reports it (or not) as before.
+    assert len(r.primitives) == 101 and 100 not in handled
+    assert check_primitives(r.primitives) == check_primitives(r.primitives[100:])
