@@ -1,0 +1,166 @@
+"""Pinhole cameras: an MGFE `cam`, or one fitted to the scene's bounds.
+
+Camera space has x to the right, y up and z along the view direction; the image plane is
+z = 1, spanning [-tan_h, tan_h] x [-tan_v, tan_v]. Pixel (i, j) (column, row from the top)
+covers [i, i+1] x [j, j+1] of the screen, which maps to that window.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+DEFAULT_APERTURE = 45.0
+#: Fitted view direction (from the scene towards the eye), z up as in Radiance practice.
+FIT_DIRECTION = (1.0, -1.4, 0.9)
+
+
+class CameraError(ValueError):
+    """A camera that cannot be used (degenerate vectors, apertures out of range)."""
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v / n
+
+
+@dataclass(frozen=True)
+class Camera:
+    eye: np.ndarray
+    forward: np.ndarray
+    right: np.ndarray
+    up: np.ndarray
+    tan_h: float
+    tan_v: float
+    width: int
+    height: int
+    name: str | None = None
+    #: Distance to the near clipping plane (world units, along forward).
+    near: float = 1e-9
+
+    @classmethod
+    def look_at(
+        cls,
+        eye: tuple[float, float, float] | np.ndarray,
+        center: tuple[float, float, float] | np.ndarray,
+        up: tuple[float, float, float] | np.ndarray | None = None,
+        view: tuple[float, float] | None = None,
+        width: int = 256,
+        height: int = 256,
+        name: str | None = None,
+    ) -> Camera:
+        """Camera at `eye` looking at `center`; `view` is (horizontal, vertical) aperture in
+        degrees. The image is `width` x `height`; when its aspect differs from the apertures'
+        the window grows in one direction so both apertures stay inside it."""
+        e = np.asarray(eye, dtype=np.float64)
+        c = np.asarray(center, dtype=np.float64)
+        d = c - e
+        if not (np.all(np.isfinite(d)) and float(np.linalg.norm(d)) > 0):
+            raise CameraError("the eye and the centre of interest coincide")
+        f = _unit(d)
+        candidates = [np.asarray(up, dtype=np.float64)] if up is not None else []
+        candidates += [np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0]), np.eye(3)[0]]
+        r = None
+        for u in candidates:
+            if not np.all(np.isfinite(u)) or float(np.linalg.norm(u)) == 0:
+                continue
+            x = np.cross(f, _unit(u))
+            if float(np.linalg.norm(x)) > 1e-9:
+                r = _unit(x)
+                break
+        assert r is not None  # one of three axes is never parallel to f
+        upv = np.cross(r, f)
+        h, v = view if view is not None else (DEFAULT_APERTURE, DEFAULT_APERTURE)
+        for a in (h, v):
+            if not (0.0 < a < 180.0):
+                raise CameraError(f"aperture {a:g}° must be within (0°, 180°)")
+        th, tv = math.tan(math.radians(h) / 2), math.tan(math.radians(v) / 2)
+        aspect = width / height
+        th, tv = max(th, tv * aspect), max(tv, th / aspect)
+        return cls(e, f, r, upv, th, tv, int(width), int(height), name)
+
+    @property
+    def vfov_deg(self) -> float:
+        return math.degrees(2.0 * math.atan(self.tan_v))
+
+    @property
+    def hfov_deg(self) -> float:
+        return math.degrees(2.0 * math.atan(self.tan_h))
+
+    def with_near(self, near: float) -> Camera:
+        return Camera(self.eye, self.forward, self.right, self.up, self.tan_h, self.tan_v,
+                      self.width, self.height, self.name, near)  # fmt: skip
+
+    def resized(self, width: int, height: int) -> Camera:
+        return Camera(self.eye, self.forward, self.right, self.up, self.tan_h, self.tan_v,
+                      width, height, self.name, self.near)  # fmt: skip
+
+    def to_camera(self, points: np.ndarray) -> np.ndarray:
+        """World points (n, 3) to camera coordinates (x right, y up, z forward)."""
+        basis = np.stack([self.right, self.up, self.forward])
+        return np.asarray((points - self.eye) @ basis.T)
+
+    def directions(self, supersample: int = 1) -> np.ndarray:
+        """Unit ray directions through pixel centres (or an s x s grid per pixel), shape
+        (H*s, W*s, 3) in row-major image order."""
+        s = supersample
+        w, h = self.width * s, self.height * s
+        u = ((np.arange(w) + 0.5) / w * 2.0 - 1.0) * self.tan_h
+        v = (1.0 - (np.arange(h) + 0.5) / h * 2.0) * self.tan_v
+        d = (
+            self.forward[None, None, :]
+            + u[None, :, None] * self.right[None, None, :]
+            + v[:, None, None] * self.up[None, None, :]
+        )
+        return np.asarray(d / np.linalg.norm(d, axis=-1, keepdims=True))
+
+    def radiance_view(self) -> str:
+        """The same view as rpict options (-vtv ...)."""
+        def fmt(v: np.ndarray) -> str:
+            return " ".join(f"{x:.12g}" for x in v)
+
+        return (
+            f"-vtv -vp {fmt(self.eye)} -vd {fmt(self.forward)} -vu {fmt(self.up)} "
+            f"-vh {self.hfov_deg:.12g} -vv {self.vfov_deg:.12g}"
+        )
+
+
+def fit(lo: np.ndarray, hi: np.ndarray, width: int, height: int,
+        aperture: float = DEFAULT_APERTURE) -> Camera:  # fmt: skip
+    """A camera looking at the box [lo, hi] from FIT_DIRECTION, framing it with a margin."""
+    lo = np.asarray(lo, dtype=np.float64)
+    hi = np.asarray(hi, dtype=np.float64)
+    centre = 0.5 * (lo + hi)
+    radius = 0.5 * float(np.linalg.norm(hi - lo))
+    if not (radius > 0 and math.isfinite(radius)):
+        radius = max(1.0, float(np.max(np.abs(centre)))) * 1e-3 if radius == 0 else 1.0
+    direction = _unit(np.array(FIT_DIRECTION))
+    probe = Camera.look_at(centre + direction, centre, (0, 0, 1), (aperture, aperture),
+                           width, height)  # fmt: skip
+    half = min(probe.tan_h, probe.tan_v)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])  # fmt: skip
+
+    def fits(dist: float) -> bool:
+        cam = Camera.look_at(centre + direction * dist, centre, (0, 0, 1),
+                             (aperture, aperture), width, height)  # fmt: skip
+        q = cam.to_camera(corners)
+        if np.any(q[:, 2] <= 0):
+            return False
+        return bool(np.all(np.abs(q[:, 0] / q[:, 2]) <= 0.98 * cam.tan_h)
+                    and np.all(np.abs(q[:, 1] / q[:, 2]) <= 0.98 * cam.tan_v))  # fmt: skip
+
+    near_d = radius * 1e-3
+    far_d = radius / math.sin(math.atan(half)) * 1.05
+    while not fits(far_d):
+        far_d *= 2.0
+    for _ in range(40):
+        mid = math.sqrt(near_d * far_d)
+        if fits(mid):
+            far_d = mid
+        else:
+            near_d = mid
+    return Camera.look_at(centre + direction * far_d, centre, (0, 0, 1),
+                          (aperture, aperture), width, height)  # fmt: skip

@@ -1,0 +1,225 @@
+"""One frame: choose the camera, tessellate for it, find visible surfaces, light, shade,
+add media, and map to display sRGB."""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mgfe_lsp.render import rgb
+from mgfe_lsp.render.camera import Camera, CameraError, fit
+from mgfe_lsp.render.scene import RenderScene, SceneMesh, build_mesh
+from mgfe_lsp.render.shade import (
+    Hits,
+    Lighting,
+    ShadowMap,
+    culled_back,
+    emitter_samples,
+    raster_hits,
+    shade,
+)
+
+#: Largest image side and pixel count accepted (a request beyond is a clear error).
+MAX_SIDE = 4096
+MAX_PIXELS = 4096 * 4096
+MAX_QUALITY = 4
+
+
+class RenderError(ValueError):
+    """A request the renderer refuses (bad size, unknown camera, time limit...)."""
+
+
+@dataclass
+class Options:
+    width: int = 256
+    height: int = 256
+    tolerance_px: float = 0.5
+    quality: int = 1  # supersampling per side, light samples and shadow resolution
+    camera: str | None = None
+    time: float | None = None
+    method: str = "raster"  # raster | embree | analytic
+    cancel: Callable[[], bool] | None = None
+    deadline: float | None = None  # perf_counter() value after which the render stops
+    media: bool = True
+
+    def check(self) -> None:
+        for what, v in (("width", self.width), ("height", self.height)):
+            if not isinstance(v, int) or v < 1 or v > MAX_SIDE:
+                raise RenderError(f"image {what} {v!r} must be an integer within 1..{MAX_SIDE}")
+        if self.width * self.height > MAX_PIXELS:
+            raise RenderError(f"{self.width}x{self.height} exceeds {MAX_PIXELS} pixels")
+        if not (isinstance(self.quality, int) and 1 <= self.quality <= MAX_QUALITY):
+            raise RenderError(f"quality {self.quality!r} must be an integer within 1..{MAX_QUALITY}")
+        t = self.tolerance_px
+        if not (isinstance(t, (int, float)) and math.isfinite(t) and 0.01 <= t <= 100):
+            raise RenderError(f"tolerance {t!r} px must be within 0.01..100")
+        if self.time is not None and not math.isfinite(self.time):
+            raise RenderError(f"time {self.time!r} must be a finite number")
+        if self.method not in ("raster", "embree", "analytic"):
+            raise RenderError(f"unknown method {self.method!r}")
+
+
+@dataclass
+class Frame:
+    linear: np.ndarray  # (H, W, 3) radiance
+    surface: np.ndarray  # (H, W) bool: a non-emitting surface (what exposure looks at)
+    camera: Camera
+    exposure: float
+    stats: dict[str, float] = field(default_factory=dict)
+
+    def display(self, exposure: float | None = None) -> np.ndarray:
+        return rgb.to_display(self.linear, self.exposure if exposure is None else exposure)
+
+
+def choose_camera(scene: RenderScene, name: str | None, width: int, height: int,
+                  items_bounds: tuple[np.ndarray, np.ndarray] | None = None) -> Camera:  # fmt: skip
+    """The named camera, else the first complete one, else a fit to the scene's bounds."""
+    cams = scene.cameras
+    if name is not None and name not in cams:
+        known = ", ".join(scene.camera_names) or "none"
+        raise RenderError(f"no camera `{name}` in the scene (cameras: {known})")
+    order = [name] if name is not None else list(cams)
+    for n in order:
+        c = cams[n]
+        if c.get("eye") is None or c.get("center") is None:
+            if name is not None:
+                raise RenderError(f"camera `{name}` needs both `eye` and `center`")
+            continue
+        try:
+            cam = Camera.look_at(c["eye"], c["center"], c.get("up"), c.get("view"),  # type: ignore[arg-type]
+                                 width, height, n or None)  # fmt: skip
+        except CameraError as e:
+            if name is not None:
+                raise RenderError(f"camera `{name}`: {e}") from None
+            continue
+        return cam
+    lo, hi = items_bounds if items_bounds is not None else scene.bounds()
+    return fit(lo, hi, width, height)
+
+
+def _near_for(cam: Camera, lo: np.ndarray, hi: np.ndarray) -> float:
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])  # fmt: skip
+    far = float(np.max(np.linalg.norm(corners - cam.eye, axis=1)))
+    return max(far * 1e-7, 1e-300)
+
+
+def _check_time(opts: Options) -> None:
+    if opts.cancel is not None and opts.cancel():
+        raise InterruptedError("render cancelled")
+    if opts.deadline is not None and _time.perf_counter() > opts.deadline:
+        raise RenderError("the render exceeded its time limit")
+
+
+def render_frame(scene: RenderScene, opts: Options,
+                 transforms: dict[int, np.ndarray] | None = None) -> Frame:  # fmt: skip
+    """Render one frame of `scene` (item transforms replaced by `transforms`)."""
+    opts.check()
+    t0 = _time.perf_counter()
+    s = opts.quality
+    w, h = opts.width * s, opts.height * s
+    if transforms:
+        from mgfe_lsp.render.scene import item_sphere
+
+        spheres = [item_sphere(it, transforms.get(i, np.asarray(it.prim.transform, float)))
+                   for i, it in enumerate(scene.items)]  # fmt: skip
+        lo = np.min([c - r for c, r in spheres], axis=0) if spheres else np.full(3, -1.0)
+        hi = np.max([c + r for c, r in spheres], axis=0) if spheres else np.full(3, 1.0)
+    else:
+        lo, hi = scene.bounds()
+    cam = choose_camera(scene, opts.camera, w, h, (lo, hi))
+    cam = cam.with_near(_near_for(cam, lo, hi))
+    emitters = any(m.emitter for m in scene.materials)
+    lights_exist = emitters or bool(scene.point_lights)
+    mesh = build_mesh(scene, cam, opts.tolerance_px * s, transforms=transforms,
+                      need_hidden=lights_exist)  # fmt: skip
+    _check_time(opts)
+    t1 = _time.perf_counter()
+    hits, caster = primary(scene, mesh, cam, opts)
+    _check_time(opts)
+    t2 = _time.perf_counter()
+    lighting = make_lighting(scene, mesh, cam, opts, caster)
+    t3 = _time.perf_counter()
+    radiance = shade(scene, hits, lighting, cam.eye)
+    transmit = np.array([m.transmits for m in scene.materials], dtype=bool)
+    img = np.zeros((w * h, 3))
+    img[hits.pixel] = radiance
+    if np.any(transmit[hits.material]) and opts.method == "raster":
+        # One layer of see-through: render what lies behind the transmitting surfaces.
+        behind = raster_hits(scene, mesh, cam, exclude=transmit[mesh.material], cancel=opts.cancel)
+        back = np.zeros((w * h, 3))
+        back[behind.pixel] = shade(scene, behind, lighting, cam.eye)
+        ts = np.array([m.ts for m in scene.materials])[hits.material]
+        img[hits.pixel] += ts * back[hits.pixel]
+    surface = np.zeros(w * h, dtype=bool)
+    emit = np.array([m.emitter for m in scene.materials], dtype=bool)
+    surface[hits.pixel] = ~emit[hits.material]
+    dist = np.full(w * h, np.inf)
+    dist[hits.pixel] = hits.distance
+    if opts.media and (scene.fullspace or any(it.medium is not None for it in scene.items)):
+        from mgfe_lsp.render.media import apply_media
+
+        img = apply_media(scene, mesh, cam, img, dist, lighting, opts)
+        surface |= np.isfinite(dist) | (rgb.luminance(img) > 0)
+    _check_time(opts)
+    img = img.reshape(h, w, 3)
+    surface = surface.reshape(h, w)
+    if s > 1:
+        img = img.reshape(opts.height, s, opts.width, s, 3).mean(axis=(1, 3))
+        surface = surface.reshape(opts.height, s, opts.width, s).any(axis=(1, 3))
+        cam = cam.resized(opts.width, opts.height)
+    exposure = rgb.auto_exposure(img, surface if surface.any() else None)
+    t4 = _time.perf_counter()
+    stats = {"triangles": float(len(mesh.tris)), "mesh": t1 - t0, "visibility": t2 - t1,
+             "lights": t3 - t2, "shade": t4 - t3, "total": t4 - t0,
+             "light_samples": float(len(lighting.samples))}  # fmt: skip
+    return Frame(img, surface, cam, exposure, stats)
+
+
+def primary(scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options) -> tuple[Hits, object]:
+    """First hits by the chosen method, and the object that answers shadow queries."""
+    if opts.method == "analytic":
+        from mgfe_lsp.render.analytic import AnalyticCaster
+
+        caster = AnalyticCaster(scene)
+        return caster.primary(cam), caster
+    if opts.method == "embree":
+        from mgfe_lsp.render.embree import EmbreeCaster
+
+        ec = EmbreeCaster(scene, mesh)
+        return ec.primary(cam), ec
+    return raster_hits(scene, mesh, cam, cancel=opts.cancel), None
+
+
+def make_lighting(scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options,
+                  caster: object) -> Lighting:  # fmt: skip
+    q = opts.quality
+    samples = emitter_samples(scene, mesh, 4 * q * q)
+    from mgfe_lsp.render.shade import LightSample
+
+    for pl in scene.point_lights:
+        samples.append(LightSample(pl.position, None, pl.intensity, 0.0))
+    if not samples:
+        return Lighting([], [], True)
+    if caster is not None:
+        occl = caster.shadow_function  # type: ignore[attr-defined]
+        shadows = [occl(s.position, s.normal) for s in samples]
+        return Lighting(samples, shadows, False)
+    res = int(min(1024, max(128, max(cam.width, cam.height))))
+    one_sided = culled_back(scene)
+    emit = np.array([m.emitter for m in scene.materials], dtype=bool)
+    lo, hi = scene.bounds()
+    size = float(np.linalg.norm(hi - lo)) or 1.0
+    shadows = []
+    for smp in samples:
+        _check_time(opts)
+        # Emitting triangles cast no shadow of their own light (they are the light).
+        origin = smp.position + (smp.normal * 1e-6 * size if smp.normal is not None else 0.0)
+        smap = ShadowMap(mesh, one_sided, origin, smp.normal, res, 1e-7 * size,
+                          skip=emit[mesh.material])  # fmt: skip
+        shadows.append(smap.lit)
+    return Lighting(samples, shadows, False)
