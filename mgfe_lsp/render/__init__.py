@@ -81,8 +81,15 @@ def preview(
     from mgfe_lsp.render.scene import RenderScene
 
     start = _now()
-    opts = Options(width=width, height=height, tolerance_px=tolerance_px, camera=camera,
-                   time=time, cancel=cancel, deadline=start + MAX_PREVIEW_SECONDS)  # fmt: skip
+    opts = Options(
+        width=width,
+        height=height,
+        tolerance_px=tolerance_px,
+        camera=camera,
+        time=time,
+        cancel=cancel,
+        deadline=start + MAX_PREVIEW_SECONDS,
+    )
     opts.check()
     skey = _scene_key(text, path)
     key = (skey, camera, time, width, height, tolerance_px)
@@ -90,8 +97,9 @@ def preview(
         cached = _images.get(key)
         if cached is not None:
             _images.move_to_end(key)
-            return Preview(cached.png, cached.cameras, cached.camera, cached.time_range,
-                           _now() - start)  # fmt: skip
+            return Preview(
+                cached.png, cached.cameras, cached.camera, cached.time_range, _now() - start
+            )
     scene = _scene_for(skey, text, path)
     assert isinstance(scene, RenderScene)
     trange = scene.time_range()

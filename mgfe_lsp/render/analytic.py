@@ -15,9 +15,10 @@ import numpy as np
 
 from mgfe_lsp.geometry.tessellate import Segments, build_local
 from mgfe_lsp.render.camera import Camera
-from mgfe_lsp.render.scene import Item, RenderScene
 from mgfe_lsp.render.intersect import INF, canonical_hits
+from mgfe_lsp.render.scene import Item, RenderScene
 from mgfe_lsp.render.shade import Hits, canonical_normals, culled_back
+
 
 def _triangles(o: np.ndarray, d: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Nearest positive Möller-Trumbore hit over a few triangles: (t, triangle index)."""
@@ -52,7 +53,7 @@ class AnalyticCaster:
         self.entries: list[tuple[Item, np.ndarray, np.ndarray, np.ndarray | None]] = []
         index: list[int] = []
         for i, it in enumerate(scene.items):
-            if it.medium is not None:
+            if it.medium is not None and it.shape.solid:
                 continue  # a medium's boundary is not a visible surface
             if it.shape.kind in ("face", "prism"):
                 mesh = build_local(it.shape, Segments())
@@ -68,14 +69,18 @@ class AnalyticCaster:
         self.item_of = np.array(index + [-1], dtype=np.int64)  # entry -> item (-1: none)
         self.mat_of = np.array([scene.items[i].material for i in index] + [0], dtype=np.int64)
 
-    def nearest(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray | None = None,
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    def nearest(
+        self,
+        o: np.ndarray,
+        d: np.ndarray,
+        tmax: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, entry index, world normal) of the nearest hit beyond eps (inf/-1 where none)."""
         n = len(o)
         best = np.full(n, INF) if tmax is None else tmax.copy()
         who = np.full(n, -1)
         normal = np.zeros((n, 3))
-        for k, (it, place, inv, tris) in enumerate(self.entries):
+        for k, (it, _place, inv, tris) in enumerate(self.entries):
             oc = o @ inv[:3, :3].T + inv[:3, 3]
             dc = d @ inv[:3, :3].T
             if tris is not None:
@@ -141,8 +146,9 @@ class AnalyticCaster:
         pos = cam.eye + d[pix] * t[pix, None]
         return Hits(pix, pos, normal[pix], mats, items, t[pix], d[pix])
 
-    def shadow_function(self, origin: np.ndarray, normal: np.ndarray | None
-                        ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:  # fmt: skip
+    def shadow_function(
+        self, origin: np.ndarray, normal: np.ndarray | None
+    ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
         emit = [self.scene.materials[e[0].material].emitter for e in self.entries]
 
         def lit(points: np.ndarray, normals: np.ndarray) -> np.ndarray:

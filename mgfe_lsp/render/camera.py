@@ -90,12 +90,32 @@ class Camera:
         return math.degrees(2.0 * math.atan(self.tan_h))
 
     def with_near(self, near: float) -> Camera:
-        return Camera(self.eye, self.forward, self.right, self.up, self.tan_h, self.tan_v,
-                      self.width, self.height, self.name, near)  # fmt: skip
+        return Camera(
+            self.eye,
+            self.forward,
+            self.right,
+            self.up,
+            self.tan_h,
+            self.tan_v,
+            self.width,
+            self.height,
+            self.name,
+            near,
+        )
 
     def resized(self, width: int, height: int) -> Camera:
-        return Camera(self.eye, self.forward, self.right, self.up, self.tan_h, self.tan_v,
-                      width, height, self.name, self.near)  # fmt: skip
+        return Camera(
+            self.eye,
+            self.forward,
+            self.right,
+            self.up,
+            self.tan_h,
+            self.tan_v,
+            width,
+            height,
+            self.name,
+            self.near,
+        )
 
     def to_camera(self, points: np.ndarray) -> np.ndarray:
         """World points (n, 3) to camera coordinates (x right, y up, z forward)."""
@@ -118,6 +138,7 @@ class Camera:
 
     def radiance_view(self) -> str:
         """The same view as rpict options (-vtv ...)."""
+
         def fmt(v: np.ndarray) -> str:
             return " ".join(f"{x:.12g}" for x in v)
 
@@ -127,30 +148,42 @@ class Camera:
         )
 
 
-def fit(lo: np.ndarray, hi: np.ndarray, width: int, height: int,
-        aperture: float = DEFAULT_APERTURE) -> Camera:  # fmt: skip
-    """A camera looking at the box [lo, hi] from FIT_DIRECTION, framing it with a margin."""
+def fit(
+    lo: np.ndarray,
+    hi: np.ndarray,
+    width: int,
+    height: int,
+    aperture: float = DEFAULT_APERTURE,
+    below: bool = False,
+) -> Camera:
+    """A camera looking at the box [lo, hi] from FIT_DIRECTION (mirrored in z when `below`),
+    framing it with a margin."""
     lo = np.asarray(lo, dtype=np.float64)
     hi = np.asarray(hi, dtype=np.float64)
     centre = 0.5 * (lo + hi)
     radius = 0.5 * float(np.linalg.norm(hi - lo))
     if not (radius > 0 and math.isfinite(radius)):
         radius = max(1.0, float(np.max(np.abs(centre)))) * 1e-3 if radius == 0 else 1.0
-    direction = _unit(np.array(FIT_DIRECTION))
-    probe = Camera.look_at(centre + direction, centre, (0, 0, 1), (aperture, aperture),
-                           width, height)  # fmt: skip
+    direction = _unit(np.array(FIT_DIRECTION) * (1, 1, -1 if below else 1))
+    probe = Camera.look_at(
+        centre + direction, centre, (0, 0, 1), (aperture, aperture), width, height
+    )
     half = min(probe.tan_h, probe.tan_v)
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                        for z in (lo[2], hi[2])])  # fmt: skip
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
 
     def fits(dist: float) -> bool:
-        cam = Camera.look_at(centre + direction * dist, centre, (0, 0, 1),
-                             (aperture, aperture), width, height)  # fmt: skip
+        cam = Camera.look_at(
+            centre + direction * dist, centre, (0, 0, 1), (aperture, aperture), width, height
+        )
         q = cam.to_camera(corners)
         if np.any(q[:, 2] <= 0):
             return False
-        return bool(np.all(np.abs(q[:, 0] / q[:, 2]) <= 0.98 * cam.tan_h)
-                    and np.all(np.abs(q[:, 1] / q[:, 2]) <= 0.98 * cam.tan_v))  # fmt: skip
+        return bool(
+            np.all(np.abs(q[:, 0] / q[:, 2]) <= 0.98 * cam.tan_h)
+            and np.all(np.abs(q[:, 1] / q[:, 2]) <= 0.98 * cam.tan_v)
+        )
 
     near_d = radius * 1e-3
     far_d = radius / math.sin(math.atan(half)) * 1.05
@@ -162,5 +195,6 @@ def fit(lo: np.ndarray, hi: np.ndarray, width: int, height: int,
             far_d = mid
         else:
             near_d = mid
-    return Camera.look_at(centre + direction * far_d, centre, (0, 0, 1),
-                          (aperture, aperture), width, height)  # fmt: skip
+    return Camera.look_at(
+        centre + direction * far_d, centre, (0, 0, 1), (aperture, aperture), width, height
+    )

@@ -8,7 +8,7 @@ import os
 import sys
 import time
 
-from mgfe_lsp.render.engine import MAX_QUALITY, MAX_SIDE, Options, RenderError, render_frame
+from mgfe_lsp.render.engine import MAX_QUALITY, Options, RenderError, render_frame
 
 #: Most frames one command renders (an animation beyond is refused, not truncated).
 MAX_FRAMES = 600
@@ -22,7 +22,9 @@ def _size(text: str) -> tuple[int, int]:
         n = int(text)
         return n, n
     except ValueError:
-        raise argparse.ArgumentTypeError(f"size `{text}`: use N or WxH, e.g. 256 or 320x240")
+        raise argparse.ArgumentTypeError(
+            f"size `{text}`: use N or WxH, e.g. 256 or 320x240"
+        ) from None
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -35,13 +37,25 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, default=(256, 256), help="N or WxH (default 256)")
     p.add_argument("--camera", help="name of the MGFE camera (default: the first, else a fit)")
     p.add_argument("--time", type=float, help="animation time of the frame (default: start)")
-    p.add_argument("--frames", type=int, default=1,
-                   help="render this many frames over the animation's time range")  # fmt: skip
+    p.add_argument(
+        "--frames",
+        type=int,
+        default=1,
+        help="render this many frames over the animation's time range",
+    )
     p.add_argument("--fps", type=float, default=12.0, help="frame rate of an animation")
-    p.add_argument("--tolerance", type=float, default=0.5,
-                   help="tessellation tolerance in pixels (default 0.5)")  # fmt: skip
-    p.add_argument("--quality", type=int, default=1,
-                   help=f"1..{MAX_QUALITY}: samples per pixel side and light samples")  # fmt: skip
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.5,
+        help="tessellation tolerance in pixels (default 0.5)",
+    )
+    p.add_argument(
+        "--quality",
+        type=int,
+        default=1,
+        help=f"1..{MAX_QUALITY}: samples per pixel side and light samples",
+    )
     p.add_argument("--method", choices=("raster", "embree", "analytic"), default="raster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     return p
@@ -59,8 +73,9 @@ class _Progress:
         width = 30
         filled = int(width * done / max(self.total, 1))
         el = time.perf_counter() - self.start
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{self.total} "
-                         f"frames {el:.1f}s")  # fmt: skip
+        sys.stderr.write(
+            f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{self.total} frames {el:.1f}s"
+        )
         if done == self.total:
             sys.stderr.write("\n")
         sys.stderr.flush()
@@ -78,15 +93,25 @@ def main(argv: list[str] | None = None) -> int:
             raise RenderError(f"--frames {args.frames}: must be within 1..{MAX_FRAMES}")
         if not (math.isfinite(args.fps) and 0 < args.fps <= 100):
             raise RenderError(f"--fps {args.fps}: must be within (0, 100]")
-        opts = Options(width=w, height=h, tolerance_px=args.tolerance, quality=args.quality,
-                       camera=args.camera, time=args.time, method=args.method)  # fmt: skip
+        opts = Options(
+            width=w,
+            height=h,
+            tolerance_px=args.tolerance,
+            quality=args.quality,
+            camera=args.camera,
+            time=args.time,
+            method=args.method,
+        )
         opts.check()
         if not os.path.isfile(args.scene):
             raise RenderError(f"{args.scene}: no such file")
         scene = load_scene(None, args.scene)
         if scene.errors:
-            print(f"mgfe-render: {args.scene}: {scene.errors} error(s) in the scene (see "
-                  "mgfe-lint); rendering what is valid", file=sys.stderr)  # fmt: skip
+            print(
+                f"mgfe-render: {args.scene}: {scene.errors} error(s) in the scene (see "
+                "mgfe-lint); rendering what is valid",
+                file=sys.stderr,
+            )
         trange = scene.time_range()
         if args.frames > 1:
             if trange is None:

@@ -53,7 +53,9 @@ class Options:
         if self.width * self.height > MAX_PIXELS:
             raise RenderError(f"{self.width}x{self.height} exceeds {MAX_PIXELS} pixels")
         if not (isinstance(self.quality, int) and 1 <= self.quality <= MAX_QUALITY):
-            raise RenderError(f"quality {self.quality!r} must be an integer within 1..{MAX_QUALITY}")
+            raise RenderError(
+                f"quality {self.quality!r} must be an integer within 1..{MAX_QUALITY}"
+            )
         t = self.tolerance_px
         if not (isinstance(t, (int, float)) and math.isfinite(t) and 0.01 <= t <= 100):
             raise RenderError(f"tolerance {t!r} px must be within 0.01..100")
@@ -75,8 +77,13 @@ class Frame:
         return rgb.to_display(self.linear, self.exposure if exposure is None else exposure)
 
 
-def choose_camera(scene: RenderScene, name: str | None, width: int, height: int,
-                  items_bounds: tuple[np.ndarray, np.ndarray] | None = None) -> Camera:  # fmt: skip
+def choose_camera(
+    scene: RenderScene,
+    name: str | None,
+    width: int,
+    height: int,
+    items_bounds: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Camera:
     """The named camera, else the first complete one, else a fit to the scene's bounds."""
     cams = scene.cameras
     if name is not None and name not in cams:
@@ -90,20 +97,49 @@ def choose_camera(scene: RenderScene, name: str | None, width: int, height: int,
                 raise RenderError(f"camera `{name}` needs both `eye` and `center`")
             continue
         try:
-            cam = Camera.look_at(c["eye"], c["center"], c.get("up"), c.get("view"),  # type: ignore[arg-type]
-                                 width, height, n or None)  # fmt: skip
+            cam = Camera.look_at(
+                c["eye"],
+                c["center"],
+                c.get("up"),
+                c.get("view"),  # type: ignore[arg-type]
+                width,
+                height,
+                n or None,
+            )
         except CameraError as e:
             if name is not None:
                 raise RenderError(f"camera `{name}`: {e}") from None
             continue
         return cam
     lo, hi = items_bounds if items_bounds is not None else scene.bounds()
-    return fit(lo, hi, width, height)
+    return fit(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
+
+
+def _lights_below(scene: RenderScene, z: float) -> bool:
+    """Whether the scene's light comes from below its middle (then a fitted camera looks
+    from below too, to see the lit side)."""
+    zs = [pl.position[2] for pl in scene.point_lights]
+    for it in scene.items:
+        if scene.materials[it.material].emitter:
+            zs.append(
+                float(np.asarray(it.prim.transform)[2, 3])
+                if not it.prim.vertices
+                else float(
+                    np.mean(
+                        [
+                            (np.asarray(it.prim.transform) @ [*v.point, 1.0])[2]
+                            for v in it.prim.vertices
+                        ]
+                    )
+                )
+            )
+    return bool(zs) and float(np.mean(zs)) < z
 
 
 def _near_for(cam: Camera, lo: np.ndarray, hi: np.ndarray) -> float:
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                        for z in (lo[2], hi[2])])  # fmt: skip
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
     far = float(np.max(np.linalg.norm(corners - cam.eye, axis=1)))
     return max(far * 1e-7, 1e-300)
 
@@ -115,8 +151,9 @@ def _check_time(opts: Options) -> None:
         raise RenderError("the render exceeded its time limit")
 
 
-def render_frame(scene: RenderScene, opts: Options,
-                 transforms: dict[int, np.ndarray] | None = None) -> Frame:  # fmt: skip
+def render_frame(
+    scene: RenderScene, opts: Options, transforms: dict[int, np.ndarray] | None = None
+) -> Frame:
     """Render one frame of `scene` (item transforms replaced by `transforms`)."""
     opts.check()
     t0 = _time.perf_counter()
@@ -125,8 +162,10 @@ def render_frame(scene: RenderScene, opts: Options,
     if transforms:
         from mgfe_lsp.render.scene import item_sphere
 
-        spheres = [item_sphere(it, transforms.get(i, np.asarray(it.prim.transform, float)))
-                   for i, it in enumerate(scene.items)]  # fmt: skip
+        spheres = [
+            item_sphere(it, transforms.get(i, np.asarray(it.prim.transform, float)))
+            for i, it in enumerate(scene.items)
+        ]
         lo = np.min([c - r for c, r in spheres], axis=0) if spheres else np.full(3, -1.0)
         hi = np.max([c + r for c, r in spheres], axis=0) if spheres else np.full(3, 1.0)
     else:
@@ -135,14 +174,22 @@ def render_frame(scene: RenderScene, opts: Options,
     cam = cam.with_near(_near_for(cam, lo, hi))
     emitters = any(m.emitter for m in scene.materials)
     lights_exist = emitters or bool(scene.point_lights)
-    mesh = build_mesh(scene, cam, opts.tolerance_px * s, transforms=transforms,
-                      need_hidden=lights_exist)  # fmt: skip
+    mesh = build_mesh(
+        scene, cam, opts.tolerance_px * s, transforms=transforms, need_hidden=lights_exist
+    )
     _check_time(opts)
     t1 = _time.perf_counter()
     hits, caster = primary(scene, mesh, cam, opts)
     _check_time(opts)
     t2 = _time.perf_counter()
     lighting = make_lighting(scene, mesh, cam, opts, caster)
+    has_media = opts.media and (
+        bool(scene.fullspace) or any(it.medium is not None for it in scene.items)
+    )
+    if has_media:
+        from mgfe_lsp.render.media import apply_media, wrap_lighting
+
+        lighting = wrap_lighting(scene, lighting)  # type: ignore[assignment]
     t3 = _time.perf_counter()
     radiance = shade(scene, hits, lighting, cam.eye)
     transmit = np.array([m.transmits for m in scene.materials], dtype=bool)
@@ -160,11 +207,9 @@ def render_frame(scene: RenderScene, opts: Options,
     surface[hits.pixel] = ~emit[hits.material]
     dist = np.full(w * h, np.inf)
     dist[hits.pixel] = hits.distance
-    if opts.media and (scene.fullspace or any(it.medium is not None for it in scene.items)):
-        from mgfe_lsp.render.media import apply_media
-
-        img = apply_media(scene, mesh, cam, img, dist, lighting, opts)
-        surface |= np.isfinite(dist) | (rgb.luminance(img) > 0)
+    if has_media:
+        img = apply_media(scene, cam, img, dist, lighting, 16 * s)
+        surface |= rgb.luminance(img) > 0
     _check_time(opts)
     img = img.reshape(h, w, 3)
     surface = surface.reshape(h, w)
@@ -174,9 +219,15 @@ def render_frame(scene: RenderScene, opts: Options,
         cam = cam.resized(opts.width, opts.height)
     exposure = rgb.auto_exposure(img, surface if surface.any() else None)
     t4 = _time.perf_counter()
-    stats = {"triangles": float(len(mesh.tris)), "mesh": t1 - t0, "visibility": t2 - t1,
-             "lights": t3 - t2, "shade": t4 - t3, "total": t4 - t0,
-             "light_samples": float(len(lighting.samples))}  # fmt: skip
+    stats = {
+        "triangles": float(len(mesh.tris)),
+        "mesh": t1 - t0,
+        "visibility": t2 - t1,
+        "lights": t3 - t2,
+        "shade": t4 - t3,
+        "total": t4 - t0,
+        "light_samples": float(len(lighting.samples)),
+    }
     return Frame(img, surface, cam, exposure, stats)
 
 
@@ -195,8 +246,9 @@ def primary(scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options) -> 
     return raster_hits(scene, mesh, cam, cancel=opts.cancel), None
 
 
-def make_lighting(scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options,
-                  caster: object) -> Lighting:  # fmt: skip
+def make_lighting(
+    scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options, caster: object
+) -> Lighting:
     q = opts.quality
     samples = emitter_samples(scene, mesh, 4 * q * q)
     from mgfe_lsp.render.shade import LightSample
@@ -219,7 +271,8 @@ def make_lighting(scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Option
         _check_time(opts)
         # Emitting triangles cast no shadow of their own light (they are the light).
         origin = smp.position + (smp.normal * 1e-6 * size if smp.normal is not None else 0.0)
-        smap = ShadowMap(mesh, one_sided, origin, smp.normal, res, 1e-7 * size,
-                          skip=emit[mesh.material])  # fmt: skip
+        smap = ShadowMap(
+            mesh, one_sided, origin, smp.normal, res, 1e-7 * size, skip=emit[mesh.material]
+        )
         shadows.append(smap.lit)
     return Lighting(samples, shadows, False)

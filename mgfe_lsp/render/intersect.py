@@ -35,8 +35,9 @@ def _disc(o: np.ndarray, d: np.ndarray, z: float, rmin: float, rmax: float) -> n
     return np.where(ok, t, np.nan)
 
 
-def canonical_hits(kind: str, p: dict[str, float], closed: bool, o: np.ndarray,
-                   d: np.ndarray) -> list[np.ndarray]:  # fmt: skip
+def canonical_hits(
+    kind: str, p: dict[str, float], closed: bool, o: np.ndarray, d: np.ndarray
+) -> list[np.ndarray]:
     """Candidate ray parameters (nan where none) of every surface of a canonical shape."""
     if kind == "sph":
         a = np.einsum("ij,ij->i", d, d)
@@ -106,5 +107,3 @@ def _torus(R: float, r: float, o: np.ndarray, d: np.ndarray) -> list[np.ndarray]
         step = np.where(fp != 0, f / fp, 0.0)
     t = t - step + s0[:, None]
     return [t[:, i] for i in range(4)]
-
-

@@ -57,6 +57,7 @@ def encode_animation(frames: list[np.ndarray], path_or_format: str, fps: float) 
     images = [Image.fromarray(np.ascontiguousarray(f, dtype=np.uint8)) for f in frames]
     buf = io.BytesIO()
     duration = int(round(1000.0 / fps))
-    images[0].save(buf, format=fmt, save_all=True, append_images=images[1:],
-                   duration=duration, loop=0)  # fmt: skip
+    images[0].save(
+        buf, format=fmt, save_all=True, append_images=images[1:], duration=duration, loop=0
+    )
     return buf.getvalue()

@@ -137,9 +137,21 @@ def rasterize(
     return ids_buf, z_buf
 
 
-def _spans(sl: slice, sx: np.ndarray, sy: np.ndarray, sgn: np.ndarray, rows: np.ndarray,
-           y0: np.ndarray, pa: np.ndarray, pb: np.ndarray, pc: np.ndarray, ids: np.ndarray,
-           width: int, z_buf: np.ndarray, ids_buf: np.ndarray) -> None:  # fmt: skip
+def _spans(
+    sl: slice,
+    sx: np.ndarray,
+    sy: np.ndarray,
+    sgn: np.ndarray,
+    rows: np.ndarray,
+    y0: np.ndarray,
+    pa: np.ndarray,
+    pb: np.ndarray,
+    pc: np.ndarray,
+    ids: np.ndarray,
+    width: int,
+    z_buf: np.ndarray,
+    ids_buf: np.ndarray,
+) -> None:
     """Rasterise the rows of triangles `sl`: per row the edge functions bound an x-span."""
     r = rows[sl]
     t = np.repeat(np.arange(sl.start, sl.stop), r)

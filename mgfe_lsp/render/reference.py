@@ -50,10 +50,12 @@ class RadianceResult:
     rpict_seconds: float
 
 
-def run(cmd: list[str], env: dict[str, str], cwd: str, stdin: bytes | None = None,
-        timeout: float = 600) -> bytes:  # fmt: skip
-    p = subprocess.run(cmd, input=stdin, capture_output=True, env=env, cwd=cwd, timeout=timeout,
-                       check=False)  # fmt: skip
+def run(
+    cmd: list[str], env: dict[str, str], cwd: str, stdin: bytes | None = None, timeout: float = 600
+) -> bytes:
+    p = subprocess.run(
+        cmd, input=stdin, capture_output=True, env=env, cwd=cwd, timeout=timeout, check=False
+    )
     if p.returncode != 0:
         raise RuntimeError(f"{cmd[0]} failed ({p.returncode}): {p.stderr.decode()[:400]}")
     return p.stdout
@@ -68,8 +70,15 @@ def read_hdr(data: bytes, env: dict[str, str], cwd: str) -> np.ndarray:
     return np.frombuffer(raw, dtype=np.float32).reshape(h, w, 3).astype(np.float64)
 
 
-def render_radiance(mgf_text: str, cam: Camera, *, cwd: str, extra: list[str] | None = None,
-                    rad_extra: str = "", supersample: int = 1) -> RadianceResult:  # fmt: skip
+def render_radiance(
+    mgf_text: str,
+    cam: Camera,
+    *,
+    cwd: str,
+    extra: list[str] | None = None,
+    rad_extra: str = "",
+    supersample: int = 1,
+) -> RadianceResult:
     """Render flattened MGF text with rpict -ab 0 at `cam`'s view (times whole pipeline).
 
     `extra`: more rpict options (media: -me/-ma/-mg); `rad_extra`: Radiance text appended
@@ -94,8 +103,28 @@ def render_radiance(mgf_text: str, cam: Camera, *, cwd: str, extra: list[str] | 
         s = supersample
         t1 = time.perf_counter()
         view = cam.radiance_view().split()
-        hdr = run(["rpict", *view, "-x", str(cam.width * s), "-y", str(cam.height * s), "-pa",
-                   "0", "-ab", "0", "-ps", "1", "-pj", "0", *(extra or []), octf], env, tmp)  # fmt: skip
+        hdr = run(
+            [
+                "rpict",
+                *view,
+                "-x",
+                str(cam.width * s),
+                "-y",
+                str(cam.height * s),
+                "-pa",
+                "0",
+                "-ab",
+                "0",
+                "-ps",
+                "1",
+                "-pj",
+                "0",
+                *(extra or []),
+                octf,
+            ],
+            env,
+            tmp,
+        )
         t2 = time.perf_counter()
         img = read_hdr(hdr, env, cwd)
     if s > 1:

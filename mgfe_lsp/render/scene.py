@@ -24,7 +24,7 @@ from mgfe_lsp.geometry.tessellate import Mesh, build, place
 from mgfe_lsp.geometry.tolerance import Tolerance
 from mgfe_lsp.render.camera import Camera
 from mgfe_lsp.render.rgb import xy_to_rgb
-from mgfe_lsp.semantics.checker import Checker, Event, PcurveVal
+from mgfe_lsp.semantics.checker import Checker, Event
 from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.semantics.scene import MaterialState, MediumState, Primitive
 from mgfe_lsp.semantics.transforms import parse_xform
@@ -226,7 +226,7 @@ def load_scene(text: str | None, path: str | None, *, loader: Loader | None = No
         n: {"eye": c.eye, "center": c.center, "up": c.up, "view": c.view}
         for n, c in checker.cameras.items()
     }
-    defs = checker.defs
+    defs = checker.definitions()
     curves: dict[str, tuple[int, list[float], list[tuple[float, ...]]]] = {}
     for cname, d in defs.get("curve", {}).items():
         v = d.value
@@ -239,15 +239,27 @@ def load_scene(text: str | None, path: str | None, *, loader: Loader | None = No
             curves[cname] = (v.deg, list(v.knots), cvs)  # type: ignore[attr-defined]
     pcurves: dict[str, tuple[str, str, list[tuple[object, ...]]]] = {}
     for pname, d in defs.get("pcurve", {}).items():
-        pv: PcurveVal = d.value  # type: ignore[assignment]
+        pv = d.value
         keys = []
         for k in pv.cvs or []:
             kd = defs["pv"].get(k)
             if kd is not None and len(kd.value.values) == 8:  # type: ignore[attr-defined]
                 keys.append(tuple(kd.value.values))  # type: ignore[attr-defined]
         pcurves[pname] = (pv.pre, pv.post, keys)
-    return RenderScene(items, materials, fullspace, cameras, lights, channels, curves, pcurves,
-                       {}, name, errors, skipped)  # fmt: skip
+    return RenderScene(
+        items,
+        materials,
+        fullspace,
+        cameras,
+        lights,
+        channels,
+        curves,
+        pcurves,
+        {},
+        name,
+        errors,
+        skipped,
+    )
 
 
 @dataclass
@@ -313,6 +325,8 @@ def build_mesh(
     coarse: list[tuple[int, Primitive, Shape]] = []
     for i, it in enumerate(scene.items):
         prim = it.prim
+        if it.medium is not None and it.shape.solid:
+            continue  # a medium's boundary is no surface (see media.py)
         if i in transforms:
             prim = dataclasses.replace(prim, transform=transforms[i])
             prim.mirrored = bool(np.linalg.det(transforms[i][:3, :3]) < 0)
@@ -370,8 +384,9 @@ def build_mesh(
     n = np.cross(all_t[:, 1] - all_t[:, 0], all_t[:, 2] - all_t[:, 0])
     ln = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.divide(n, ln, out=np.zeros_like(n), where=ln > 0)
-    return SceneMesh(all_t, items_arr, mats, n, np.concatenate(smooth), np.concatenate(vis),
-                     placements)  # fmt: skip
+    return SceneMesh(
+        all_t, items_arr, mats, n, np.concatenate(smooth), np.concatenate(vis), placements
+    )
 
 
 def _area_scale(n: int) -> float:
@@ -395,7 +410,7 @@ def _render_mesh(p: Planned) -> Mesh:
     elif kind in ("cone", "ring"):
         v[:, :2] *= _area_scale(p.segments.n)
     else:
-        R, r = p.shape.params["R"], p.shape.params["r"]  # noqa: N806
+        R = p.shape.params["R"]  # noqa: N806
         rho = np.hypot(v[:, 0], v[:, 1])
         # Tube section about its centre circle, then the sweep about the axis.
         tube = (rho - R) * _area_scale(p.segments.nv)

@@ -54,9 +54,16 @@ def canonical_normals(kind: str, params: dict[str, float], q: np.ndarray) -> np.
     return np.asarray(np.divide(n, ln, out=np.zeros_like(n), where=ln > 0))
 
 
-def smooth_normals(scene: RenderScene, mesh: SceneMesh, items: np.ndarray, pos: np.ndarray,
-                   flat: np.ndarray, eye: np.ndarray, dirs: np.ndarray, dist: np.ndarray,
-                   ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def smooth_normals(
+    scene: RenderScene,
+    mesh: SceneMesh,
+    items: np.ndarray,
+    pos: np.ndarray,
+    flat: np.ndarray,
+    eye: np.ndarray,
+    dirs: np.ndarray,
+    dist: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """Exact normals and distances for hits on curved surfaces: each ray is intersected with
     its item's true surface, taking the root nearest the facet hit (silhouette pixels whose
     ray misses the true surface keep the facet)."""
@@ -75,8 +82,9 @@ def smooth_normals(scene: RenderScene, mesh: SceneMesh, items: np.ndarray, pos: 
         dc = dirs[sel] @ inv[:3, :3].T
         best = np.full(len(sel), np.nan)
         for c in canonical_hits(shape.kind, shape.params, shape.closed, oc, dc):
-            closer = np.isfinite(c) & (~np.isfinite(best) | (np.abs(c - dist[sel])
-                                                              < np.abs(best - dist[sel])))  # fmt: skip
+            closer = np.isfinite(c) & (
+                ~np.isfinite(best) | (np.abs(c - dist[sel]) < np.abs(best - dist[sel]))
+            )
             best = np.where(closer, c, best)
         # Accept the true surface only near the facet (within a tenth of the distance).
         ok = np.isfinite(best) & (np.abs(best - dist[sel]) <= 0.1 * dist[sel])
@@ -102,8 +110,14 @@ def culled_back(scene: RenderScene) -> np.ndarray:
     return np.array([m.sides == 1 and not m.emitter for m in scene.materials], dtype=bool)
 
 
-def raster_hits(scene: RenderScene, mesh: SceneMesh, cam: Camera, *, exclude: np.ndarray | None
-                = None, cancel: Callable[[], bool] | None = None) -> Hits:  # fmt: skip
+def raster_hits(
+    scene: RenderScene,
+    mesh: SceneMesh,
+    cam: Camera,
+    *,
+    exclude: np.ndarray | None = None,
+    cancel: Callable[[], bool] | None = None,
+) -> Hits:
     """Primary visibility with the z-buffer (triangles marked in `exclude` left out)."""
     sel = mesh.visible.copy()
     if exclude is not None:
@@ -112,8 +126,9 @@ def raster_hits(scene: RenderScene, mesh: SceneMesh, cam: Camera, *, exclude: np
     tris = mesh.tris[idx]
     cam_tris = cam.to_camera(tris.reshape(-1, 3)).reshape(-1, 3, 3)
     cull = culled_back(scene)[mesh.material[idx]] if len(idx) else None
-    ids, depth = rasterize(cam_tris, cam.tan_h, cam.tan_v, cam.width, cam.height, cam.near,
-                           cull, cancel)  # fmt: skip
+    ids, depth = rasterize(
+        cam_tris, cam.tan_h, cam.tan_v, cam.width, cam.height, cam.near, cull, cancel
+    )
     pix = np.flatnonzero(ids >= 0)
     tri = idx[ids[pix]]
     dirs = cam.directions().reshape(-1, 3)[pix]
@@ -125,8 +140,15 @@ def raster_hits(scene: RenderScene, mesh: SceneMesh, cam: Camera, *, exclude: np
     normal = flat.copy()
     if np.any(smooth):
         normal[smooth], dist[smooth] = smooth_normals(
-            scene, mesh, mesh.item[tri][smooth], pos[smooth], flat[smooth], cam.eye,
-            dirs[smooth], dist[smooth])  # fmt: skip
+            scene,
+            mesh,
+            mesh.item[tri][smooth],
+            pos[smooth],
+            flat[smooth],
+            cam.eye,
+            dirs[smooth],
+            dist[smooth],
+        )
         pos = cam.eye + dirs * dist[:, None]
     return Hits(pix, pos, normal, mesh.material[tri], mesh.item[tri], dist, dirs)
 
@@ -181,7 +203,11 @@ def emitter_samples(scene: RenderScene, mesh: SceneMesh, count: int) -> list[Lig
         su = np.sqrt(u1)
         b1, b2 = su * (1.0 - uv[:, 1]), su * uv[:, 1]
         tri = t[s][pick]
-        p = tri[:, 0] + b1[:, None] * (tri[:, 1] - tri[:, 0]) + b2[:, None] * (tri[:, 2] - tri[:, 0])
+        p = (
+            tri[:, 0]
+            + b1[:, None] * (tri[:, 1] - tri[:, 0])
+            + b2[:, None] * (tri[:, 2] - tri[:, 0])
+        )
         nrm = mesh.normal[sel][s][pick]
         mat: Material = scene.materials[int(mesh.material[sel][s][0])]
         for k in range(n):
@@ -207,9 +233,16 @@ class ShadowMap:
     #: Half-angle tangent of the wide frustum (76 degrees off the normal).
     WIDE = 4.0
 
-    def __init__(self, mesh: SceneMesh, one_sided: np.ndarray, origin: np.ndarray,
-                 normal: np.ndarray | None, res: int, near: float,
-                 skip: np.ndarray | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        mesh: SceneMesh,
+        one_sided: np.ndarray,
+        origin: np.ndarray,
+        normal: np.ndarray | None,
+        res: int,
+        near: float,
+        skip: np.ndarray | None = None,
+    ) -> None:
         self.origin = origin
         self.res = res
         self.views: list[tuple[Camera, np.ndarray, float]] = []
@@ -236,7 +269,9 @@ class ShadowMap:
             r = depth.shape[0]
             q0 = cam.to_camera(points)
             z0 = q0[:, 2]
-            inside = todo & (z0 > 0) & (np.abs(q0[:, 0]) <= tan * z0) & (np.abs(q0[:, 1]) <= tan * z0)
+            inside = (
+                todo & (z0 > 0) & (np.abs(q0[:, 0]) <= tan * z0) & (np.abs(q0[:, 1]) <= tan * z0)
+            )
             sel = np.flatnonzero(inside)
             if len(sel) == 0:
                 continue
@@ -324,8 +359,13 @@ def shade(scene: RenderScene, hits: Hits, lighting: Lighting, eye: np.ndarray) -
     return out
 
 
-def _ward(n: np.ndarray, l: np.ndarray, v: np.ndarray, rho: np.ndarray,  # noqa: E741
-               alpha: np.ndarray) -> np.ndarray:  # fmt: skip
+def _ward(
+    n: np.ndarray,
+    l: np.ndarray,  # noqa: E741
+    v: np.ndarray,
+    rho: np.ndarray,
+    alpha: np.ndarray,
+) -> np.ndarray:
     """Isotropic Ward specular BRDF, per point (roughness at least 0.05: a point-sampled
     mirror highlight would fall between the light samples)."""
     a = np.maximum(alpha, 0.05)

@@ -22,10 +22,16 @@ def render(text: str, name: str = "t.mgfe", **kw: object) -> Frame:
     return render_frame(scene(text, name), Options(**kw))  # type: ignore[arg-type]
 
 
-def camera(eye: tuple[float, float, float], center: tuple[float, float, float],
-           view: tuple[float, float] = (40.0, 40.0), up: str = "0 0 1") -> str:  # fmt: skip
-    return (f"cam view1 =\n  eye {eye[0]} {eye[1]} {eye[2]}\n  center {center[0]} {center[1]} "
-            f"{center[2]}\n  up {up}\n  view {view[0]} {view[1]}\n")  # fmt: skip
+def camera(
+    eye: tuple[float, float, float],
+    center: tuple[float, float, float],
+    view: tuple[float, float] = (40.0, 40.0),
+    up: str = "0 0 1",
+) -> str:
+    return (
+        f"cam view1 =\n  eye {eye[0]} {eye[1]} {eye[2]}\n  center {center[0]} {center[1]} "
+        f"{center[2]}\n  up {up}\n  view {view[0]} {view[1]}\n"
+    )
 
 
 def coverage(frame: Frame) -> np.ndarray:

@@ -201,16 +201,21 @@ f a b c d
     above = render(face + camera((0, 0, 3), (0, 0, 0), up="0 1 0"), width=16, height=16)
     below = render(face + camera((0, 0, -3), (0, 0, 0), up="0 1 0"), width=16, height=16)
     assert coverage(above).sum() > 50 and coverage(below).sum() == 0
-    both = render(face.replace("sides 1", "sides 2") + camera((0, 0, -3), (0, 0, 0), up="0 1 0"),
-                  width=16, height=16)  # fmt: skip
+    both = render(
+        face.replace("sides 1", "sides 2") + camera((0, 0, -3), (0, 0, 0), up="0 1 0"),
+        width=16,
+        height=16,
+    )
     assert coverage(both).sum() > 50
 
 
 def test_named_camera_and_errors():
     from mgfe_lsp.render.engine import RenderError
 
-    text = SPHERE + camera((0, -5, 0), (0, 0, 0)) + camera((5, 0, 0), (0, 0, 0)).replace(
-        "view1", "side"
+    text = (
+        SPHERE
+        + camera((0, -5, 0), (0, 0, 0))
+        + camera((5, 0, 0), (0, 0, 0)).replace("view1", "side")
     )
     sc = scene(text)
     f = render_frame(sc, Options(camera="side", width=16, height=16))

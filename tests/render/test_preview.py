@@ -77,8 +77,12 @@ def test_preview_imports_nothing_heavy():
         "heavy = [m for m in ('mitsuba', 'colour', 'scipy', 'matplotlib', 'pyradiance', 'PIL') "
         "if m in sys.modules]; print(heavy)"
     )
-    out = subprocess.run([sys.executable, "-c", code, str(CORPUS / "cornell.mgf")],
-                         capture_output=True, text=True, check=True)  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(CORPUS / "cornell.mgf")],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert out.stdout.strip() == "[]"
 
 
@@ -97,8 +101,23 @@ def test_cli_renders_every_corpus_scene(path, tmp_path):
 def test_cli_options_and_errors(tmp_path, capsys):
     scene = CORPUS / "cornell.mgf"
     out = tmp_path / "t.png"
-    assert main([str(scene), "-o", str(out), "--size", "40x30", "--quality", "2",
-                 "--tolerance", "1", "--no-progress"]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                str(scene),
+                "-o",
+                str(out),
+                "--size",
+                "40x30",
+                "--quality",
+                "2",
+                "--tolerance",
+                "1",
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     assert decode_png(out.read_bytes()).shape == (30, 40, 3)
     assert main([str(scene), "-o", str(out), "--size", "9000"]) == 2
     assert "must be an integer within" in capsys.readouterr().err
