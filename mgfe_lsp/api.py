@@ -97,7 +97,7 @@ class Entity:
 
     @property
     def scale_factor(self) -> float:
-        return abs(float(np.linalg.det(self.transform[:3, :3]))) ** (1 / 3)
+        return float(abs(float(np.linalg.det(self.transform[:3, :3]))) ** (1 / 3))
 
     @property
     def mirrored(self) -> bool:
@@ -137,7 +137,7 @@ class Reader:
                 return None
             seen = parent
 
-    def read(self, path: str | os.PathLike, *, text: str | None = None) -> CheckResult:
+    def read(self, path: str | os.PathLike[str], *, text: str | None = None) -> CheckResult:
         """Read a scene, calling handlers in file order; returns the checker's result."""
         loader = Loader(dialect=self.dialect)
         root = norm(path)

@@ -10,7 +10,7 @@ short description. The checker, hover, completion, signature help and the format
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal
 
 Dialect = Literal["mgf", "mgfe"]
@@ -52,12 +52,11 @@ class Entity:
     field_of: tuple[str, ...] = ()
     #: Is this a named context selector with the four forms?
     context: str | None = None
-    #: Geometric entity, and whether the MGFE reading makes it a closed solid.
+    #: Geometric entity, and the dialects in which it encloses a volume (the checker marks
+    #: its primitives closed there: `cyl` and `cone` are open tubes in MGF 2.0, solids in MGFE).
     geometry: bool = False
     solid_in: tuple[Dialect, ...] = ()
     notes: str = ""
-    #: The formatter indents the body of a context definition under it.
-    enum_values: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def usage(self) -> str:
         """One-line signature per form, e.g. `p x y z`."""

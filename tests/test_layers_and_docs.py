@@ -26,20 +26,76 @@ FRONT_ENDS = {"lint", "fmt", "api"}
 SHARED = {("fmt", "mgfe_lsp.lint.config"), ("fmt", "mgfe_lsp.lint.runner")}
 
 
+#: Dynamic imports whose target is computed, each with the modules it can reach (checked to
+#: be what the code imports: a new computed import must be listed here with its targets).
+COMPUTED_IMPORTS = {
+    "mgfe_lsp.lint.catalogue": "the rule-declaring modules of the rules package",
+}
+
+
 def _layer_of(module: str) -> str:
     parts = module.split(".")
     return parts[1] if len(parts) > 1 else "__init__"
 
 
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+    return ".".join(parts)
+
+
+def _resolve(module: str | None, level: int, here: str, is_package: bool) -> str:
+    """The absolute name of `from <level dots><module> import ...` written in `here`."""
+    if level == 0:
+        return module or ""
+    base = here.split(".")
+    base = base if is_package else base[:-1]
+    base = base[: len(base) - (level - 1)]
+    return ".".join([*base, module] if module else base)
+
+
 def _imports(path: Path) -> list[str]:
+    """Every mgfe_lsp module `path` imports: at module or function level, relative, under
+    TYPE_CHECKING, or through `importlib.import_module` / `__import__` with a constant name."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
+    here = _module_name(path)
+    is_package = path.name == "__init__.py"
     out = []
     for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            out.append(node.module)
+        if isinstance(node, ast.ImportFrom):
+            mod = _resolve(node.module, node.level, here, is_package)
+            out.append(mod)
+            # `from mgfe_lsp.x import y` may import the submodule y.
+            out.extend(f"{mod}.{a.name}" for a in node.names if _is_module(f"{mod}.{a.name}"))
         elif isinstance(node, ast.Import):
             out.extend(a.name for a in node.names)
-    return [m for m in out if m == "mgfe_lsp" or m.startswith("mgfe_lsp.")]
+        elif isinstance(node, ast.Call) and _dynamic_import(node):
+            arg = node.args[0] if node.args else None
+            if isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+                out.append(arg.value)
+            else:
+                out.append(f"<computed>:{here}")
+    return [m for m in out if m == "mgfe_lsp" or m.startswith(("mgfe_lsp.", "<computed>"))]
+
+
+def _dynamic_import(node: ast.Call) -> bool:
+    f = node.func
+    if isinstance(f, ast.Name):
+        return f.id in ("__import__", "import_module")
+    return isinstance(f, ast.Attribute) and f.attr == "import_module"
+
+
+def _is_module(name: str) -> bool:
+    p = ROOT.joinpath(*name.split("."))
+    return p.with_suffix(".py").is_file() or (p / "__init__.py").is_file()
+
+
+def _graph() -> dict[str, set[str]]:
+    graph: dict[str, set[str]] = {}
+    for path in PKG.rglob("*.py"):
+        here = _module_name(path)
+        graph[here] = {m for m in _imports(path) if _is_module(m) and m != here}
+    return graph
 
 
 def test_no_upward_imports() -> None:
@@ -50,6 +106,10 @@ def test_no_upward_imports() -> None:
         if here == "__init__":
             continue
         for mod in _imports(path):
+            if mod.startswith("<computed>"):
+                if mod.split(":", 1)[1] not in COMPUTED_IMPORTS:
+                    problems.append(f"{rel} imports a computed module name (list it)")
+                continue
             there = _layer_of(mod)
             if there == "__init__":
                 continue
@@ -61,6 +121,63 @@ def test_no_upward_imports() -> None:
             ):  # fmt: skip
                 problems.append(f"{rel} imports the front end {mod}")
     assert not problems, "\n".join(problems)
+
+
+def test_the_import_scan_sees_every_kind_of_import(tmp_path: Path) -> None:
+    probe = PKG / "semantics" / "_probe_for_test.py"
+    probe.write_text(
+        "import importlib\nfrom typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+        "    from mgfe_lsp.lint import report\nfrom . import values\nfrom .. import util\n"
+        "def f():\n    from mgfe_lsp.server import app\n"
+        "    importlib.import_module('mgfe_lsp.fmt.cli')\n    __import__('mgfe_lsp.geometry')\n"
+        "    importlib.import_module(name)\n",
+        encoding="utf-8",
+    )
+    try:
+        found = set(_imports(probe))
+    finally:
+        probe.unlink()
+    assert {"mgfe_lsp.lint.report", "mgfe_lsp.semantics.values", "mgfe_lsp.util",
+            "mgfe_lsp.server.app", "mgfe_lsp.fmt.cli", "mgfe_lsp.geometry",
+            "<computed>:mgfe_lsp.semantics._probe_for_test"} <= found  # fmt: skip
+
+
+def test_no_import_cycles() -> None:
+    """No module reaches itself through imports (at any level, TYPE_CHECKING included)."""
+    graph = _graph()
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    cycles: list[list[str]] = []
+
+    def visit(v: str) -> None:  # Tarjan's strongly connected components
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            # A package importing its own submodules (re-exports) is not a circle.
+            comp = [m for m in comp if not any(o.startswith(m + ".") for o in comp)]
+            if len(comp) > 1:
+                cycles.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    assert not cycles, "import cycles: " + "; ".join(" <-> ".join(c) for c in cycles)
 
 
 def test_every_package_folder_has_a_layer() -> None:

@@ -327,10 +327,13 @@ class _Located:
     _span: tuple[int, int] | None
 
     def _name_span(self) -> tuple[int, int]:
-        if self._span is None:
+        span = self._span
+        if span is None:
             w = self.node.word_spans()[self.word]
-            self._span = (w.start, w.end)
-        return self._span
+            span = (w.start, w.end)
+            # The slot is declared by each subclass (a mixin's own slot would clash with theirs).
+            setattr(self, "_span", span)  # noqa: B010
+        return span
 
     @property
     def start(self) -> int:
@@ -616,6 +619,27 @@ class VertexSpace:
     def thaw(self, s: NamespaceSnapshot) -> None:
         self.defs = Table(s.defs)
         self.value, self.name = s.value, s.name
+
+
+class Space(Protocol):
+    """What name-space-generic code (the four forms of a context entity) may use."""
+
+    @property
+    def space(self) -> str: ...
+
+    @property
+    def label(self) -> str: ...
+
+    @property
+    def defs(self) -> Table[str, Any]: ...
+
+    def fresh(self) -> Any: ...
+
+    def reset(self) -> None: ...
+
+    def select(self, d: Any) -> None: ...
+
+    def use(self, d: Any) -> Any: ...
 
 
 @dataclass(frozen=True, slots=True)

@@ -14,6 +14,7 @@ from collections.abc import Iterable, Sequence
 from typing import Any, Protocol
 
 from mgfe_lsp.diagnostics import Related, Rule, Severity
+from mgfe_lsp.entities import ENTITIES
 from mgfe_lsp.semantics import colour
 from mgfe_lsp.semantics import rules as R
 from mgfe_lsp.semantics.contexts import CamVal, Channel, Contexts, CurveVal, Value
@@ -225,7 +226,7 @@ def check_material_use(ch: Host, node: Node) -> None:
 # ------------------------------------------------------------------ geometry
 
 
-def _vertices(ch: Host, node: Node, indices: list[int]) -> list[Vertex] | None:
+def _vertices(ch: Host, node: Node, indices: Sequence[int]) -> list[Vertex] | None:
     out: list[Vertex] = []
     ok = True
     vs = ch.ctx.vertex
@@ -248,23 +249,27 @@ def _round0(x: float) -> float:
     return 0.0 if abs(x) <= FTINY else x
 
 
-def _sub(a, b):
+Vec = Sequence[float]
+Vec3 = tuple[float, float, float]
+
+
+def _sub(a: Vec, b: Vec) -> Vec3:
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-def _cross(a, b):
+def _cross(a: Vec, b: Vec) -> Vec3:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-def _dot(a, b) -> float:
+def _dot(a: Vec, b: Vec) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def _norm(a) -> float:
+def _norm(a: Vec) -> float:
     return math.sqrt(_dot(a, a))
 
 
-def _area_normal(points) -> tuple[float, float, float]:
+def _area_normal(points: Sequence[Vec]) -> Vec3:
     """mgflib's prism normal: Σ (v_i − v_1) × (v_{i+1} − v_1) (twice the vector area)."""
     p0 = points[0]
     nx = ny = nz = 0.0
@@ -332,7 +337,8 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         return
     check_material_use(ch, node)
     roles = node.roles
-    dialect = _dialect(ch)
+    # The entity table says in which dialects a primitive encloses a volume.
+    closed = _dialect(ch) in ENTITIES[kw].solid_in
     if kw in ("f", "fh"):
         holes: list[int] = []
         if kw == "f":
@@ -361,9 +367,9 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         if _round0(r) == 0:
             ch.at_word(node, 2, R.DEGENERATE, "a sphere of radius 0")
             return
-        _use_medium(ch, node, True)
+        _use_medium(ch, node, closed)
         if verts:
-            ch.emit(node, kw, verts, [r], True)
+            ch.emit(node, kw, verts, [r], closed)
         return
     if kw in ("cyl", "cone"):
         if kw == "cyl":
@@ -374,7 +380,6 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             verts = _vertices(ch, node, [1, 3])
             r1, r2 = _round0(float(words[2])), _round0(float(words[4]))
             ri = (2, 4)
-        closed = dialect == "mgfe"
         if r1 == 0 and r2 == 0:
             ch.at_word(node, ri[0], R.DEGENERATE, f"a {kw} with zero radius" if kw == "cyl" else
                        "both cone radii are zero")  # fmt: skip
@@ -405,7 +410,7 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         if abs(length) <= FTINY:
             ch.at_word(node, len(words) - 1, R.DEGENERATE, "prism length is zero")
             return
-        _use_medium(ch, node, True)
+        _use_medium(ch, node, closed)
         if verts is None:
             return
         n = _area_normal([v.point for v in verts])
@@ -413,7 +418,7 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             ch.at_node(node, R.DEGENERATE, "the prism base has no area (collinear, repeated or "
                        "self-cancelling vertices)")  # fmt: skip
             return
-        ch.emit(node, kw, verts, [length], True)
+        ch.emit(node, kw, verts, [length], closed)
         return
     if kw in ("ring", "torus"):
         verts = _vertices(ch, node, [1])
@@ -427,20 +432,20 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
                 ch.at_node(node, R.DEGENERATE, f"ring radii {words[2]} {words[3]}: need 0 ≤ rmin "
                            "< rmax")  # fmt: skip
                 return
-            _use_medium(ch, node, False)
+            _use_medium(ch, node, closed)
         else:
             s = math.copysign(1.0, rmin) if rmin != 0 else math.copysign(1.0, rmax)
             if rmin == 0 and rmax == 0 or s * (rmax - rmin) <= 0:
                 ch.at_node(node, R.DEGENERATE, f"torus radii {words[2]} {words[3]}: need 0 ≤ rmin "
                            "< rmax (outward) or rmax < rmin ≤ 0 (inward)")  # fmt: skip
                 return
-            _use_medium(ch, node, True)
+            _use_medium(ch, node, closed)
         if verts:
-            ch.emit(node, kw, verts, [rmin, rmax], kw == "torus")
+            ch.emit(node, kw, verts, [rmin, rmax], closed)
         return
     if kw == "rectprism":
         verts = _vertices(ch, node, [1, 2])
-        _use_medium(ch, node, True)
+        _use_medium(ch, node, closed)
         if verts is None:
             return
         lo, hi = verts[0].point, verts[1].point
@@ -449,7 +454,7 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             ch.at_node(node, R.RECTPRISM, f"pmin `{words[1]}` is not below pmax `{words[2]}` in "
                        + ", ".join(bad))  # fmt: skip
             return
-        ch.emit(node, kw, verts, [], True)
+        ch.emit(node, kw, verts, [], closed)
 
 
 def _face_checks(ch: Host, node: Node, verts: list[Vertex], holes: list[int]) -> bool:
@@ -642,9 +647,6 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         curve.knots = knots
         curve.where["knt"] = where
         _check_nurbs(ch, curve)
-
-
-Vec = Sequence[float]
 
 
 def _check_camera(ch: Host, node: Node, cam: CamVal) -> None:
