@@ -3,51 +3,39 @@
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
 import mgfe_lsp.lint.config as lint_config
 from mgfe_lsp.fmt.options import FormatOptions
+from mgfe_lsp.workspace.config import ConfigError, Finder
+
+__all__ = ["ConfigCache", "ConfigError", "find_config", "options_with", "settings"]
 
 #: Keys a configuration may set, shared with mgfe-lint's check of the same table.
 KEYS = lint_config.FORMAT_KEYS
 
 
-class ConfigError(Exception):
-    """A configuration file that cannot be read or holds a bad value."""
-
-
-def _table(path: Path) -> dict[str, Any] | None:
+def _table(path: Path, finder: Finder | None = None) -> dict[str, Any] | None:
     """The format table of a config file; None when a pyproject.toml does not configure mgfe."""
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
-        raise ConfigError(f"{path}: {e}") from e
-    if path.name == "pyproject.toml":
-        tool = data.get("tool", {}).get("mgfe")
-        if tool is None:
-            return None
-        table = tool.get("format", {}) if isinstance(tool, dict) else None
-    else:
-        table = data.get("format", {})
+    mgfe = (finder or Finder()).table(path)
+    if mgfe is None:
+        return None
+    table = mgfe.get("format", {})
     if not isinstance(table, dict):
         raise ConfigError(f"{path}: the format settings must be a table")
     return table
 
 
-def settings(path: Path) -> dict[str, Any]:
+def settings(path: Path, finder: Finder | None = None) -> dict[str, Any]:
     """Validated settings of one config file (keys as in `FormatOptions`)."""
-    return validate(_table(path) or {}, path)
+    return validate(_table(path, finder) or {}, path)
 
 
 def validate(table: dict[str, Any], path: Path | str) -> dict[str, Any]:
     """The format table's settings, checked; unknown keys as mgfe-lint refuses them."""
-    try:
-        lint_config.check_format_keys(table, Path(path).as_posix())
-    except lint_config.ConfigError as e:
-        raise ConfigError(str(e)) from e
+    lint_config.check_format_keys(table, Path(path).as_posix())
     out = {key.replace("-", "_"): value for key, value in table.items()}
     try:
         FormatOptions(**out)
@@ -61,14 +49,7 @@ def validate(table: dict[str, Any], path: Path | str) -> dict[str, Any]:
 def find_config(start: Path) -> Path | None:
     """The closest `mgfe.toml`, or `pyproject.toml` with a `[tool.mgfe]` table, at or above
     `start` (a directory). In one directory `mgfe.toml` wins."""
-    for d in (start, *start.parents):
-        candidate = d / "mgfe.toml"
-        if candidate.is_file():
-            return candidate
-        candidate = d / "pyproject.toml"
-        if candidate.is_file() and _table(candidate) is not None:
-            return candidate
-    return None
+    return Finder().find(start)
 
 
 class ConfigCache:
@@ -76,21 +57,18 @@ class ConfigCache:
 
     def __init__(self, explicit: Path | None = None) -> None:
         self.explicit = explicit
-        self._found: dict[Path, Path | None] = {}
+        self._finder = Finder()
         self._settings: dict[Path, dict[str, Any]] = {}
 
     def for_file(self, file: Path) -> tuple[Path | None, dict[str, Any]]:
         if self.explicit is not None:
             cfg: Path | None = self.explicit
         else:
-            d = file.resolve().parent
-            if d not in self._found:
-                self._found[d] = find_config(d)
-            cfg = self._found[d]
+            cfg = self._finder.find(file.resolve().parent)
         if cfg is None:
             return None, {}
         if cfg not in self._settings:
-            self._settings[cfg] = settings(cfg)
+            self._settings[cfg] = settings(cfg, self._finder)
         return cfg, self._settings[cfg]
 
 

@@ -18,8 +18,9 @@ from typing import Any
 
 from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.lint.catalogue import load_rules
+from mgfe_lsp.workspace.config import CONFIG_NAMES, ConfigError, Finder, load_table
 
-CONFIG_NAMES = ("mgfe.toml", "pyproject.toml")
+__all__ = ["CONFIG_NAMES", "ConfigError", "Resolver", "Settings"]
 LEVELS = ("error", "warning", "info", "hint")
 DIALECTS = ("mgf", "mgfe")
 #: Directory names never entered while collecting files (explicitly named files still count).
@@ -36,10 +37,6 @@ KEYS = (
 )  # fmt: skip
 #: Keys of the `[format]` table (`force` is a command-line decision, never a file's).
 FORMAT_KEYS = ("indent", "width", "max_blank_lines", "normalize_numbers")
-
-
-class ConfigError(Exception):
-    """A configuration file or option that cannot be used."""
 
 
 def known_codes() -> list[str]:
@@ -186,23 +183,11 @@ def check_format_keys(table: dict[str, Any], source: str) -> None:
             )
 
 
-def read_config(path: Path) -> FileSettings | None:
+def read_config(path: Path, finder: Finder | None = None) -> FileSettings | None:
     """Settings of one configuration file; None for a pyproject.toml without `[tool.mgfe]`."""
-    import tomllib  # most runs find no configuration file: import the parser when one exists
-
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
-        raise ConfigError(f"{path}: cannot read the configuration: {e}") from e
-    if path.name == "pyproject.toml":
-        tool = data.get("tool", {})
-        if not isinstance(tool, dict) or "mgfe" not in tool:
-            return None
-        table = tool["mgfe"]
-        if not isinstance(table, dict):
-            raise ConfigError(f"{path}: [tool.mgfe] must be a table")
-    else:
-        table = data
+    table = finder.table(path) if finder is not None else load_table(path)
+    if table is None:
+        return None
     return parse_table(table, path.as_posix(), path.parent.resolve().as_posix())
 
 
@@ -309,6 +294,7 @@ class Resolver:
         self.cli = cli or Overrides()
         self._dirs: dict[str, FileSettings] = {}
         self._files: dict[str, FileSettings | None] = {}
+        self._finder = Finder()
         self._settings: dict[str, Settings] = {}
         if explicit is not None:
             p = Path(explicit)
@@ -326,7 +312,7 @@ class Resolver:
     def _read(self, path: Path) -> FileSettings | None:
         key = path.as_posix()
         if key not in self._files:
-            self._files[key] = read_config(path)
+            self._files[key] = read_config(path, self._finder)
         return self._files[key]
 
     def file_settings(self, directory: str) -> FileSettings:
@@ -337,16 +323,8 @@ class Resolver:
         hit = self._dirs.get(directory)
         if hit is not None:
             return hit
-        found: FileSettings | None = None
-        for d in (Path(directory), *Path(directory).parents):
-            for name in CONFIG_NAMES:
-                cand = d / name
-                if cand.is_file():
-                    found = self._read(cand)
-                    if found is not None:
-                        break
-            if found is not None:
-                break
+        path = self._finder.find(Path(directory))
+        found = self._read(path) if path is not None else None
         if found is None:
             found = FileSettings(root=directory)
         self._dirs[directory] = found

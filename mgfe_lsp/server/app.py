@@ -27,9 +27,9 @@ from mgfe_lsp.lint.runner import package_version
 from mgfe_lsp.server import diagnostics as diag
 from mgfe_lsp.server import features, formatting, symbols
 from mgfe_lsp.server.documents import Analysis, Document, DocumentStore, uri_to_path
+from mgfe_lsp.workspace.config import CONFIG_NAMES
 
 log = logging.getLogger("mgfe_lsp.server")
-CONFIG_FILES = ("mgfe.toml", "pyproject.toml")
 F = TypeVar("F", bound=Callable[..., Any])
 
 
@@ -184,7 +184,7 @@ def did_change(ls: MgfeServer, params: types.DidChangeTextDocumentParams) -> Non
 @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
 @guarded
 def did_save(ls: MgfeServer, params: types.DidSaveTextDocumentParams) -> None:
-    if PurePosixPath(uri_to_path(params.text_document.uri)).name in CONFIG_FILES:
+    if PurePosixPath(uri_to_path(params.text_document.uri)).name in CONFIG_NAMES:
         _config_changed(ls)
     ls.debouncer.poke()
 
@@ -205,7 +205,7 @@ def did_close(ls: MgfeServer, params: types.DidCloseTextDocumentParams) -> None:
 @server.feature(types.WORKSPACE_DID_CHANGE_WATCHED_FILES)
 @guarded
 def watched_files(ls: MgfeServer, params: types.DidChangeWatchedFilesParams) -> None:
-    if any(PurePosixPath(uri_to_path(c.uri)).name in CONFIG_FILES for c in params.changes):
+    if any(PurePosixPath(uri_to_path(c.uri)).name in CONFIG_NAMES for c in params.changes):
         _config_changed(ls)
     ls.store.invalidate()  # an include or configuration changed on disk
     ls.debouncer.poke()

@@ -19,7 +19,7 @@ from urllib.parse import quote
 from lsprotocol import types
 from pygls.uris import from_fs_path, to_fs_path
 
-from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, ConfigError, Resolver
+from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Resolver
 from mgfe_lsp.lint.runner import components, include_refs
 from mgfe_lsp.semantics.checker import CheckResult, check_files
 from mgfe_lsp.semantics.contexts import Definition
@@ -29,6 +29,7 @@ from mgfe_lsp.server.positions import UTF16, LineIndex, apply_change
 from mgfe_lsp.syntax.parser import Parser
 from mgfe_lsp.syntax.tree import ParseResult
 from mgfe_lsp.workspace import files as safe_files
+from mgfe_lsp.workspace.config import ConfigError
 
 log = logging.getLogger(__name__)
 

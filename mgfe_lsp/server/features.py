@@ -11,7 +11,7 @@ from __future__ import annotations
 import asyncio
 from collections.abc import Awaitable, Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import Any, TypeVar
 
 from lsprotocol import types
 from pygls.exceptions import JsonRpcInvalidParams
@@ -37,8 +37,8 @@ from mgfe_lsp.server import (
 )
 from mgfe_lsp.server.documents import Analysis, Document
 
-if TYPE_CHECKING:
-    from mgfe_lsp.server.app import MgfeServer
+#: The server (`app.MgfeServer`): not imported, since `app` imports this module.
+MgfeServer = Any
 
 F = TypeVar("F", bound=Callable[..., Any])
 Found = tuple[Document, Analysis] | None

@@ -11,8 +11,8 @@ from lsprotocol import types
 
 from mgfe_lsp.fmt import FormatError, format_edits
 from mgfe_lsp.fmt.config import ConfigCache, options_with
-from mgfe_lsp.fmt.config import ConfigError as FormatConfigError
 from mgfe_lsp.server.positions import LineIndex
+from mgfe_lsp.workspace.config import ConfigError as FormatConfigError
 
 log = logging.getLogger(__name__)
 
