@@ -221,6 +221,8 @@ class _Walker:
                 seqs.append(self.seq)
                 self.seq += 1
                 if len(words) == 3 and words[2] == "=" and words[0] in SPACES:
+                    if words[0] in ("curve", "pcurve"):
+                        self.focus = words[0]  # which points `cvs` names
                     self.define(SPACES[words[0]], path, node, 1)  # `v name =`: the common case
                 else:
                     self.entity(path, node)

@@ -6,7 +6,6 @@ registration, path and object completion, fix-all, suppression and the preview r
 from __future__ import annotations
 
 import base64
-import importlib.util
 import struct
 import zlib
 from pathlib import Path
@@ -312,15 +311,9 @@ async def test_fix_all_and_suppression_round_trip(client: LanguageClient) -> Non
     assert not any(d.code == "MG102" for d in await pulled(client, uri))
 
 
-async def test_preview_answers_a_png_or_says_why_not(
-    client: LanguageClient, workspace: Path
-) -> None:
+async def test_preview_answers_a_png(client: LanguageClient, workspace: Path) -> None:
     uri = scene_uri(workspace)
     params = {"textDocument": {"uri": uri}, "width": 32, "height": 24}
-    if importlib.util.find_spec("mgfe_lsp.render") is None:
-        with pytest.raises(Exception, match="renderer is not installed"):
-            await client.protocol.send_request_async("mgfe/preview", params)
-        return
     got = await client.protocol.send_request_async("mgfe/preview", params)
     png = base64.b64decode(got.png)
     assert got.mime == "image/png" and png[:8] == b"\x89PNG\r\n\x1a\n"
@@ -332,3 +325,5 @@ async def test_preview_answers_a_png_or_says_why_not(
         await client.protocol.send_request_async(
             "mgfe/preview", {"textDocument": {"uri": (workspace / "none.mgf").as_uri()}}
         )
+    with pytest.raises(Exception, match="width must be a positive integer"):
+        await client.protocol.send_request_async("mgfe/preview", {**params, "width": 0})
