@@ -3,14 +3,20 @@
 MGF writes a face with holes either as `fh` (separate contours) or as one `f` whose outline
 runs into each hole and back along the same edge (a seam). Vertices are identified by their
 MGF name, then by position, so a seam edge is recognised as the pair (a, b), (b, a) and
-removed; what is left are the contours. Everything is decided in a frame centred on the
-polygon and scaled to unit size, so the thresholds are relative and nothing underflows.
+removed; what is left are the contours. A seam whose sides only partly coincide (the way back
+passes a vertex of the way in) is first split at that vertex, and a contour that visits a
+vertex twice (a hole hanging from one vertex) is split there into loops. Everything is decided
+in a frame centred on the polygon and scaled to unit size, so nothing underflows; whether a
+vertex touches an edge is judged relative to that edge's own length (a convex sliver with a
+0.4-unit side next to a 1e6-unit one is simple), and whether two edges cross is decided with
+exact rational arithmetic wherever the floating-point sign is in doubt.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import manifold3d as m3
 import numpy as np
@@ -20,6 +26,10 @@ AREA_EPS = 1e-12
 WELD_EPS = 1e-12
 PLANAR_WARN = 1e-3
 CROSS_EPS = 1e-12
+#: A vertex touches an edge when it is within this fraction of the edge's length of it.
+TOUCH_REL = 1e-9
+#: Orientation values below this bound (times the magnitude of the terms) are recomputed exactly.
+_ORIENT_DOUBT = 16 * 2.0**-52
 
 
 @dataclass
@@ -121,48 +131,124 @@ def _split_seams(seq: list[int]) -> list[list[int]]:
     return contours
 
 
-def _segments_cross(p: np.ndarray, q: np.ndarray, adjacent: np.ndarray) -> np.ndarray:
+def _orient_signs(a0: np.ndarray, a1: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """sign(orient(a0[i], a1[i], b[j])) for all i, j: exact, however thin the triangle.
+
+    The floating-point value decides where it is clearly larger than its rounding error;
+    the few entries in doubt are recomputed with rational arithmetic on the same doubles.
+    """
+    ux = a1[:, None, 0] - a0[:, None, 0]
+    uy = a1[:, None, 1] - a0[:, None, 1]
+    vx = b[None, :, 0] - a0[:, None, 0]
+    vy = b[None, :, 1] - a0[:, None, 1]
+    o = ux * vy - uy * vx
+    bound = _ORIENT_DOUBT * (np.abs(ux * vy) + np.abs(uy * vx) + np.abs(ux) + np.abs(uy))
+    sign = np.sign(o)
+    for i, j in zip(*np.nonzero(np.abs(o) <= bound), strict=True):
+        ax, ay = Fraction(a0[i, 0]), Fraction(a0[i, 1])
+        exact = (Fraction(a1[i, 0]) - ax) * (Fraction(b[j, 1]) - ay) - (Fraction(a1[i, 1]) - ay) * (
+            Fraction(b[j, 0]) - ax
+        )
+        sign[i, j] = (exact > 0) - (exact < 0)
+    return sign
+
+
+def _segments_cross(
+    p: np.ndarray, q: np.ndarray, adjacent: np.ndarray, ids: tuple[np.ndarray, np.ndarray]
+) -> np.ndarray:
     """Pairwise test of 2-D segments p[i]->q[i]; True where two segments meet improperly.
 
-    Non-adjacent segments may not touch at all; adjacent ones (sharing one endpoint in
-    contour order) may not fold back over each other.
+    Segments that share no vertex may not cross (decided exactly) nor touch (a vertex within
+    TOUCH_REL of the other segment's length of it); segments that share a vertex (neighbours
+    in a contour, or a hole hanging from a vertex of the outline) may only meet there: they
+    must not fold back over each other.
     """
     d = q - p
+    s1 = _orient_signs(p, q, p)  # s1[i, j]: side of p[j] w.r.t. segment i
+    s2 = _orient_signs(p, q, q)
+    proper = (s1 * s2 < 0) & (s1.T * s2.T < 0)
 
-    def orient(a0, a1, b):
-        return (a1[:, None, 0] - a0[:, None, 0]) * (b[None, :, 1] - a0[:, None, 1]) - (
-            a1[:, None, 1] - a0[:, None, 1]
-        ) * (b[None, :, 0] - a0[:, None, 0])
+    dd = (d * d).sum(-1)
+    length = np.sqrt(dd)
 
-    o1 = orient(p, q, p)  # o1[i, j]: side of p[j] w.r.t. segment i
-    o2 = orient(p, q, q)
-    eps = CROSS_EPS
-    proper = ((o1 > eps) & (o2 < -eps) | (o1 < -eps) & (o2 > eps)) & (
-        (o1.T > eps) & (o2.T < -eps) | (o1.T < -eps) & (o2.T > eps)
-    )
+    def on_segment(pt: np.ndarray) -> np.ndarray:
+        # pt[j] within TOUCH_REL * |segment i| of segment i (its ends included).
+        rel = pt[None, :, :] - p[:, None, :]
+        t = (rel * d[:, None, :]).sum(-1)
+        cross = d[:, None, 0] * rel[..., 1] - d[:, None, 1] * rel[..., 0]
+        tol = TOUCH_REL * dd[:, None]
+        return (np.abs(cross) <= tol) & (t >= -tol) & (t <= dd[:, None] + tol)
 
-    def on_segment(o, pt):
-        # pt[j] collinear with segment i and within its extent (endpoints included).
-        t = ((pt[None, :, :] - p[:, None, :]) * d[:, None, :]).sum(-1)
-        dd = (d * d).sum(-1)[:, None]
-        return (np.abs(o) <= eps) & (t >= -eps) & (t <= dd + eps)
-
-    touch = on_segment(o1, p) | on_segment(o2, q)
+    touch = on_segment(p) | on_segment(q)
     touch = touch | touch.T
     bad = proper | touch
     np.fill_diagonal(bad, False)
-    # Adjacent segments share an endpoint, so they always "touch": only a fold-back counts.
-    ii, jj = np.nonzero(adjacent)
+    pid, qid = ids
+    share = (
+        (pid[:, None] == pid[None, :]) | (pid[:, None] == qid[None, :])
+        | (qid[:, None] == pid[None, :]) | (qid[:, None] == qid[None, :])
+    ) | adjacent  # fmt: skip
+    np.fill_diagonal(share, False)
+    ii, jj = np.nonzero(share)
     if len(ii):
-        bad[ii, jj] = bad[jj, ii] = False
-        # a->b followed by b->c folds back when c is collinear and on the a side.
-        a_vec = -d[ii]
-        c_vec = d[jj]
-        cross = a_vec[:, 0] * c_vec[:, 1] - a_vec[:, 1] * c_vec[:, 0]
-        dot = (a_vec * c_vec).sum(-1)
-        fold = (np.abs(cross) <= eps) & (dot > 0)
-        bad[ii[fold], jj[fold]] = bad[jj[fold], ii[fold]] = True
+        bad[ii, jj] = False
+        # From the shared vertex, the two segments must leave in different directions.
+        at_p_i = (pid[ii] == pid[jj]) | (pid[ii] == qid[jj])
+        at_p_j = (pid[jj] == pid[ii]) | (pid[jj] == qid[ii])
+        u = np.where(at_p_i[:, None], d[ii], -d[ii])
+        w = np.where(at_p_j[:, None], d[jj], -d[jj])
+        cross = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+        dot = (u * w).sum(-1)
+        fold = (np.abs(cross) <= TOUCH_REL * length[ii] * length[jj]) & (dot > 0)
+        bad[ii[fold], jj[fold]] = True
+        bad = bad | bad.T
     return bad
+
+
+def _split_t_junctions(seq: list[int], xy: np.ndarray) -> list[int]:
+    """Insert, into each edge, the polygon's vertices that lie on it (sorted along it), so
+    that a seam whose two sides only partly coincide cancels edge for edge."""
+    pts = sorted(set(seq))
+    out: list[int] = []
+    for i, a in enumerate(seq):
+        b = seq[(i + 1) % len(seq)]
+        out.append(a)
+        pa, d = xy[a], xy[b] - xy[a]
+        dd = float(d @ d)
+        if dd == 0:
+            continue
+        inner = []
+        for k in pts:
+            if k in (a, b):
+                continue
+            rel = xy[k] - pa
+            t = float(rel @ d)
+            if 0 < t < dd and abs(float(d[0] * rel[1] - d[1] * rel[0])) <= TOUCH_REL * dd:
+                inner.append((t, k))
+        out.extend(k for _, k in sorted(inner))
+    return out
+
+
+def _split_pinches(contour: list[int]) -> list[list[int]]:
+    """Split a closed contour that visits a vertex more than once into simple loops."""
+    if len(set(contour)) == len(contour):
+        return [contour]
+    loops: list[list[int]] = []
+    stack: list[int] = []
+    where: dict[int, int] = {}
+    for k in [*contour, contour[0]]:
+        if k in where:
+            at = where[k]
+            loop = stack[at:]
+            if len(loop) > 0:
+                loops.append(loop)
+            for gone in stack[at + 1 :]:
+                where.pop(gone, None)
+            del stack[at + 1 :]
+        else:
+            where[k] = len(stack)
+            stack.append(k)
+    return [lp for lp in loops if lp]
 
 
 def _point_in_polygon(pt: np.ndarray, xy: np.ndarray) -> bool:
@@ -255,7 +341,10 @@ def analyse_polygon(
     if holes:
         contours = cleaned
     else:
-        contours = _split_seams(cleaned[0])
+        seq = cleaned[0]
+        if len(set(seq)) < len(seq):  # only a contour that comes back can have seams
+            seq = _split_t_junctions(seq, fp[:, :2])
+        contours = [lp for c in _split_seams(seq) for lp in _split_pinches(c)]
     contours = [c for c in contours if len(c) > 0]
     if any(len(c) < 3 for c in contours) or not contours:
         issues.append(("degenerate", "a contour has fewer than 3 distinct vertices"))
@@ -301,22 +390,22 @@ def analyse_polygon(
         idx = np.arange(start, start + k)
         adjacent[idx, np.roll(idx, -1)] = True
         start += k
-    seen: dict[int, int] = {}
-    shared = False
-    for c in contours:
-        for k in c:
-            if k in seen:
-                shared = True
-            seen[k] = 1
-    bad = _segments_cross(xy[e_p], xy[e_q], adjacent)
+    # A vertex visited twice within one contour (after pinches were split off) is a knot.
+    shared = any(len(set(c)) < len(c) for c in contours)
+    bad = _segments_cross(xy[e_p], xy[e_q], adjacent, (e_p, e_q))
     if shared or bad.any():
         issues.append(("self-intersecting", "edges cross or touch (the polygon is not simple)"))
     elif len(contours) > 1:
         outline = xy[contours[0]]
+        on_outline = set(contours[0])
         for i, c in enumerate(contours[1:], start=1):
-            if not _point_in_polygon(xy[c[0]], outline):
+            # A vertex of the hole off the outline (a hole may hang from an outline vertex);
+            # failing that, the middle of its first edge.
+            k = next((k for k in c if k not in on_outline), None)
+            probe = xy[k] if k is not None else (xy[c[0]] + xy[c[1]]) / 2
+            if not _point_in_polygon(probe, outline):
                 issues.append(("holes", f"contour {i} lies outside the outline"))
-            elif any(_point_in_polygon(xy[c[0]], xy[o]) for o in contours[1:] if o is not c):
+            elif any(_point_in_polygon(probe, xy[o]) for o in contours[1:] if o is not c):
                 issues.append(("holes", f"hole {i} lies inside another hole"))
 
     edges = xy[e_q] - xy[e_p]
@@ -399,6 +488,8 @@ def _small_polygon(names: list[str], points) -> PolygonAnalysis | None:
         a, b = edges[i - 1], edges[i]
         if a[0] * b[1] - a[1] * b[0] <= CROSS_EPS:
             return None
+    if k == 4 and any(_near_py(fp, i, j) for i, j in ((0, 2), (2, 0), (1, 3), (3, 1))):
+        return None  # a vertex within TOUCH_REL of an opposite edge: the general path decides
     planarity = max(abs(p[2]) for p in fp)
     issues: list[tuple[str, str]] = []
     if planarity > PLANAR_WARN:
@@ -421,6 +512,22 @@ def _small_polygon(names: list[str], points) -> PolygonAnalysis | None:
         local_points=np.array(pts),
         convex=True,
     )
+
+
+def _near_py(fp: list[tuple[float, float, float]], i: int, j: int) -> bool:
+    """Whether an end of edge j is within TOUCH_REL * |edge i| of edge i (the general path's
+    touch test, for a quad in plain Python)."""
+    k = len(fp)
+    (px, py, _), (qx, qy, _) = fp[i], fp[(i + 1) % k]
+    dx, dy = qx - px, qy - py
+    dd = dx * dx + dy * dy
+    tol = TOUCH_REL * dd
+    for x, y, _ in (fp[j], fp[(j + 1) % k]):
+        rx, ry = x - px, y - py
+        t = rx * dx + ry * dy
+        if abs(dx * ry - dy * rx) <= tol and -tol <= t <= dd + tol:
+            return True
+    return False
 
 
 def triangulate(
