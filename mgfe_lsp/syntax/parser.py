@@ -21,6 +21,8 @@ from mgfe_lsp.entities import (
     MGFLIB_MAX_WORDS,
     XF_FLAGS,
     XF_FOREIGN,
+    Arg,
+    is_int,
     is_name,
     is_number,
 )
@@ -575,6 +577,13 @@ class Parser:
                     ws[-1].end, None)  # fmt: skip
         word = ws[k]
         if not expected:
+            # The count may be right for another form, and one word of the wrong kind made the
+            # parser take a shorter one (`pv k = t0 0 TAN_LINEAR ...` read as `pv k = template`).
+            misfit = _misfit(g, kw, [w.text for w in ws])
+            if misfit is not None:
+                i, what, arg = misfit
+                return (ARGUMENT_TYPE, f"expected {what} for {arg}, found `{ws[i].text}`; "
+                        f"{usage}", ws[i].start, ws[i].end, None)  # fmt: skip
             hint = " (MGF has no end-of-line comments)" if word.text.startswith("#") else ""
             return (ARGUMENT_COUNT, f"too many arguments: unexpected `{word.text}`{hint}; {usage}",
                     word.start, ws[-1].end, None)  # fmt: skip
@@ -632,6 +641,44 @@ def _one_of(g: Grammar, expected: list[str]) -> str:
     if len(names) > 4:
         return f"one of {', '.join(names[:4])}, ..."
     return " or ".join(names)
+
+
+def _fits(g: Grammar, arg: Arg, word: str) -> bool:
+    kind = arg.kind
+    if kind == "number":
+        return is_number(word)
+    if kind == "int":
+        return is_int(word)
+    if kind == "=":
+        return word == "="
+    if kind == "name":
+        return is_name(word)
+    if kind.startswith("enum:"):
+        return kind[5:] in g.candidates(word)
+    return True
+
+
+def _describe(g: Grammar, arg: Arg) -> str:
+    kind = arg.kind
+    if kind.startswith("enum:"):
+        return _one_of(g, [kind[5:]])
+    return {"number": "a number", "int": "an integer", "=": "`=`", "name": "a name"}.get(kind, kind)
+
+
+def _misfit(g: Grammar, keyword: str, words: list[str]) -> tuple[int, str, str] | None:
+    """For a line with as many words as a fixed form of `keyword` takes: the first word that
+    does not fit that form (its index, what was expected, the argument's name). When several
+    forms have the count, the one that fits longest wins."""
+    best: tuple[int, str, str] | None = None
+    for form in ENTITIES[keyword].forms:
+        if len(form) != len(words) - 1 or any(a.repeat != "1" for a in form):
+            continue
+        for i, (arg, word) in enumerate(zip(form, words[1:], strict=True), 1):
+            if not _fits(g, arg, word):
+                if best is None or i > best[0]:
+                    best = (i, _describe(g, arg), arg.name)
+                break
+    return best
 
 
 def _arg_name(keyword: str, index: int) -> str:
