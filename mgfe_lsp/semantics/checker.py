@@ -95,6 +95,29 @@ class CheckResult:
     cameras: dict[str, CamVal]
 
 
+#: Fields of a context value that record where things were written or what was checked,
+#: not what the context means.
+_BOOKKEEPING = frozenset({"where", "type_where", "checked", "epoch", "touched", "shared"})
+
+
+def _meaning(value: Any) -> object:
+    """What a context value means, comparable with `==` (positions and flags left out)."""
+    state = getattr(value, "state", None)
+    if state is not None:  # a material: its MaterialState, copied (it is mutable)
+        return tuple(getattr(state, k) for k in type(state).__dataclass_fields__)
+    params = getattr(value, "params", None)
+    if params is not None:  # a phase function: parameter values without their positions
+        return (value.type, tuple(sorted((k, p[0]) for k, p in params.items())))
+    fields = getattr(type(value), "__dataclass_fields__", None)
+    if fields is None:
+        return id(value)  # unknown kind: never equal to another definition
+    return tuple(
+        (k, tuple(v) if isinstance(v, list) else v)
+        for k in fields if k not in _BOOKKEEPING
+        for v in (getattr(value, k),)
+    )  # fmt: skip
+
+
 class Checker:
     def __init__(
         self,
@@ -114,6 +137,9 @@ class Checker:
         self.file_stack: list[_FileState] = []
         #: Where the files the scene names may come from (set by `check_root`).
         self.scope: Scope | None = None
+        #: space -> (name, what the previous definition meant, its MG210 finding): settled
+        #: when the new definition is complete (the next entity of its keyword, the end).
+        self._redefined: dict[str, tuple[str, object, Diagnostic]] = {}
         self._handlers: dict[str, Callable[[Node, tuple[str, ...]], None]] = {}
         for kw in ENTITIES:
             h = getattr(self, f"_e_{_ident(kw)}", None)
@@ -280,6 +306,9 @@ class Checker:
 
     def _finish(self) -> None:
         ctx = self.ctx
+        for space in list(self._redefined):
+            self._settle(space)
+        V.check_phf_params(self)
         for v in ctx.vertex.defs.values():
             if not v.used and v.in_root:
                 self.diags.append(Diagnostic(R.UNUSED_DEFINITION, f"vertex `{v.name}` is defined "
@@ -343,6 +372,10 @@ class Checker:
             return
         ns = self._space(kw)
         space = ns.space
+        if self._redefined:
+            self._settle(space)
+        if space == "phf":
+            V.check_phf_params(self)  # the definition in progress is complete
         if space in ("curve", "pcurve"):
             self.ctx.curve_focus = space
         if n == 1:
@@ -406,11 +439,29 @@ class Checker:
                 d.used = prev.used
             else:
                 # Vertices are routinely redefined (rad2mgf output, array bodies): no note.
-                self.at_word(node, word, R.REDEFINITION, f"{ns.label} `{name}` is "
-                             "redefined", related=(Related(prev.path, prev.start, prev.end,
-                                                           "previous definition"),))  # fmt: skip
+                # Neither is a redefinition to the same values (real scenes repeat material
+                # blocks in every part): kept only if the new definition ends up different.
+                self._settle(space)
+                ws = node.word_spans()
+                w = ws[min(word, len(ws) - 1)]
+                fs = self.file_stack[-1]
+                diag = Diagnostic(R.REDEFINITION, f"{ns.label} `{name}` is redefined with "
+                                  "different values", w.start, w.end, fs.path, related=(
+                                      Related(prev.path, prev.start, prev.end,
+                                              "previous definition"),), chain=fs.chain)  # fmt: skip
+                self._redefined[space] = (name, _meaning(prev.value), diag)
         ns.define(d)
         return d
+
+    def _settle(self, space: str) -> None:
+        """Report a pending redefinition of `space` unless it came out the same as before."""
+        pending = self._redefined.pop(space, None)
+        if pending is None:
+            return
+        name, before, diag = pending
+        d = self.ctx.by_space(space).defs.get(name)
+        if d is None or _meaning(d.value) != before:
+            self.diags.append(diag)
 
     _e_v = _e_c = _e_m = _e_phf = _e_mpm = _e_cam = _e_curve = _e_pcurve = context_entity
 
@@ -699,7 +750,9 @@ def _portability(word: str) -> str:
             return f"directory `{p}` is not an 8-character name without a suffix"
     if parts:
         stem, _, suffix = parts[-1].partition(".")
-        if len(stem) > 8 or len(suffix) > 3 or "." in suffix:
+        # MGFE's own suffix has four letters: the 8.3 rule is MGF's, it cannot apply to it.
+        long_suffix = len(suffix) > 3 and suffix != "mgfe"
+        if len(stem) > 8 or long_suffix or "." in suffix:
             return f"`{parts[-1]}` is not an ISO-9660 8.3 file name"
     if len(word) > 95:
         return "mgflib copies paths into a 96-byte buffer"

@@ -78,7 +78,8 @@ RESERVED_NAME = Rule(
 REDEFINITION = Rule(
     "MG210", "redefinition", I, "A named context is defined again (`m a =` when `a` exists).",
     "Legal, and common in real files: the context is reset and redefined; copies made earlier "
-    "and geometry already emitted keep the old values.",
+    "and geometry already emitted keep the old values. Only a redefinition that changes the "
+    "values is reported: a part file repeating the same material block is not.",
     bad='m glass =\n  ts .9 0\nm glass =\n  ts .8 0\n',
     good='m glass =\n  ts .9 0\nm glass2 =\n  ts .8 0\n',
 )  # fmt: skip
@@ -233,7 +234,8 @@ PATH_PORTABILITY = Rule(
     "MG406", "non-portable-path", H, "A path is not portable: backslashes, a drive letter, upper "
     "case, blanks, or names longer than ISO-9660 8.3.",
     "The spec asks for `/` separators, lower case and 8.3 names (directories of at most 8 "
-    "characters); mgflib paths are limited to 95 characters.",
+    "characters); mgflib paths are limited to 95 characters. MGFE's own four-letter suffix "
+    "(`car.mgfe`) is allowed: the 8.3 rule is MGF's and cannot apply to it.",
     bad="i Lib\\LongLampName.MGF\n", good="i lib/lamp.mgf\n",
 )  # fmt: skip
 BAD_IES = Rule(
@@ -322,8 +324,13 @@ MEDIUM_OPEN = Rule(
     ),
 )  # fmt: skip
 NURBS_DEGREE = Rule(
-    "MG505", "nurbs-degree", E, "A NURBS curve degree is below 1.", bad="deg 0\n", good="deg 3\n",
-    explanation='A NURBS curve of degree 0 is a set of points, not a curve.',
+    "MG505", "nurbs-degree", E, "A NURBS curve's degree is below 1 or above what its control "
+    "points allow, or a channel's motion path has no degree, knots or control points.",
+    "A NURBS curve of degree 0 is a set of points, not a curve; one of degree d needs at least "
+    "d + 1 control points. A curve a channel follows must have all three of `deg`, `knt` and "
+    "`cvs`, or it cannot be evaluated.",
+    bad="cv c0 = 0 0 0 1\ncv c1 = 1 0 0 1\ncurve p =\n  deg 3\n  knt 0 0 0 0 1 1\n  cvs c0 c1\n",
+    good="cv c0 = 0 0 0 1\ncv c1 = 1 0 0 1\ncurve p =\n  deg 1\n  knt 0 0 1 1\n  cvs c0 c1\n",
 )  # fmt: skip
 NURBS_KNOTS = Rule(
     "MG506", "nurbs-knots", E, "A NURBS knot vector is decreasing or has the wrong length.",
