@@ -10,6 +10,7 @@ contexts never see later edits.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable, Sequence
 from typing import Any, Protocol
 
@@ -303,7 +304,7 @@ def _use_medium(ch: Host, node: Node, closed: bool) -> None:
         return
     ch.ctx.mpm.use_current()
     ch.ctx.phf.use_current()
-    _check_phf_use(ch)
+    check_phf_params(ch)
     if not closed:
         kw = node.words[0]
         why = " (open in MGF 2.0 files; closed in .mgfe)" if kw in ("cyl", "cone") else ""
@@ -315,7 +316,14 @@ _PHF_USES = {"Isotropic": (), "Henyey-Greenstein": ("k",), "Schlick": ("k",),
              "Schlick2": ("k", "l", "r")}  # fmt: skip
 
 
-def _check_phf_use(ch: Host) -> None:
+def _article(word: str) -> str:
+    return "an" if word[:1] in "AEIOU" else "a"
+
+
+def check_phf_params(ch: Host) -> None:
+    """Report the current phase function's parameters that its type ignores, once, at the
+    words that set them: when the definition is complete (the next `phf` entity, the end of
+    the scene) or when a medium first uses it, whichever comes first."""
     if ch.ctx.phf.value.checked:
         return
     p = ch.ctx.phf.writable()
@@ -323,7 +331,8 @@ def _check_phf_use(ch: Host) -> None:
     uses = _PHF_USES.get(p.type, ())
     for k, (_, path, s, e) in p.params.items():
         if k not in uses:
-            ch.report(R.PHF_IGNORED, f"`{k}` is ignored by a {p.type} phase function",
+            what = f"{_article(p.type)} {p.type} phase function"
+            ch.report(R.PHF_IGNORED, f"`{k}` is ignored by {what}",
                       s, e, path=path)  # fmt: skip
 
 
@@ -662,8 +671,25 @@ def _check_camera(ch: Host, node: Node, cam: CamVal) -> None:
             ch.at_node(node, R.CAMERA, "the up vector is parallel to the view direction")
 
 
+def _check_motion_path(ch: Host, node: Node, val: CurveVal, name: str) -> None:
+    """A channel's motion path must be a curve that can be evaluated."""
+    missing = [f for f, v in (("deg", val.deg), ("knt", val.knots), ("cvs", val.cvs)) if not v]
+    if missing:
+        ch.at_word(node, 3, R.NURBS_DEGREE, f"curve `{name}` has no "
+                   f"{', '.join(f'`{m}`' for m in missing)}: the motion path cannot be "
+                   "evaluated")  # fmt: skip
+
+
 def _check_nurbs(ch: Host, val: CurveVal) -> None:
-    if val.deg is None or val.knots is None or val.cvs is None:
+    if val.deg is None or val.cvs is None:
+        return
+    if len(val.cvs) < val.deg + 1:
+        path, s, e = val.where.get("cvs") or val.where["deg"]
+        ch.report(R.NURBS_DEGREE, f"{len(val.cvs)} control point{'s' * (len(val.cvs) != 1)} "
+                  f"for degree {val.deg}: a NURBS curve of degree d needs at least d + 1",
+                  s, e, path=path)  # fmt: skip
+        return
+    if val.knots is None:
         return
     need = len(val.cvs) + val.deg + 1
     if len(val.knots) != need:
@@ -682,9 +708,11 @@ def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     points, others = (ctx.pv, ctx.cv) if want == "pv" else (ctx.cv, ctx.pv)
     names: list[str] = []
     xs: list[tuple[float, int]] = []
+    complete = True  # every name resolved: only then can the knot count be judged
     for i, name in enumerate(words[1:], 1):
         d = points.defs.get(name)
         if d is None:
+            complete = False
             if name in others.defs:
                 ch.at_word(node, i, R.CVS_KIND, f"`{name}` is a {other}; a {focus} lists "
                            f"{want} points")  # fmt: skip
@@ -707,7 +735,9 @@ def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         curve.cvs = names
         ws = node.word_spans()
         curve.where.setdefault("knt", (ch.path, ws[0].start, ws[-1].end))
-        _check_nurbs(ch, curve)
+        curve.where["cvs"] = (ch.path, ws[0].start, ws[-1].end)
+        if complete:
+            _check_nurbs(ch, curve)
     else:
         ctx.pcurve.writable().cvs = names
 
@@ -755,19 +785,48 @@ def texture(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     ns.writable().values = tuple(words[first:])
 
 
+_COORD = re.compile(r"\[.*\]\Z")
+
+
 def channel(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     roles = node.roles
     ws = node.word_spans()
     rest = list(range(3, len(words)))
+    ctx = ch.ctx
     if len(words) > 4 and roles[4] == "COORD":
-        ch.lookup("curve", words[3], node, 3)
+        d = ch.lookup("curve", words[3], node, 3)
+        if d is not None:
+            _check_motion_path(ch, node, d.value, words[3])
         rest = rest[2:]
     for i in rest:
-        if words[i] in ("[X]", "[Y]", "[Z]"):
-            ch.at_word(node, i, R.CHANNEL_SHAPE, f"coordinate {words[i]} without a motion-path "
+        word = words[i]
+        if word in ("[X]", "[Y]", "[Z]"):
+            ch.at_word(node, i, R.CHANNEL_SHAPE, f"coordinate {word} without a motion-path "
                        "curve before it")  # fmt: skip
             continue
-        ch.lookup("pcurve", words[i], node, i)
+        if _COORD.match(word):
+            ch.at_word(node, i, R.CHANNEL_SHAPE, f"coordinate {word}: a motion path's "
+                       "coordinate is [X], [Y] or [Z]")  # fmt: skip
+            continue
+        if word not in ctx.pcurve.defs and word in ctx.curve.defs:
+            # A motion path where a keyframe curve belongs: say so, not "undefined pcurve".
+            d = ctx.curve.use(ctx.curve.defs[word])
+            nxt = words[i + 1] if i + 1 < len(words) else None
+            if nxt is not None and _COORD.match(nxt):
+                continue  # its bad coordinate is reported next
+            if i == 3:
+                msg = (
+                    f"`{word}` is a curve (a motion path) without its coordinate: write "
+                    f"`{word} [X]` ([X], [Y] or [Z]), then the keyframe curves (pcurves)"
+                )
+            else:
+                msg = (
+                    f"`{word}` is a curve (a motion path), not a pcurve: a motion path comes "
+                    "right after the channel type, followed by its coordinate"
+                )
+            ch.at_word(node, i, R.CHANNEL_SHAPE, msg)
+            continue
+        ch.lookup("pcurve", word, node, i)
     if not rest:
         ch.at_node(node, R.CHANNEL_SHAPE, "the channel names no keyframe curve (pcurve)")
     ch.ctx.channels.append(Channel(ch.path, ws[1].start, ws[1].end, words, roles, ch.chain))
