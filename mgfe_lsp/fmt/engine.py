@@ -17,7 +17,7 @@ from mgfe_lsp.entities import MGFLIB_MAX_LINE_BYTES
 from mgfe_lsp.fmt.layout import levels
 from mgfe_lsp.fmt.numbers import normalize_number
 from mgfe_lsp.fmt.options import FormatOptions
-from mgfe_lsp.fmt.safety import SyntaxErrorsFound, assert_equivalent
+from mgfe_lsp.fmt.safety import SyntaxErrorsFound, assert_equivalent, assert_same_for_mgflib
 from mgfe_lsp.syntax.parser import CRLF_CONTINUATION, parse, physical_lines
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 
@@ -94,8 +94,8 @@ class _Renderer:
         self.eol = eol
         self.unit = options.indent_unit
         self.cols = options.indent_columns
-        # mgflib does not join `\` + CRLF, so CRLF files never get new continuations.
-        self.wrap = eol != "\r\n"
+        # mgflib joins a line only after `\` + LF: CRLF and CR files never get new ones.
+        self.wrap = eol == "\n"
 
     def comment(self, node: Node, level: int) -> str:
         lines = physical_lines(strip_comment_lead(node.text))
@@ -211,15 +211,17 @@ def render(
     keep |= fmt_off_nodes(nodes)
     # mgfe joins `\` + CRLF, mgflib does not: rewrapping would decide between the two readings.
     keep |= malformed(result, [d for d in result.diagnostics if d.rule is CRLF_CONTINUATION])
+    keep |= two_readings(nodes, result.text)
     lv = levels(nodes)
     # The dominant ending among the lines that get formatted: verbatim lines keep theirs, and
     # counting them could flip the choice on the next run.
     sample = "".join(
         n.text for i, n in enumerate(nodes) if i not in keep and n.kind is not Kind.BLOCK_COMMENT
     )
-    r = _Renderer(
-        options, dominant_eol(sample if "\n" in sample or "\r" in sample else result.text)
-    )
+    eol = dominant_eol(sample if "\n" in sample or "\r" in sample else result.text)
+    if eol != "\n":  # a `\`+LF continuation in a comment would get this ending
+        keep |= {i for i, n in enumerate(nodes) if n.kind is Kind.COMMENT and "\\\n" in n.text}
+    r = _Renderer(options, eol)
     pieces: list[str] = []
     formatted: list[bool] = []
     run: list[int] = []  # the current run of formattable blank lines
@@ -260,6 +262,33 @@ def render(
     return Rendered(result, pieces, "\ufeff" if result.bom else "")
 
 
+_BARE_CR = re.compile(r"\r(?!\n)")
+
+
+def two_readings(nodes: list[Node], text: str) -> set[int]:
+    r"""Nodes that mgfe and mgflib read differently, whose deciding bytes must stay as they are.
+
+    mgfe ends a line at LF, CRLF or CR; mgflib only at LF, and it continues a line only after
+    `\`+LF. A `\`+CR or `\`+CRLF continuation is kept (mgflib reads the backslash as a
+    word: `rs\<CR>.6`). In a file that mixes bare CRs with LFs, a line holding a bare CR is
+    kept with the next one, which mgflib reads as part of the same line (`f a b c<CR>f a c d`
+    is one 7-vertex face to mgflib), and the other lines decide the ending, which then cannot
+    be CR. (In a CR-only file mgflib reads one line, whatever the formatter does to blanks.)
+    A `\`+LF continuation in a comment is kept in a file whose lines end otherwise (`render`).
+    """
+    out: set[int] = set()
+    mixed = "\n" in text and _BARE_CR.search(text) is not None
+    for i, n in enumerate(nodes):
+        t = n.text
+        if "\\\r" in t:
+            out.add(i)
+        if mixed and "\r" in t and _BARE_CR.search(t):
+            out.add(i)
+            if i + 1 < len(nodes):
+                out.add(i + 1)
+    return out
+
+
 def _unmerge(pieces: list[str], formatted: list[bool]) -> None:
     """In mixed line endings, a line ending in CR followed by one starting with LF would read
     as a single CRLF: give the formatted side of such a seam a CRLF of its own."""
@@ -279,7 +308,9 @@ def check(rendered: Rendered, options: FormatOptions) -> str:
     """The new text, after proving it holds the same entities and comments (one extra parse)."""
     result = rendered.result
     new = rendered.text
-    if new != result.to_text():
+    old = result.to_text()
+    if new != old:
         again = parse(new, path=result.path, dialect=result.dialect)
         assert_equivalent(result, again, numbers=options.normalize_numbers)
+        assert_same_for_mgflib(old, new)  # the second reading: Radiance's mgflib
     return new

@@ -92,3 +92,72 @@ def assert_equivalent(before: ParseResult, after: ParseResult, *, numbers: bool)
     if len(a) != len(b):
         i = min(len(a), len(b))
         raise UnsafeFormatError(i, a[i] if i < len(a) else None, b[i] if i < len(b) else None)
+
+
+#: mgflib's `isspace` in the C locale.
+_MGFLIB_SPACE = b" \t\n\r\v\f"
+_MGFLIB_MAX_LINE = 4095
+
+
+def mgflib_reading(text: str) -> list[tuple[bytes, ...]]:
+    """The entities Radiance's mgflib reads from `text`: the second reading of a file.
+
+    mgflib ends a physical line at LF only (CR is white space), continues a line only when a
+    backslash comes directly before the LF, truncates a physical line at a NUL byte and stops
+    on a logical line of 4095 bytes or more (an `ELINE` item ends the reading). Comments (`#`
+    as the first word) are left out: they hold no meaning, but what they swallow is missing.
+    """
+    data = text.encode("utf-8", "surrogateescape")
+    out: list[tuple[bytes, ...]] = []
+    logical = bytearray()
+    pos, n = 0, len(data)
+    while pos < n:
+        nl = data.find(b"\n", pos)
+        end = n if nl < 0 else nl + 1
+        phys = data[pos:end]
+        pos = end
+        z = phys.find(b"\0")
+        if z >= 0:  # strlen: the rest of the physical line is lost
+            phys = phys[:z]
+        logical += phys
+        if len(logical) >= _MGFLIB_MAX_LINE:
+            out.append((b"<ELINE>",))
+            return out
+        if len(logical) >= 2 and logical[-1] == 0x0A and logical[-2] == 0x5C and pos < n:
+            continue
+        _mgflib_words(bytes(logical), out)
+        logical.clear()
+    if logical:
+        _mgflib_words(bytes(logical), out)
+    return out
+
+
+def _mgflib_words(line: bytes, out: list[tuple[bytes, ...]]) -> None:
+    words = tuple(line.replace(b"\\\n", b"\n").split())
+    if words and words[0] != b"#":
+        out.append(words)
+
+
+def _same_mgflib(a: tuple[bytes, ...], b: tuple[bytes, ...]) -> bool:
+    if a == b:
+        return True
+    if len(a) != len(b):
+        return False
+    for x, y in zip(a, b, strict=True):
+        if x != y:
+            sx, sy = x.decode("latin-1"), y.decode("latin-1")
+            if not (is_number(sx) and is_number(sy) and same_value(sx, sy)):
+                return False
+    return True
+
+
+def assert_same_for_mgflib(before: str, after: str) -> None:
+    """Raise `UnsafeFormatError` unless mgflib reads the same entities from both texts."""
+    a, b = mgflib_reading(before), mgflib_reading(after)
+    for i, (x, y) in enumerate(zip(a, b, strict=False)):
+        if not _same_mgflib(x, y):
+            raise UnsafeFormatError(i, ("mgflib", x), ("mgflib", y))
+    if len(a) != len(b):
+        i = min(len(a), len(b))
+        raise UnsafeFormatError(i, ("mgflib", a[i] if i < len(a) else None),
+                                ("mgflib", b[i] if i < len(b) else None))  # fmt: skip

@@ -11,6 +11,7 @@ from mgfe_lsp.fmt import (
     engine,
     format_text,
 )
+from mgfe_lsp.fmt.safety import mgflib_reading
 from mgfe_lsp.syntax.parser import parse
 
 FORCE = FormatOptions(force=True)
@@ -128,11 +129,13 @@ def test_crlf_continuation_is_left_alone() -> None:
     assert out.endswith("f a \\\r\n\tb c\r\n")
 
 
-def test_cr_only_file_is_wrapped_with_cr_continuations() -> None:
+def test_cr_only_file_is_not_wrapped() -> None:
+    # mgflib continues a line only after `\`+LF: in a CR file a `\`+CR continuation would be
+    # a word `\` to it, so long lines stay on one line.
     text = "f " + " ".join(f"v{i}" for i in range(30)) + "\r"
     out = format_text(text, FormatOptions(width=40))
-    assert "\n" not in out and "\\\r" in out
-    assert parse(out).nodes[0].words == parse(text).nodes[0].words
+    assert out == text
+    assert mgflib_reading(out) == mgflib_reading(text)
 
 
 def test_byte_order_mark_is_kept() -> None:
