@@ -50,10 +50,11 @@ class Site:
     def __init__(self, space: str, name: str, path: str, node: Node, word: int, seq: int) -> None:
         self.space, self.name, self.path, self.node, self.word = space, name, path, node, word
         self.seq = seq
-        #: References that read this definition: (path, node, word index).
-        self.refs: list[tuple[str, Node, int]] = []
+        #: References that read this definition, as `NameIndex.ref` codes (plain integers:
+        #: the cyclic collector never scans them, which matters with 10^5 of them).
+        self.refs: list[int] = []
         #: Further `o name` lines of the same object (an object may be opened many times).
-        self.also: list[tuple[str, Node, int]] = []
+        self.also: list[int] | None = None
 
     @property
     def span(self) -> tuple[int, int]:
@@ -81,11 +82,19 @@ class Occurrence:
         return self.node.words[self.word]
 
 
+#: Bits of a word index in a reference code (an entity line has fewer than 65536 words).
+_WORD_BITS = 16
+_WORD_MASK = (1 << _WORD_BITS) - 1
+
+
 class NameIndex:
     def __init__(self) -> None:
         self.sites: list[Site] = []
-        #: path -> node start -> [(word index, site index, is_def)].
-        self.occ: dict[str, dict[int, list[tuple[int, int, bool]]]] = {}
+        #: Entity nodes that hold a name, and the file of each (reference codes index them).
+        self.nodes: list[Node] = []
+        self.node_paths: list[str] = []
+        #: path -> node start -> occurrence code(s): `(site << 17) | (word << 1) | is_def`.
+        self.occ: dict[str, dict[int, int | list[int]]] = {}
         #: path -> (entity start offsets, their sequence numbers), in walk order.
         self.seqs: dict[str, tuple[list[int], list[int]]] = {}
         #: space -> site indices in sequence order.
@@ -93,10 +102,20 @@ class NameIndex:
 
     # ---------------------------------------------------------------- queries
     def at(self, path: str, node: Node, word: int) -> Occurrence | None:
-        for w, si, is_def in self.occ.get(path, {}).get(node.start, ()):
-            if w == word:
-                return Occurrence(self.sites[si], path, node, word, is_def)
+        hit = self.occ.get(path, {}).get(node.start)
+        for code in (hit,) if isinstance(hit, int) else hit or ():
+            if (code >> 1) & _WORD_MASK == word:
+                site = self.sites[code >> (_WORD_BITS + 1)]
+                return Occurrence(site, path, node, word, bool(code & 1))
         return None
+
+    def ref(self, code: int) -> tuple[str, Node, int]:
+        """(path, node, word index) of a reference code."""
+        i = code >> _WORD_BITS
+        return self.node_paths[i], self.nodes[i], code & _WORD_MASK
+
+    def refs_of(self, site: Site) -> list[tuple[str, Node, int]]:
+        return [self.ref(c) for c in site.refs]
 
     def seq_at(self, path: str, offset: int) -> int | None:
         """The sequence number of the point just before `offset` in `path` (None: not walked)."""
@@ -135,8 +154,8 @@ class NameIndex:
     def occurrences(self, site: Site) -> list[tuple[str, Node, int, bool]]:
         """The definition and every use of it: (path, node, word, is_def)."""
         out = [(site.path, site.node, site.word, True)]
-        out.extend((p, n, w, True) for p, n, w in site.also)
-        out.extend((p, n, w, False) for p, n, w in site.refs)
+        out.extend((*self.ref(c), True) for c in site.also or ())
+        out.extend((*self.ref(c), False) for c in site.refs)
         return out
 
     def sites_named(self, space: str, name: str) -> list[Site]:
@@ -147,48 +166,79 @@ class _Walker:
     def __init__(self, parses: dict[str, ParseResult]) -> None:
         self.parses = parses
         self.ix = NameIndex()
-        self.state: dict[tuple[str, str], int] = {}
-        #: The occurrences of the file being walked (node start -> entries).
-        self.occ: dict[int, list[tuple[int, int, bool]]] = {}
-        self.log: list[tuple[tuple[str, str], int]] = []
-        self.deltas: dict[str, dict[tuple[str, str], int]] = {}
+        #: space -> name -> the site in force.
+        self.state: dict[str, dict[str, int]] = {}
+        #: The occurrences of the file being walked (node start -> codes).
+        self.occ: dict[int, int | list[int]] = {}
+        #: Every definition made, in order (site indices): a file's share is its delta.
+        self.log: list[int] = []
+        self.deltas: dict[str, list[int]] = {}
         self.stack: list[str] = []
         self.seq = 0
         self.focus = "curve"
         self.visits = 0
         self.walked: set[str] = set()
+        self._node: Node | None = None
+        self._node_id = 0
 
     # ------------------------------------------------------------------ recording
+    def node_id(self, path: str, node: Node) -> int:
+        if node is not self._node:
+            ix = self.ix
+            self._node, self._node_id = node, len(ix.nodes)
+            ix.nodes.append(node)
+            ix.node_paths.append(path)
+        return self._node_id
+
     def define(self, space: str, path: str, node: Node, word: int) -> None:
         name = node.words[word]
         ix = self.ix
-        key = (space, name)
+        table = self.state.get(space)
+        if table is None:
+            table = self.state[space] = {}
         if space == OBJECT:
-            prev = self.state.get(key)
+            prev = table.get(name)
             if prev is not None:  # objects are opened again, never redefined
-                ix.sites[prev].also.append((path, node, word))
-                self._occ(node, word, prev, True)
+                site = ix.sites[prev]
+                if site.also is None:
+                    site.also = []
+                site.also.append((self.node_id(path, node) << _WORD_BITS) | word)
+                self._occ(node, word, prev, 1)
                 return
         si = len(ix.sites)
         ix.sites.append(Site(space, name, path, node, word, self.seq))
-        ix.by_space.setdefault(space, []).append(si)
-        self._occ(node, word, si, True)
-        self.state[key] = si
-        self.log.append((key, si))
+        order = ix.by_space.get(space)
+        if order is None:
+            order = ix.by_space[space] = []
+        order.append(si)
+        self._occ(node, word, si, 1)
+        table[name] = si
+        self.log.append(si)
 
     def ref(self, space: str, path: str, node: Node, word: int) -> None:
-        si = self.state.get((space, node.words[word]))
+        table = self.state.get(space)
+        si = table.get(node.words[word]) if table is not None else None
         if si is None:
             return
-        self.ix.sites[si].refs.append((path, node, word))
-        self._occ(node, word, si, False)
+        self.ix.sites[si].refs.append((self.node_id(path, node) << _WORD_BITS) | word)
+        self._occ(node, word, si, 0)
 
-    def _occ(self, node: Node, word: int, si: int, is_def: bool) -> None:
+    def _occ(self, node: Node, word: int, si: int, is_def: int) -> None:
+        code = (((si << _WORD_BITS) | word) << 1) | is_def
         hit = self.occ.get(node.start)
         if hit is None:
-            self.occ[node.start] = [(word, si, is_def)]
+            self.occ[node.start] = code
+        elif isinstance(hit, int):
+            self.occ[node.start] = [hit, code]
         else:
-            hit.append((word, si, is_def))
+            hit.append(code)
+
+    def apply(self, delta: list[int]) -> None:
+        sites, state = self.ix.sites, self.state
+        for si in delta:
+            s = sites[si]
+            state.setdefault(s.space, {})[s.name] = si
+        self.log.extend(delta)
 
     # ------------------------------------------------------------------ walking
     def walk(self, path: str) -> None:
@@ -198,8 +248,7 @@ class _Walker:
         self.visits += 1
         delta = self.deltas.get(path)
         if delta is not None:  # included again: its definitions take effect again
-            self.state.update(delta)
-            self.log.extend(delta.items())
+            self.apply(delta)
             return
         if self.visits > MAX_VISITS:
             return
@@ -210,7 +259,8 @@ class _Walker:
         self.occ = self.ix.occ.setdefault(path, {})
         starts, seqs = self.ix.seqs.setdefault(path, ([], []))
         entity, error = Kind.ENTITY, Kind.ERROR
-        silent = _SILENT
+        silent, special, plans = _SILENT, _SPECIAL, _PLANS
+        state, sites, occ = self.state, self.ix.sites, self.occ
         for node in parse.nodes:
             kind = node.kind
             if kind is entity:
@@ -220,17 +270,35 @@ class _Walker:
                 starts.append(node.start)
                 seqs.append(self.seq)
                 self.seq += 1
-                if len(words) == 3 and words[2] == "=" and words[0] in SPACES:
-                    if words[0] in ("curve", "pcurve"):
-                        self.focus = words[0]  # which points `cvs` names
-                    self.define(SPACES[words[0]], path, node, 1)  # `v name =`: the common case
-                else:
+                kw = words[0]
+                n = len(words)
+                if n == 3 and words[2] == "=" and kw in SPACES:
+                    if kw in ("curve", "pcurve"):
+                        self.focus = kw  # which points `cvs` names
+                    self.define(SPACES[kw], path, node, 1)  # `v name =`: the common case
+                elif kw in special:
                     self.entity(path, node)
+                else:  # faces and other geometry: references only, inlined (most lines)
+                    plan = plans.get((kw, n))
+                    if plan is None:
+                        plan = _plan(kw, n)
+                    codes = []
+                    nid = 0
+                    for i, sp in plan:
+                        table = state.get(sp)
+                        si = table.get(words[i]) if table is not None else None
+                        if si is not None:
+                            if not codes:
+                                nid = self.node_id(path, node)
+                            sites[si].refs.append((nid << _WORD_BITS) | i)
+                            codes.append(((si << _WORD_BITS) | i) << 1)
+                    if codes:
+                        occ[node.start] = codes[0] if len(codes) == 1 else codes
             elif kind is error:
                 self.recover(path, node)
         self.stack.pop()
         self.occ = outer_occ
-        self.deltas[path] = dict(self.log[first_log:])
+        self.deltas[path] = self.log[first_log:]
 
     def recover(self, path: str, node: Node) -> None:
         """A broken `v name = ...` still defines `name`, as in the checker."""
@@ -301,6 +369,8 @@ class _Walker:
 
 
 _PLANS: dict[tuple[str, int], tuple[tuple[int, str], ...]] = {}
+#: Keywords with their own handling in `_Walker.entity` (the rest only reference names).
+_SPECIAL = frozenset({*SPACES, "i", "o", "cvs", "channel"})
 #: Keywords whose lines never name anything (fields like `p`, `rd`, `cxy`).
 _SILENT = frozenset(
     kw

@@ -53,7 +53,7 @@ def check_name(ix: names.NameIndex, site: names.Site, new: str) -> None:
         return
     if site.space == names.OBJECT:
         raise RenameError(f"an object `{new}` already exists: the two would merge")
-    ref_seqs = [_seq(ix, p, n.start) for p, n, _ in site.refs]
+    ref_seqs = [_seq(ix, p, n.start) for p, n, _ in ix.refs_of(site)]
     last_use = max(ref_seqs, default=site.seq)
     for o in others:
         if site.seq < o.seq < last_use and any(o.seq < r for r in ref_seqs):
@@ -62,7 +62,7 @@ def check_name(ix: names.NameIndex, site: names.Site, new: str) -> None:
                 f"{o.path.rsplit('/', 1)[-1]}, before a use of `{site.name}`: that use would "
                 "read the other definition"
             )
-        for p, n, _ in o.refs:
+        for p, n, _ in ix.refs_of(o):
             if o.seq < site.seq < _seq(ix, p, n.start):
                 raise RenameError(
                     f"a use of `{new}` at line {n.line + 1} of {p.rsplit('/', 1)[-1]} would "

@@ -77,6 +77,10 @@ def document_symbols(analysis: Analysis, path: str) -> list[types.DocumentSymbol
         kw = words[0]
         if kw == "p" or kw == "n":
             continue
+        if kw == "v":  # counted, not listed (the most common line after `p`)
+            if stack and len(words) >= 3:
+                stack[-1].vertices += 1
+            continue
         if kw in geometry:
             if stack:
                 stack[-1].geometry += 1

@@ -10,6 +10,7 @@ word never spans lines), converted to the negotiated encoding only on non-ASCII 
 from __future__ import annotations
 
 import hashlib
+from array import array
 from collections import OrderedDict
 
 from lsprotocol import types
@@ -33,30 +34,39 @@ _SPACE_TYPE = {"vertex": _T["variable"], "object": _T["namespace"], "cv": _T["va
 _PREVIOUS: OrderedDict[str, tuple[str, list[int]]] = OrderedDict()
 
 
-def _word_types(node: Node) -> list[tuple[int, int, int]]:
-    """(word index, token type, modifiers) for every word of an entity line."""
+_TYPES_CACHE: dict[tuple[str, ...], tuple[tuple[int, int, int], ...]] = {}
+
+
+def _word_types(node: Node) -> tuple[tuple[int, int, int], ...]:
+    """(word index, token type, modifiers) for every word of an entity line.
+
+    The grammar's roles say what each word is (a NUMBER, a VREF, a NAME, `=`, a flag), so the
+    answer depends on the keyword and the roles only, and is cached per such shape (a scene has
+    few: `p` with three numbers, `f` with four vertex names, ...)."""
+    roles = node.roles
+    key = (node.words[0], *roles[1:]) if roles else node.words[:1]
+    hit = _TYPES_CACHE.get(key)
+    if hit is not None:
+        return hit
     words = node.words
     kw = words[0]
     entity = ENTITIES.get(kw)
     out = [(0, _T["keyword"], 0)]
-    if entity is None:
-        return out
     n = len(words)
-    roles = node.roles
-    pw = path_word(node)
-    defines = entity.context is not None and n >= 3 and words[2] == "="
-    for i in range(1, n):
-        w = words[i]
+    pw = path_word(node) if entity is not None else None
+    defines = entity is not None and entity.context is not None and n >= 3 and words[2] == "="
+    for i in range(1, n if entity is not None else 1):
         role = roles[i] if i < len(roles) else ""
         if i == pw:
             out.append((i, _T["string"], 0))
-        elif w == "=":
+        elif role == "=":
             out.append((i, _T["operator"], 0))
-        elif role == "NUMBER" or (w[0] in "0123456789.+" or (w[0] == "-" and w[1:2].isdigit())):
+        elif role in ("NUMBER", "INT"):
             out.append((i, _T["number"], 0))
-        elif w[0] == "-":
+        elif role.startswith("-"):
             out.append((i, _T["parameter"], 0))  # a transform flag (`-t`, `-a`, `-m`)
         else:
+            assert entity is not None
             if entity.context is not None and i == 1:
                 space, mods = entity.context, (_DECL if defines else 0)
             elif kw == "o":
@@ -68,7 +78,41 @@ def _word_types(node: Node) -> list[tuple[int, int, int]]:
                 out.append((i, _SPACE_TYPE.get(space, _T["type"]), mods))
             else:
                 out.append((i, _T["enumMember"], 0))  # an enum value (`type Isotropic`)
-    return out
+    result = tuple(out)
+    if len(_TYPES_CACHE) < 4096 and roles:
+        _TYPES_CACHE[key] = result
+    return result
+
+
+#: Token data of one ASCII line by its text: (first column, the first token's length, type
+#: and modifiers, the other tokens as relative data, the last token's column). A scene repeats
+#: few line shapes and keeps its line texts, so most lines are found here.
+_LINE_CACHE: dict[str, tuple[int, tuple[int, int, int], list[int], int]] = {}
+_LINE_CACHE_MAX = 250_000
+
+
+def _line_tokens(
+    node: Node, types_: tuple[tuple[int, int, int], ...]
+) -> tuple[int, tuple[int, int, int], list[int], int] | None:
+    text, words = node.text, node.words
+    if not text.isascii():
+        return None  # columns in the negotiated units: the general path
+    at, cols = 0, []
+    for w in range(len(words)):
+        at = text.find(words[w], at)
+        cols.append(at)
+        at += len(words[w])
+    (w0, t0, m0), rest = types_[0], types_[1:]
+    tail: list[int] = []
+    prev = cols[w0]
+    for w, t, m in rest:
+        tail += (0, cols[w] - prev, len(words[w]), t, m)
+        prev = cols[w]
+    hit = (cols[w0], (len(words[w0]), t0, m0), tail, prev)
+    if len(_LINE_CACHE) >= _LINE_CACHE_MAX:
+        _LINE_CACHE.clear()
+    _LINE_CACHE[text] = hit
+    return hit
 
 
 def _encode(analysis: Analysis, path: str, parse: ParseResult, first: int, last: int) -> list[int]:
@@ -112,19 +156,31 @@ def _encode(analysis: Analysis, path: str, parse: ParseResult, first: int, last:
                 if e > s:
                     emit(line, s, e, _T["comment"], 0)
         elif kind is Kind.ENTITY or kind is Kind.ERROR:
+            line = node.line
+            if (kind is Kind.ENTITY and node.nlines == 1 and node.start == starts[line]
+                    and not (shift and line == 0)):  # fmt: skip
+                hit = _LINE_CACHE.get(node.text)
+                if hit is None:
+                    hit = _line_tokens(node, _word_types(node))
+                if hit is not None:
+                    col0, head, tail, last_col = hit
+                    if line == prev_line:
+                        data += (0, col0 - prev_col, *head)
+                    else:
+                        data += (line - prev_line, col0, *head)
+                    data += tail
+                    prev_line, prev_col = line, last_col
+                    continue
+            types_ = _word_types(node) if kind is Kind.ENTITY else ((0, _T["keyword"], 0),)
             spans = node.word_spans()
-            if node.nlines == 1:
-                for w, ttype, mods in _word_types(node) if kind is Kind.ENTITY else [(0, 0, 0)]:
-                    emit(node.line, spans[w].start, spans[w].end, ttype, mods)
-            else:
-                for w, ttype, mods in _word_types(node) if kind is Kind.ENTITY else [(0, 0, 0)]:
-                    line, _ = parse.position(spans[w].start)
-                    emit(line, spans[w].start, spans[w].end, ttype, mods)
+            for w, ttype, mods in types_:
+                line, _ = parse.position(spans[w].start)
+                emit(line, spans[w].start, spans[w].end, ttype, mods)
     return data
 
 
 def _result_id(data: list[int]) -> str:
-    return hashlib.blake2b(repr(data).encode(), digest_size=8).hexdigest()
+    return hashlib.blake2b(array("I", data).tobytes(), digest_size=8).hexdigest()
 
 
 def full(analysis: Analysis, path: str, uri: str) -> types.SemanticTokens | None:

@@ -24,7 +24,10 @@ def index_of(tmp_path: Path, files: dict[str, str], roots: list[str]) -> names.N
 
 def uses(ix: names.NameIndex, space: str, name: str) -> list[list[tuple[str, int]]]:
     """For each definition of `name`: (file, line) of its uses."""
-    return [[(Path(p).name, n.line + 1) for p, n, _ in s.refs] for s in ix.sites_named(space, name)]
+    return [
+        [(Path(p).name, n.line + 1) for p, n, _ in ix.refs_of(s)]
+        for s in ix.sites_named(space, name)
+    ]
 
 
 def test_a_library_included_twice_takes_effect_again(tmp_path: Path) -> None:
