@@ -23,9 +23,9 @@ import numpy as np
 
 from mgfe_lsp.entities import ENTITIES
 from mgfe_lsp.semantics.checker import Checker, CheckResult, Event, check_files
-from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.semantics.scene import MaterialState, MediumState, Vertex
 from mgfe_lsp.syntax.parser import parse
+from mgfe_lsp.workspace.loader import Loader, norm
 
 __all__ = ["Entity", "Reader", "check_files", "parse"]
 

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import gc
 import os
+import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
+from functools import cache
 from pathlib import Path
 
 
@@ -82,3 +84,25 @@ def looks_binary(head: bytes) -> bool:
         text = text[:-3]
     bad = sum(1 for c in text if (c < " " and c not in "\t\n\r\f\v") or "\udc80" <= c <= "\udcff")
     return bad > 8 and bad * 10 > len(text)
+
+
+@cache
+def package_version() -> str:
+    # importlib.metadata parses METADATA with the email package (~10 ms of imports, a twentieth
+    # of a warm run); a wheel's `NAME-VERSION.dist-info` directory already names the version.
+    for entry in sys.path:
+        try:
+            names = os.listdir(entry or ".")
+        except OSError:
+            continue
+        for name in names:
+            if name.startswith("mgfe-") and name.endswith(".dist-info"):
+                found = name[len("mgfe-") : -len(".dist-info")]
+                if found and "-" not in found:  # `-` only separates name and version
+                    return found
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mgfe")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0+unknown"

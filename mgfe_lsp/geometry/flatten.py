@@ -29,9 +29,10 @@ from pathlib import PurePosixPath
 
 from mgfe_lsp.entities import ENTITIES
 from mgfe_lsp.semantics.checker import CheckResult, check_files
-from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.semantics.scene import Primitive
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
+from mgfe_lsp.workspace.includes import resolve
+from mgfe_lsp.workspace.loader import Loader, norm
 
 #: Outward faces of the box between lo and hi: corner index bits are (x, y, z), 1 = hi.
 #: Each quad is counter-clockwise seen from outside (right-hand normal outward).
@@ -134,7 +135,7 @@ class _Writer:
 
     def include(self, parse: ParseResult, node: Node, stack: tuple[str, ...]) -> None:
         words = node.words
-        target = norm(os.path.join(os.path.dirname(parse.path), words[1].replace("\\", "/")))
+        target = resolve(parse.path, words[1])
         if target in stack or target not in self.result.parses:
             self.warnings.append(f"{parse.path}: include `{words[1]}` not expanded")
             return

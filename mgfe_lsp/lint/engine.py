@@ -23,15 +23,15 @@ from typing import TYPE_CHECKING, Any
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.lint.config import Resolver, Settings
-from mgfe_lsp.util import norm
 from mgfe_lsp.workspace import files
+from mgfe_lsp.workspace.includes import is_absolute, resolve
 
 if TYPE_CHECKING:
     from types import ModuleType
 
     from mgfe_lsp.semantics.checker import CheckResult
-    from mgfe_lsp.semantics.loader import Loader
     from mgfe_lsp.syntax.tree import ParseResult
+    from mgfe_lsp.workspace.loader import Loader
 
 #: Source lines kept per finding for its code frame (longer ranges are elided).
 FRAME_LINES = 4
@@ -139,7 +139,7 @@ def check_files(inputs: list[str], **kw: Any) -> CheckResult:
 @cache
 def _lint_loader_class() -> type[Loader]:
     """LintLoader, defined on first use: its base class imports the parser."""
-    from mgfe_lsp.semantics.loader import Loader
+    from mgfe_lsp.workspace.loader import Loader
 
     class LintLoader(Loader):
         """A Loader that applies each file's configured dialect and records every file it
@@ -253,11 +253,10 @@ def _include_chains(result: CheckResult) -> dict[str, tuple[tuple[str, int], ...
         parse = result.parses.get(path)
         if parse is None:
             continue
-        base = os.path.dirname(path)
         for node in parse.entities():
-            if node.words[0] != "i" or len(node.words) < 2 or node.words[1].startswith("/"):
+            if node.words[0] != "i" or len(node.words) < 2 or is_absolute(node.words[1]):
                 continue
-            target = norm(os.path.join(base, node.words[1].replace("\\", "/")))
+            target = resolve(path, node.words[1])
             if target not in chains and target in result.parses:
                 chains[target] = chains[path] + ((path, node.start),)
                 queue.append(target)

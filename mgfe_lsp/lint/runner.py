@@ -10,11 +10,9 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from functools import cache
 from pathlib import Path, PurePosixPath
 
 from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Overrides, Resolver, glob_match
@@ -25,36 +23,11 @@ from mgfe_lsp.lint.engine import (
     lint_component,
     refused_stamp,
 )
-from mgfe_lsp.util import looks_binary, norm, sniff_mascot
+from mgfe_lsp.util import looks_binary, norm, package_version, sniff_mascot
 from mgfe_lsp.workspace import files as safe_files
-from mgfe_lsp.workspace.files import Scope
+from mgfe_lsp.workspace.includes import components
 
 SUFFIXES = (".mgf", ".mgfe")
-#: `i file` at the start of a logical line; continuations are joined before matching.
-_INCLUDE = re.compile(r"^[ \t\f\v]*i[ \t\f\v]+([^ \t\f\v\r\n]+)", re.M)
-_CONTINUATION = re.compile(r"\\(?:\r\n|\r|\n)")
-
-
-@cache
-def package_version() -> str:
-    # importlib.metadata parses METADATA with the email package (~10 ms of imports, a twentieth
-    # of a warm run); a wheel's `NAME-VERSION.dist-info` directory already names the version.
-    for entry in sys.path:
-        try:
-            names = os.listdir(entry or ".")
-        except OSError:
-            continue
-        for name in names:
-            if name.startswith("mgfe-") and name.endswith(".dist-info"):
-                found = name[len("mgfe-") : -len(".dist-info")]
-                if found and "-" not in found:  # `-` only separates name and version
-                    return found
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("mgfe")
-    except PackageNotFoundError:  # pragma: no cover - running from a source tree
-        return "0+unknown"
 
 
 def code_fingerprint() -> str:
@@ -186,61 +159,6 @@ def _walk(root: str, resolver: Resolver) -> Iterable[str]:
             path = f"{base}/{name}"
             if _included(path, resolver) and not _excluded(path, resolver):
                 yield path
-
-
-# ------------------------------------------------------------------ components
-def include_refs(path: str, text: str) -> list[str]:
-    base = os.path.dirname(path)
-    joined = _CONTINUATION.sub(" ", text) if "\\" in text else text
-    return [norm(os.path.join(base, m.group(1).replace("\\", "/"))) for m in
-            _INCLUDE.finditer(joined) if not m.group(1).startswith("/")]  # fmt: skip
-
-
-def _read(path: str, overlays: dict[str, str]) -> str | None:
-    if path in overlays:
-        return overlays[path]
-    data = safe_files.read_bytes(path)  # regular files only, size-capped
-    return safe_files.decode(data) if isinstance(data, bytes) else None
-
-
-def components(
-    inputs: list[str], overlays: dict[str, str], scope_for: Callable[[str], Scope] | None = None
-) -> list[list[str]]:
-    """Group the inputs so that files linked by includes (through any file) stay together.
-
-    Includes are followed only where the checker may follow them: inside the workspace scope
-    of the input that reaches them.
-    """
-    if len(inputs) <= 1:  # nothing to group: skip reading and scanning the file once more
-        return [list(inputs)] if inputs else []
-    scope_for = scope_for or safe_files.Scopes()
-    parent: dict[str, str] = {}
-
-    def find(x: str) -> str:
-        while parent.setdefault(x, x) != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    seen: set[str] = set()
-    queue = [(f, scope_for(f)) for f in inputs]
-    while queue:
-        f, scope = queue.pop()
-        if f in seen:
-            continue
-        seen.add(f)
-        find(f)
-        text = _read(f, overlays)
-        if text is None:
-            continue
-        for t in include_refs(f, text):
-            parent[find(t)] = find(f)
-            if t not in seen and (t in overlays or safe_files.refusal(t, scope) is None):
-                queue.append((t, scope))
-    groups: dict[str, list[str]] = {}
-    for f in inputs:
-        groups.setdefault(find(f), []).append(f)
-    return sorted((sorted(g) for g in groups.values()), key=lambda g: g[0])
 
 
 # ------------------------------------------------------------------ cache

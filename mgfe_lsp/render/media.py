@@ -162,7 +162,7 @@ def volumes(scene: RenderScene) -> list[Volume]:
     if cached is not None:
         return cached  # type: ignore[return-value]
     from mgfe_lsp.semantics.gridfile import Grid, parse_grid
-    from mgfe_lsp.semantics.loader import Loader
+    from mgfe_lsp.workspace.loader import Loader
 
     loader = Loader()
 

@@ -154,7 +154,7 @@ def _for_mgf2rad(text: str, cwd: str, tmp: str) -> str:
 def flattened(path: str, text: str | None = None) -> str:
     from mgfe_lsp.geometry.flatten import flatten
     from mgfe_lsp.semantics.checker import check_files
-    from mgfe_lsp.semantics.loader import Loader, norm
+    from mgfe_lsp.workspace.loader import Loader, norm
 
     loader = Loader()
     if text is not None:

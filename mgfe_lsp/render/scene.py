@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,9 +24,10 @@ from mgfe_lsp.geometry.tolerance import Tolerance
 from mgfe_lsp.render.camera import Camera
 from mgfe_lsp.render.rgb import xy_to_rgb
 from mgfe_lsp.semantics.checker import Checker, Event
-from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.semantics.scene import MaterialState, MediumState, Primitive
 from mgfe_lsp.semantics.transforms import parse_xform
+from mgfe_lsp.workspace.includes import resolve
+from mgfe_lsp.workspace.loader import Loader, norm
 
 #: Radiance's luminous efficacy of its RGB white (lm/W): mgf2rad writes ed / (pi * 179).
 EFFICACY = 179.0
@@ -162,7 +162,7 @@ def load_scene(text: str | None, path: str | None, *, loader: Loader | None = No
         words = e.node.words
         ch = e.checker
         if e.keyword == "ies" and len(words) > 1:
-            target = norm(os.path.join(os.path.dirname(e.path), words[1].replace("\\", "/")))
+            target = resolve(e.path, words[1])
             mult = 1.0
             first = 2
             if len(words) > 3 and words[2] == "-m":

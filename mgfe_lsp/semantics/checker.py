@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import itertools
 import os
-import re
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import PurePosixPath
@@ -37,13 +36,14 @@ from mgfe_lsp.semantics.contexts import (
     VertexVal,
     World,
 )
-from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.semantics.scene import Primitive, Vertex
 from mgfe_lsp.semantics.transforms import ARRAY_EXPLOSION, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
 from mgfe_lsp.workspace import files
 from mgfe_lsp.workspace.files import Scope
+from mgfe_lsp.workspace.includes import include_targets, is_absolute, resolve
+from mgfe_lsp.workspace.loader import Loader, norm
 
 MAX_INCLUDE_DEPTH = 32
 #: Included files read per root file; a dense include graph has exponentially many paths.
@@ -638,15 +638,14 @@ class Checker:
         reported and never read (None); a directory is returned for the caller to report.
         """
         word = node.words[index]
-        if word.startswith("/") or re.match(r"[A-Za-z]:[\\/]", word):
+        if is_absolute(word):
             self.at_word(node, index, R.ABSOLUTE_PATH, f"absolute path `{word}`: MGF paths must be "
                          "relative to the including file")  # fmt: skip
             return None
         problem = _portability(word)
         if problem:
             self.at_word(node, index, R.PATH_PORTABILITY, f"`{word}`: {problem}")
-        base = os.path.dirname(self.path)
-        target = norm(os.path.join(base, word.replace("\\", "/")))
+        target = resolve(self.path, word)
         why = self.loader.refusal(target, self.scope, word)
         if why is None or why.kind == files.DIRECTORY:
             return target
@@ -760,16 +759,6 @@ def _portability(word: str) -> str:
 
 
 # ------------------------------------------------------------------ workspace entry points
-
-
-def include_targets(parse: ParseResult) -> list[str]:
-    """Files an `i` line of this file names (resolved, existing or not)."""
-    base = os.path.dirname(parse.path)
-    out = []
-    for n in parse.entities():
-        if n.words[0] == "i" and not n.words[1].startswith("/"):
-            out.append(norm(os.path.join(base, n.words[1].replace("\\", "/"))))
-    return out
 
 
 def check_files(

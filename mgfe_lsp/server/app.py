@@ -23,10 +23,10 @@ from lsprotocol import types
 from pygls.lsp.server import LanguageServer
 
 from mgfe_lsp.fmt.config import ConfigCache
-from mgfe_lsp.lint.runner import package_version
 from mgfe_lsp.server import diagnostics as diag
 from mgfe_lsp.server import features, formatting, symbols
 from mgfe_lsp.server.documents import Analysis, Document, DocumentStore, uri_to_path
+from mgfe_lsp.util import package_version
 from mgfe_lsp.workspace.config import CONFIG_NAMES
 
 log = logging.getLogger("mgfe_lsp.server")

@@ -20,16 +20,16 @@ from lsprotocol import types
 from pygls.uris import from_fs_path, to_fs_path
 
 from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Resolver
-from mgfe_lsp.lint.runner import components, include_refs
 from mgfe_lsp.semantics.checker import CheckResult, check_files
 from mgfe_lsp.semantics.contexts import Definition
-from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.server.findings import Kept, lint_view
 from mgfe_lsp.server.positions import UTF16, LineIndex, apply_change
 from mgfe_lsp.syntax.parser import Parser
 from mgfe_lsp.syntax.tree import ParseResult
 from mgfe_lsp.workspace import files as safe_files
 from mgfe_lsp.workspace.config import ConfigError
+from mgfe_lsp.workspace.includes import components, include_refs
+from mgfe_lsp.workspace.loader import Loader, norm
 
 log = logging.getLogger(__name__)
 

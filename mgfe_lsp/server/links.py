@@ -10,7 +10,7 @@ from lsprotocol import types
 
 from mgfe_lsp.server.documents import Analysis, path_to_uri
 from mgfe_lsp.syntax.tree import Node
-from mgfe_lsp.util import norm
+from mgfe_lsp.workspace.includes import resolve
 
 _PATH_WORD = {"i": 1, "ies": 1, "ktgridfile": 1, "albedogridfile": 1}
 
@@ -33,7 +33,7 @@ def path_word(node: Node) -> int | None:
 def target(analysis: Analysis, path: str, word: str) -> str | None:
     if word.startswith("/") or (len(word) > 1 and word[1] == ":"):
         return None  # absolute paths are an error in MGF (MG402); no link
-    t = norm(os.path.join(os.path.dirname(path), word.replace("\\", "/")))
+    t = resolve(path, word)
     return t if t in analysis.texts or os.path.isfile(t) else None
 
 

@@ -19,7 +19,6 @@ roles and spans through the public syntax API. It is built per check result and 
 from __future__ import annotations
 
 import bisect
-import os
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -30,7 +29,8 @@ from mgfe_lsp.semantics.checker import SPACES, CheckResult
 from mgfe_lsp.server import query
 from mgfe_lsp.server.query import arg_slot, slot_space
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
-from mgfe_lsp.util import gc_paused, norm
+from mgfe_lsp.util import gc_paused
+from mgfe_lsp.workspace.includes import resolve
 
 if TYPE_CHECKING:
     from mgfe_lsp.server.documents import Analysis
@@ -316,7 +316,7 @@ class _Walker:
             return
         if kw == "i":
             if n >= 2 and not words[1].startswith("/"):
-                target = norm(os.path.join(os.path.dirname(path), words[1].replace("\\", "/")))
+                target = resolve(path, words[1])
                 self.walk(target)
             return
         if kw == "o":

@@ -23,8 +23,8 @@ sys.path[:0] = [str(HERE.parents[1]), str(HERE)]
 from synth import synthetic_scene, timed  # noqa: E402
 
 from mgfe_lsp.semantics.checker import check_text  # noqa: E402
-from mgfe_lsp.semantics.loader import Loader, norm  # noqa: E402
 from mgfe_lsp.syntax.parser import Parser  # noqa: E402
+from mgfe_lsp.workspace.loader import Loader, norm  # noqa: E402
 
 PATH = "scene.mgf"
 

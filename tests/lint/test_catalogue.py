@@ -10,7 +10,7 @@ from mgfe_lsp.lint import catalogue
 from mgfe_lsp.lint.catalogue import load_rules, render
 from mgfe_lsp.lint.config import Resolver
 from mgfe_lsp.lint.engine import lint_component
-from mgfe_lsp.semantics.loader import norm
+from mgfe_lsp.workspace.loader import norm
 
 RULES = load_rules()
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from lintkit import TRIANGLE
 
-from mgfe_lsp.lint.runner import components, include_refs
+from mgfe_lsp.workspace.includes import components, include_refs
 
 BAD = "f a b zz\n"
 

@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 
 from mgfe_lsp.semantics.checker import check_files, check_text
-from mgfe_lsp.semantics.loader import Loader
 from mgfe_lsp.workspace import files
+from mgfe_lsp.workspace.loader import Loader
 
 REPO = Path(__file__).resolve().parents[2]
 FORMATS = ["full", "concise", "github", "json", "sarif"]

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from mgfe_lsp.semantics.checker import Checker, Event
 from mgfe_lsp.semantics.contexts import Contexts, FrozenTable, Snapshot, Table
-from mgfe_lsp.semantics.loader import Loader
+from mgfe_lsp.workspace.loader import Loader
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus"
 

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mgfe_lsp.semantics.checker import check_files, check_text
-from mgfe_lsp.semantics.loader import norm
+from mgfe_lsp.workspace.loader import norm
 
 _LINES = [
     "v a =", "v b = a", "v c = zz", "v a = a", "p 0 0 0", "p 1 0 0", "n 0 0 1", "n 0 0 0",

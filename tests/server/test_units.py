@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 from lsprotocol import types
 
-from mgfe_lsp.semantics.loader import norm
 from mgfe_lsp.server import completion, hover, symbols
 from mgfe_lsp.server.documents import DocumentStore, IncluderIndex
 from mgfe_lsp.server.positions import UTF8, UTF16, UTF32, LineIndex, apply_change
+from mgfe_lsp.workspace.loader import norm
 
 EMOJI = "\U0001f600"
 TRI = "v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 0 1 0\n"
