@@ -56,7 +56,12 @@ def _parser() -> argparse.ArgumentParser:
         default=1,
         help=f"1..{MAX_QUALITY}: samples per pixel side and light samples",
     )
-    p.add_argument("--method", choices=("raster", "embree", "analytic"), default="raster")
+    p.add_argument(
+        "--method",
+        choices=("auto", "raster", "embree", "analytic"),
+        default="auto",
+        help="visibility: auto = embree when embreex is installed, else raster",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     return p
 

@@ -41,7 +41,7 @@ class Options:
     quality: int = 1  # supersampling per side, light samples and shadow resolution
     camera: str | None = None
     time: float | None = None
-    method: str = "raster"  # raster | embree | analytic
+    method: str = "auto"  # auto (embree when installed, else raster) | raster | embree | analytic
     cancel: Callable[[], bool] | None = None
     deadline: float | None = None  # perf_counter() value after which the render stops
     media: bool = True
@@ -61,8 +61,13 @@ class Options:
             raise RenderError(f"tolerance {t!r} px must be within 0.01..100")
         if self.time is not None and not math.isfinite(self.time):
             raise RenderError(f"time {self.time!r} must be a finite number")
-        if self.method not in ("raster", "embree", "analytic"):
+        if self.method not in ("auto", "raster", "embree", "analytic"):
             raise RenderError(f"unknown method {self.method!r}")
+        if self.method == "embree":
+            from mgfe_lsp.render.embree import available
+
+            if not available():
+                raise RenderError("method embree needs embreex (pip install 'mgfe[embree]')")
 
 
 @dataclass
@@ -195,7 +200,7 @@ def render_frame(
     transmit = np.array([m.transmits for m in scene.materials], dtype=bool)
     img = np.zeros((w * h, 3))
     img[hits.pixel] = radiance
-    if np.any(transmit[hits.material]) and opts.method == "raster":
+    if np.any(transmit[hits.material]) and resolved_method(opts.method) != "analytic":
         # One layer of see-through: render what lies behind the transmitting surfaces.
         behind = raster_hits(scene, mesh, cam, exclude=transmit[mesh.material], cancel=opts.cancel)
         back = np.zeros((w * h, 3))
@@ -231,14 +236,23 @@ def render_frame(
     return Frame(img, surface, cam, exposure, stats)
 
 
+def resolved_method(method: str) -> str:
+    if method != "auto":
+        return method
+    from mgfe_lsp.render.embree import available
+
+    return "embree" if available() else "raster"
+
+
 def primary(scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options) -> tuple[Hits, object]:
     """First hits by the chosen method, and the object that answers shadow queries."""
-    if opts.method == "analytic":
+    method = resolved_method(opts.method)
+    if method == "analytic":
         from mgfe_lsp.render.analytic import AnalyticCaster
 
         caster = AnalyticCaster(scene)
         return caster.primary(cam), caster
-    if opts.method == "embree":
+    if method == "embree":
         from mgfe_lsp.render.embree import EmbreeCaster
 
         ec = EmbreeCaster(scene, mesh)

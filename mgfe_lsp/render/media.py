@@ -322,6 +322,26 @@ def wrap_lighting(scene: RenderScene, lighting: object) -> object:
 AMBIENT = 0.5 / math.pi
 
 
+#: In-scattering uses at most this many light samples (every point along every view ray
+#: queries each of them); their power is shared among the ones kept.
+INSCATTER_LIGHTS = 8
+
+
+def _inscatter_lights(lighting: object) -> list[tuple[object, Callable[..., np.ndarray]]]:
+    from mgfe_lsp.render.shade import Lighting, LightSample
+
+    assert isinstance(lighting, Lighting)
+    pairs = list(zip(lighting.samples, lighting.shadows, strict=True))
+    if len(pairs) <= INSCATTER_LIGHTS:
+        return pairs  # type: ignore[return-value]
+    step = len(pairs) / INSCATTER_LIGHTS
+    keep = [pairs[int(i * step)] for i in range(INSCATTER_LIGHTS)]
+    total = sum((p[0].power for p in pairs), np.zeros(3))
+    kept = sum((p[0].power for p in keep), np.zeros(3))
+    scale = np.divide(total, kept, out=np.ones(3), where=kept > 0)
+    return [(LightSample(s.position, s.normal, s.power * scale, s.area), f) for s, f in keep]
+
+
 def _light_at(lighting: object, medium_pts: np.ndarray, d: np.ndarray, vol: Volume) -> np.ndarray:
     """In-scattered radiance per unit scattering coefficient at points (before attenuation
     towards the eye): sum over lights of L * geom * visibility * phase."""
@@ -332,7 +352,7 @@ def _light_at(lighting: object, medium_pts: np.ndarray, d: np.ndarray, vol: Volu
     if lighting.headlight:
         return out + AMBIENT
     zero = np.zeros_like(medium_pts)
-    for s, lit in zip(lighting.samples, lighting.shadows, strict=True):
+    for s, lit in _inscatter_lights(lighting):
         w = s.position - medium_pts
         d2 = np.einsum("ij,ij->i", w, w)
         dist = np.sqrt(d2)

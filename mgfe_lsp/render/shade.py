@@ -30,6 +30,13 @@ class Hits:
     item: np.ndarray  # (N,)
     distance: np.ndarray  # (N,) along the ray
     direction: np.ndarray  # (N, 3) unit ray direction
+    #: Where shadow queries start: the facet point (curved surfaces are shaded on the true
+    #: surface, but the facets that cast shadows may lie a little outside it).
+    shadow_origin: np.ndarray | None = None
+
+    @property
+    def shadow_points(self) -> np.ndarray:
+        return self.position if self.shadow_origin is None else self.shadow_origin
 
 
 def canonical_normals(kind: str, params: dict[str, float], q: np.ndarray) -> np.ndarray:
@@ -132,9 +139,22 @@ def raster_hits(
     pix = np.flatnonzero(ids >= 0)
     tri = idx[ids[pix]]
     dirs = cam.directions().reshape(-1, 3)[pix]
-    cosf = dirs @ cam.forward
-    dist = depth[pix] / cosf
-    pos = cam.eye + dirs * dist[:, None]
+    dist = depth[pix] / (dirs @ cam.forward)
+    return hits_from(scene, mesh, cam.eye, pix, tri, dirs, dist)
+
+
+def hits_from(
+    scene: RenderScene,
+    mesh: SceneMesh,
+    eye: np.ndarray,
+    pix: np.ndarray,
+    tri: np.ndarray,
+    dirs: np.ndarray,
+    dist: np.ndarray,
+) -> Hits:
+    """Hits of rays from `eye` given the triangle each pixel's ray hit and how far."""
+    pos = eye + dirs * dist[:, None]
+    facet = pos
     flat = mesh.normal[tri]
     smooth = mesh.smooth[tri]
     normal = flat.copy()
@@ -145,12 +165,12 @@ def raster_hits(
             mesh.item[tri][smooth],
             pos[smooth],
             flat[smooth],
-            cam.eye,
+            eye,
             dirs[smooth],
             dist[smooth],
         )
-        pos = cam.eye + dirs * dist[:, None]
-    return Hits(pix, pos, normal, mesh.material[tri], mesh.item[tri], dist, dirs)
+        pos = eye + dirs * dist[:, None]
+    return Hits(pix, pos, normal, mesh.material[tri], mesh.item[tri], dist, dirs, facet)
 
 
 # ------------------------------------------------------------------ lights
@@ -346,7 +366,7 @@ def shade(scene: RenderScene, hits: Hits, lighting: Lighting, eye: np.ndarray) -
             continue
         idx = np.flatnonzero(need)
         side = np.where(cos_x[idx] > 0, 1.0, -1.0)
-        vis = lit(hits.position[idx], n[idx] * side[:, None])
+        vis = lit(hits.shadow_points[idx], n[idx] * side[:, None])
         e = geom[idx] * np.abs(cos_x[idx]) * vis  # irradiance per unit power
         refl = cos_x[idx] > 0
         brdf = np.where(refl[:, None], rd[idx], td[idx]) / math.pi

@@ -223,3 +223,26 @@ def test_named_camera_and_errors():
     assert render_frame(sc, Options(width=16, height=16)).camera.name == "view1"
     with pytest.raises(RenderError, match="no camera `nope`"):
         render_frame(sc, Options(camera="nope", width=16, height=16))
+
+
+def test_embree_and_raster_see_the_same_surfaces():
+    from mgfe_lsp.render.embree import EmbreeCaster, available
+    from mgfe_lsp.render.engine import choose_camera
+    from mgfe_lsp.render.scene import build_mesh
+    from mgfe_lsp.render.shade import raster_hits
+
+    if not available():
+        pytest.skip("embreex is not installed (optional extra `embree`)")
+    sc = scene(PRIMS + camera((1, -8, 2), (0, 0, 0), (50, 50)))
+    cam = choose_camera(sc, None, 96, 96).with_near(1e-6)
+    mesh = build_mesh(sc, cam, 0.5)
+    a = raster_hits(sc, mesh, cam)
+    b = EmbreeCaster(sc, mesh).primary(cam)
+    ia = np.full(96 * 96, -1)
+    ib = np.full(96 * 96, -1)
+    ia[a.pixel], ib[b.pixel] = a.item, b.item
+    assert (ia != ib).sum() <= 3  # ties on shared edges only
+    common = np.intersect1d(a.pixel, b.pixel)
+    da = dict(zip(a.pixel, a.distance, strict=True))
+    db = dict(zip(b.pixel, b.distance, strict=True))
+    assert max(abs(da[p] - db[p]) / da[p] for p in common) < 1e-6
