@@ -186,3 +186,27 @@ def primitive_scene(lines: int = 100_000, seed: int = 3) -> str:
             out += [f"sph {c} .3", f"cyl {c} .1 {t}", f"ring {c} .2 .4", f"cone {c} .3 {t} .1"]
         q += 1
     return "\n".join(out[:lines]) + "\n"
+
+
+def defect_scene(n: int = 400, seed: int = 5) -> str:
+    """Geometry the checker cannot judge and the geometry checks can: bow-tie quads, tiny
+    faces far from the origin, and enough spheres that fine tolerances exceed the budget."""
+    rng = random.Random(seed)
+    out = ["m grey =", "  c", "  rd .5"]
+    for i in range(n):
+        x, y = rng.uniform(-20, 20), rng.uniform(-20, 20)
+        if i % 4 == 0:  # a bow tie: edges cross
+            corners = ((0, 0), (1, 1), (1, 0), (0, 1))
+        else:
+            corners = ((0, 0), (1, 0), (1, 1), (0, 1))
+        names = []
+        for k, (dx, dy) in enumerate(corners):
+            names.append(f"q{i}.{k}")
+            out += [f"v q{i}.{k} =", f"\tp {x + dx:.4f} {y + dy:.4f} 0"]
+        out.append("f " + " ".join(names))
+        if i % 10 == 0:  # a 1e-6 triangle at 1e3: few digits left in float32
+            out += [f"v t{i}.0 =", f"\tp {1000 + i} 1000 0", f"v t{i}.1 =",
+                    f"\tp {1000 + i}.000001 1000 0", f"v t{i}.2 =", f"\tp {1000 + i} 1000.000001 0",
+                    f"f t{i}.0 t{i}.1 t{i}.2"]  # fmt: skip
+        out += [f"v c{i} =", f"\tp {x:.4f} {y:.4f} 2", f"sph c{i} {rng.uniform(0.5, 3):.3f}"]
+    return "\n".join(out) + "\n"
