@@ -139,6 +139,7 @@ def check_files(inputs: list[str], **kw: Any) -> CheckResult:
 @cache
 def _lint_loader_class() -> type[Loader]:
     """LintLoader, defined on first use: its base class imports the parser."""
+    from mgfe_lsp.syntax.parser import Parser
     from mgfe_lsp.workspace.loader import Loader
 
     class LintLoader(Loader):
@@ -152,7 +153,9 @@ def _lint_loader_class() -> type[Loader]:
             dialect_of: Callable[[str], str | None],
             scope_for: Callable[[str], files.Scope] | None = None,
         ):
-            super().__init__(overlays=dict(overlays), scope_for=scope_for or files.Scopes())
+            # A lint parses each file once: the parser keeps no per-line cache (memory).
+            super().__init__(overlays=dict(overlays), scope_for=scope_for or files.Scopes(),
+                             parser=Parser(line_cache=False))  # fmt: skip
             self.dialect_of = dialect_of
             self.touched: set[str] = set()
             #: Files the scene names that were refused (outside, devices): their stamp is

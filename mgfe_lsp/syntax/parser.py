@@ -27,7 +27,15 @@ from mgfe_lsp.entities import (
     is_number,
 )
 from mgfe_lsp.syntax.grammar import Grammar, Shape, default_grammar
-from mgfe_lsp.syntax.tree import Kind, Node, ParseResult, Word, blank_continuations
+from mgfe_lsp.syntax.tree import (
+    _ODD,
+    Kind,
+    Node,
+    ParseResult,
+    Word,
+    blank_continuations,
+    split_words,
+)
 from mgfe_lsp.util import gc_paused
 
 # ------------------------------------------------------------------ rules (syntax family)
@@ -189,11 +197,6 @@ BYTE_ORDER_MARK = Rule(
 
 # ------------------------------------------------------------------ lexing helpers
 
-#: Characters that Python's `str.split` treats as blanks but mgflib does not (or NUL, or
-#: undecodable bytes): a line with one needs the careful path.
-_ODD = re.compile(
-    "[\x00\x1c-\x1f\x85\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000\ud800-\udfff]"
-)
 _WORD_RE = re.compile(r"[^ \t\n\r\f\v]+")
 _PHYS_RE = re.compile(r"[^\r\n]*(?:\r\n|\r|\n)|[^\r\n]+\Z")
 _CONT_ENDS = ("\\\n", "\\\r\n", "\\\r")
@@ -227,14 +230,6 @@ def physical_lines(text: str) -> list[str]:
     return _PHYS_RE.findall(text)
 
 
-def split_words(logical: str) -> list[str]:
-    """mgflib's word split of one logical line (continuations count as blanks)."""
-    body = blank_continuations(logical)
-    if _ODD.search(body):
-        return _WORD_RE.findall(body)
-    return body.split()
-
-
 # ------------------------------------------------------------------ per-line analysis
 
 # A local diagnostic: (rule, message, start, end, fix edits) with offsets relative to the line.
@@ -244,6 +239,9 @@ _Local = tuple[Rule, str, int, int, tuple[Edit, ...] | None]
 #: What the careful path (`Parser._analyse`) finds on one logical line: kind, words, shape and
 #: the line's own diagnostics (offsets relative to the line).
 _LineInfo = tuple[Kind, tuple[str, ...], Shape | None, tuple[_Local, ...]]
+
+#: What the per-line cache keeps of an ordinary line: its kind, verdict and keyword.
+_Cached = tuple[Kind, Shape | None, str]
 
 _BLOCK_OPEN = "{"
 _BLOCK_CLOSE = "}"
@@ -261,14 +259,16 @@ _CACHE_LINES = 500_000
 class Parser:
     """Holds the grammar and the per-line cache (one per process is plenty)."""
 
-    def __init__(self, grammar: Grammar | None = None) -> None:
+    def __init__(self, grammar: Grammar | None = None, *, line_cache: bool = True) -> None:
         self.grammar = grammar or default_grammar()
-        # Per-line caches, on the logical line's text. Most lines are cached as the node they
-        # gave when last seen (only its kind, words and shape are read back), which costs no
-        # allocation of its own; lines with line-level diagnostics or braces are rare and are
-        # cached as `_LineInfo` tuples instead.
-        self._cache: dict[str, Node] = {}
+        # Per-line caches, on the logical line's text, for re-parsing edited documents: most
+        # lines are cached as their (kind, shape, keyword), one shared tuple per verdict;
+        # lines with line-level diagnostics or braces are rare and are cached as `_LineInfo`
+        # tuples. A one-shot parse (`line_cache=False`, the linter's) keeps no line text.
+        self.line_cache = line_cache
+        self._cache: dict[str, _Cached] = {}
         self._cache_info: dict[str, _LineInfo] = {}
+        self._verdict_keys: dict[_Cached, _Cached] = {}
 
     def parse(
         self, source: str | bytes, *, path: str = "", dialect: str | None = None
@@ -293,7 +293,7 @@ class Parser:
         # the cyclic collector: it would traverse the growing heap again and again (more than
         # half the time of a 100k-line parse). Nothing built here forms a cycle.
         with gc_paused():
-            nodes = self._assemble(text, lines, path, dialect, diags)
+            nodes = self._assemble(text, lines, path, dialect, diags, line_starts)
         if bom:
             diags.append(Diagnostic(BYTE_ORDER_MARK, "UTF-8 byte order mark", 0, 0, path))
         if "\r" in text:
@@ -315,8 +315,9 @@ class Parser:
 
     # -- assembly: logical lines -> nodes (block comments and context-aware fixes live here)
     def _assemble(
-        self, text: str, lines: list[str], path: str, dialect: str, diags: list[Diagnostic]
-    ) -> list[Node]:
+        self, text: str, lines: list[str], path: str, dialect: str, diags: list[Diagnostic],
+        line_starts: list[int],
+    ) -> list[Node]:  # fmt: skip
         # This loop runs once per line of every file, so the common lines (blank, comment,
         # `v name =`, `p x y z`, `f a b c d`) are handled inline, without per-line calls or
         # intermediate objects; anything unusual goes through `_analyse`.
@@ -336,6 +337,7 @@ class Parser:
         if len(cache) + len(cache_info) + len(logicals) > _CACHE_LINES:
             cache.clear()  # bounds memory; a document's own lines always fit
             cache_info.clear()
+            self._verdict_keys.clear()
         # Lines of a text without backslashes and odd characters need no per-line check.
         plain = "\\" not in text and not _has_any(text, _ODD_ASCII, _ODD)
         BLANK, COMMENT, ENTITY, ERROR = Kind.BLANK, Kind.COMMENT, Kind.ENTITY, Kind.ERROR
@@ -348,13 +350,19 @@ class Parser:
         block: Node | None = None  # the open block comment, if any
         prev_entity: Node | None = None
         mgf = dialect == "mgf"
+        remember = self.line_cache
+        nstarts = len(line_starts)
+        shared = self._verdict_keys
         for logical, k in zip(logicals, spans, strict=False):
             seen = cache_get(logical)
             local = no_local
+            # The line index's own int objects serve as the nodes' offsets (one int less each).
+            end = line_starts[i + k] if i + k < nstarts else off + len(logical)
             if seen is not None:
-                kind, words, shape = seen.kind, seen.words, seen.shape
+                kind, shape, kw = seen
             elif (info := info_get(logical)) is not None:
                 kind, words, shape, local = info
+                kw = words[0] if words else ""
             elif (
                 k == 1
                 and len(logical) < short
@@ -365,9 +373,9 @@ class Parser:
                 words = logical.split()
                 shape = None
                 if not words:
-                    kind, words = BLANK, ()
+                    kind, kw = BLANK, ""
                 elif (kw := words[0]) == "#":
-                    kind, words = COMMENT, tuple(words)
+                    kind = COMMENT
                 elif kw in not_grammar:
                     kind, words, shape, local = analyse(logical, 1)
                 else:
@@ -380,46 +388,45 @@ class Parser:
                         if shape is None:
                             shape = shape_of(words, logical)
                     if shape.ok:
-                        kind, words = ENTITY, tuple(words)
+                        kind = ENTITY
                     else:
                         kind, words, shape, local = analyse(logical, 1)  # builds the message
             else:
                 kind, words, shape, local = analyse(logical, k)
+                kw = words[0] if words else ""
+            if seen is None and remember and not local and logical not in cache_info:
+                # One shared (kind, shape, keyword) tuple per verdict; the keyword interned.
+                key = (kind, shape, kw)
+                cache[logical] = shared.setdefault(key, key)
             if block is None and kind is ENTITY:
-                node = Node(ENTITY, off, logical, i, k, words, shape)
+                node = Node.view(ENTITY, off, end, text, i, k, shape)
                 append(node)
                 if local:
                     self._add_local(local, off, path, diags)
-                elif seen is None:
-                    cache[logical] = node
-                if words[0] in mgfe_only:
+                if kw in mgfe_only:
                     diags.append(self._mgfe_in_mgf(off, logical, path))
                 prev_entity = node
             elif block is not None:
                 # Inside a block comment every line is comment text until a `}` line.
-                block.text += logical
+                block._extend(len(logical))
                 block.nlines += k
-                if words and words[0] == _BLOCK_CLOSE:
+                if kw == _BLOCK_CLOSE:
                     block = None
-                elif seen is None and not local and logical not in cache_info:
-                    # No node of its own, but a record for the cache all the same.
-                    cache[logical] = Node(kind, off, logical, i, k, words, shape)
-            elif kind is COMMENT and words[0] == _BLOCK_OPEN:
-                block = Node(Kind.BLOCK_COMMENT, off, logical, i, k, words)
+            elif kind is COMMENT and kw == _BLOCK_OPEN:
+                block = Node.view(Kind.BLOCK_COMMENT, off, end, text, i, k)
+                block._words = tuple(split_words(logical))
                 append(block)
                 if mgf:
                     diags.append(self._mgfe_in_mgf(off, logical, path))
             else:
-                node = Node(kind, off, logical, i, k, words, shape)
+                node = Node.view(kind, off, end, text, i, k, shape)
                 append(node)
                 if local:
                     self._add_local(local, off, path, diags)
-                elif seen is None:
-                    cache[logical] = node
                 if kind is ERROR:
                     self._missing_keyword(node, prev_entity, path, diags)
                     prev_entity = node
-            off += len(logical)
+            off = end
             i += k
         if block is not None:
             ws = block.word_spans()

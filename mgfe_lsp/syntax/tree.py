@@ -42,24 +42,103 @@ class Word:
     end: int
 
 
-@dataclass(slots=True, eq=False)
+#: Characters that Python's `str.split` treats as blanks but mgflib does not (or NUL, or
+#: undecodable bytes): a line with one is split on mgflib's blanks only.
+_ODD = re.compile(
+    "[\x00\x1c-\x1f\x85\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000\ud800-\udfff]"
+)
+
+
+def split_words(logical: str) -> list[str]:
+    """mgflib's word split of one logical line (continuations count as blanks)."""
+    body = blank_continuations(logical)
+    if _ODD.search(body):
+        return _WORD_RE.findall(body)
+    return body.split()
+
+
 class Node:
-    kind: Kind
-    #: Offset of the node's first character in the document text.
-    start: int
-    #: The node's exact text, line terminators included.
-    text: str
-    #: First physical line (0-based) and the number of physical lines it spans.
-    line: int
-    nlines: int
-    #: Words of the logical line (keyword first), continuation backslashes removed.
-    words: tuple[str, ...] = ()
-    shape: Shape | None = None
-    _spans: list[Word] | None = field(default=None, repr=False)
+    """One logical line (or block comment) of a document: a compact view of its source.
+
+    A node keeps its kind, offsets and verdict, and a reference to the document text it is a
+    slice of; its text and words are computed when asked for, not stored, so a parsed file
+    costs a small record per line instead of a copy of every line and word. Word offsets
+    (`word_spans`) are computed once, on demand.
+    """
+
+    __slots__ = ("kind", "start", "line", "nlines", "shape", "_src", "_lo", "_hi", "_words",
+                 "_spans")  # fmt: skip
+
+    def __init__(
+        self,
+        kind: Kind,
+        start: int,
+        text: str,
+        line: int,
+        nlines: int,
+        words: tuple[str, ...] | None = None,
+        shape: Shape | None = None,
+    ) -> None:
+        self.kind = kind
+        #: Offset of the node's first character in the document text.
+        self.start = start
+        #: First physical line (0-based) and the number of physical lines it spans.
+        self.line = line
+        self.nlines = nlines
+        self.shape = shape
+        self._src = text
+        self._lo = 0
+        self._hi = len(text)
+        #: Words given explicitly (block comments keep their first line's); None: from the text.
+        self._words = words
+        self._spans: list[Word] | None = None
+
+    @classmethod
+    def view(
+        cls, kind: Kind, start: int, end: int, source: str, line: int, nlines: int,
+        shape: Shape | None = None,
+    ) -> Node:  # fmt: skip
+        """The node for `source[start:end]` (the document text itself, not a copy)."""
+        node = cls.__new__(cls)
+        node.kind, node.start, node.line, node.nlines, node.shape = kind, start, line, nlines, shape
+        node._src, node._lo, node._hi = source, start, end
+        node._words = None
+        node._spans = None
+        return node
+
+    def __repr__(self) -> str:
+        return (
+            f"Node(kind={self.kind!r}, start={self.start}, text={self.text!r}, "
+            f"line={self.line}, nlines={self.nlines}, words={self.words!r})"
+        )
+
+    @property
+    def text(self) -> str:
+        """The node's exact text, line terminators included."""
+        return self._src[self._lo : self._hi]
+
+    @text.setter
+    def text(self, value: str) -> None:
+        self._src, self._lo, self._hi = value, 0, len(value)
+        self._spans = None
+
+    def _extend(self, n: int) -> None:
+        """Take in the next `n` characters of the source (a block comment's next line)."""
+        self._hi += n
+        self._spans = None
+
+    @property
+    def words(self) -> tuple[str, ...]:
+        """Words of the logical line (keyword first), continuation backslashes removed."""
+        if self._words is not None:
+            return self._words
+        if self.kind is Kind.BLANK:
+            return ()
+        return tuple(split_words(self.text))
 
     @property
     def end(self) -> int:
-        return self.start + len(self.text)
+        return self.start + (self._hi - self._lo)
 
     @property
     def keyword(self) -> str:
