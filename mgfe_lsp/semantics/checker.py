@@ -766,6 +766,7 @@ def check_files(
     *,
     loader: Loader | None = None,
     collect: bool = True,
+    make: Callable[[], Checker] | None = None,
 ) -> CheckResult:
     """Check a set of files together: includers first, fragments in their context.
 
@@ -774,7 +775,7 @@ def check_files(
     loader = loader or Loader()
     files = sorted({norm(p) for p in paths})
     included: set[str] = set()
-    for f in files:
+    for f in files if len(files) > 1 else ():  # one file is its own root, whatever it includes
         parse = loader.parse(f)
         if parse is not None:
             included.update(include_targets(parse))
@@ -790,7 +791,7 @@ def check_files(
     pending = list(roots)
     while True:
         for root in pending:
-            ch = Checker(loader, collect=collect)
+            ch = make() if make is not None else Checker(loader, collect=collect)
             if loader.parse(root) is None:
                 why = loader.refused.get(root)
                 rule = _REFUSAL_RULE.get(why.kind, R.FILE_NOT_FOUND) if why else R.FILE_NOT_FOUND

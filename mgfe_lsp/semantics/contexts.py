@@ -327,13 +327,9 @@ class _Located:
     _span: tuple[int, int] | None
 
     def _name_span(self) -> tuple[int, int]:
-        span = self._span
-        if span is None:
-            w = self.node.word_spans()[self.word]
-            span = (w.start, w.end)
-            # The slot is declared by each subclass (a mixin's own slot would clash with theirs).
-            setattr(self, "_span", span)  # noqa: B010
-        return span
+        # Not cached: an incremental re-parse moves the node in place (and drops its spans).
+        w = self.node.word_spans()[self.word]
+        return (w.start, w.end)
 
     @property
     def start(self) -> int:

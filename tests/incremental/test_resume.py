@@ -1,0 +1,90 @@
+"""Incremental checking gives exactly what a fresh check gives, after any sequence of edits."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mgfe_lsp.semantics import resume
+from mgfe_lsp.semantics.checker import check_files
+from mgfe_lsp.semantics.loader import Loader, norm
+from mgfe_lsp.syntax.incremental import reparse
+
+ROOT, FRAG = norm("/scene/root.mgf"), norm("/scene/frag.mgf")
+LINES = [
+    "v a =", "v b =", "v c =", "p 0 0 0", "p 1 0 0", "p 0 1 0", "n 0 0 1", "v d = a",
+    "f a b c", "f a b zz", "sph a .5", "cyl a .1 b", "m red =", "rd .5", "rd .9", "sides 1",
+    "m red", "m", "m glass = red", "c", "cxy .3 .3", "c blue =", "c blue", "xf -t 1 0 0",
+    "xf -a 3 -t 1 0 0", "xf -rz 90", "xf", "o box", "o", "i frag.mgf", "# comment", "",
+    "0 0 0", "F a b", "ring a 0 1 b", "v _x =", "m red = red",
+]  # fmt: skip
+FRAG_LINES = ["v a =", "p 2 2 2", "f a b c", "m red", "rd .2", "o inner", "o", "xf", "v e =",
+              "sph e 1", "# frag"]  # fmt: skip
+
+
+def key(d):  # noqa: ANN001, ANN201
+    return (d.path, d.start, d.end, d.rule.code, d.message, d.related, d.chain, d.fix)
+
+
+@st.composite
+def sessions(draw: st.DrawFn):  # noqa: ANN201
+    root = [draw(st.sampled_from(LINES)) for _ in range(draw(st.integers(5, 80)))]
+    frag = [draw(st.sampled_from(FRAG_LINES)) for _ in range(draw(st.integers(0, 10)))]
+    edits = []
+    for _ in range(draw(st.integers(1, 6))):
+        which = draw(st.sampled_from([ROOT, ROOT, ROOT, FRAG]))
+        op = draw(st.sampled_from(["replace", "insert", "delete", "char"]))
+        edits.append((which, op, draw(st.integers(0, 1000)), draw(st.sampled_from(LINES)),
+                      draw(st.sampled_from(["", " ", "1", "a", "\n", "x"]))))  # fmt: skip
+    return "".join(f"{ln}\n" for ln in root), "".join(f"{ln}\n" for ln in frag), edits
+
+
+def line_edit(text: str, op: str, at: int, line: str, ch: str) -> tuple[int, int, str]:
+    starts = [0] + [i + 1 for i, c in enumerate(text) if c == "\n"]
+    k = at % len(starts)
+    s = starts[k]
+    e = starts[k + 1] if k + 1 < len(starts) else len(text)
+    if op == "replace":
+        return s, e, line + "\n"
+    if op == "insert":
+        return s, s, line + "\n"
+    if op == "delete":
+        return s, e, ""
+    pos = s + (at % max(e - s, 1))
+    return pos, min(pos + (at % 2), len(text)), ch
+
+
+@pytest.fixture(autouse=True)
+def dense_checkpoints(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(resume, "MIN_SPACING", 2)
+
+
+@settings(max_examples=150, deadline=None)
+@given(sessions())
+def test_incremental_check_equals_fresh_check(case) -> None:  # noqa: ANN001
+    root, frag, edits = case
+    texts = {ROOT: root, FRAG: frag}
+    loader = resume.LiveLoader()
+    for p, t in texts.items():
+        loader.live[p] = loader.parser.parse(t, path=p)
+    runs: dict = {}
+    _, runs = resume.check_component([ROOT, FRAG], loader, runs, resume.Changes())
+    for which, op, at, line, ch in edits:
+        text = texts[which]
+        s, e, new = line_edit(text, op, at, line, ch)
+        texts[which] = text[:s] + new + text[e:]
+        changes = resume.Changes()
+        got = reparse(loader.parser, loader.live[which], texts[which], s, e, len(new))
+        if got is None:
+            loader.live[which] = loader.parser.parse(texts[which], path=which)
+            changes.replaced.add(which)
+        else:
+            loader.live[which] = got[0]
+            changes.edits[which] = [got[1]]
+        result, runs = resume.check_component([ROOT, FRAG], loader, runs, changes)
+        fresh = check_files([ROOT, FRAG], loader=Loader(overlays=dict(texts)), collect=False)
+        assert [key(d) for d in result.diagnostics] == [key(d) for d in fresh.diagnostics]
+        assert {s: set(t) for s, t in result.definitions.items()} == {
+            s: set(t) for s, t in fresh.definitions.items()
+        }
