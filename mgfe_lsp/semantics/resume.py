@@ -401,8 +401,8 @@ class LiveLoader(Loader):
     """A loader whose open documents are parsed incrementally: `live` maps a path to the
     document's current parse (kept up to date by `mgfe_lsp.syntax.incremental.reparse`)."""
 
-    def __init__(self, parser: Any = None) -> None:
-        super().__init__() if parser is None else super().__init__(parser=parser)
+    def __init__(self, **kw: Any) -> None:
+        super().__init__(**kw)
         self.live: dict[str, ParseResult] = {}
 
     def exists(self, path: str) -> bool:

@@ -1,4 +1,4 @@
-"""Core diagnostics -> LSP diagnostics (push and pull), and the debounce that batches typing.
+"""Core diagnostics -> LSP diagnostics (push and pull), and the scheduler that batches typing.
 
 A publish carries the document version it was computed for; a result computed for an older
 generation is dropped (a newer check is already scheduled), so stale diagnostics never reach
@@ -10,7 +10,7 @@ from __future__ import annotations
 import asyncio
 import hashlib
 import json
-from collections.abc import Callable
+from collections.abc import Awaitable, Callable
 from pathlib import Path
 
 from lsprotocol import types
@@ -19,7 +19,8 @@ from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.server.documents import Analysis, path_to_uri
 
 SOURCE = "mgfe"
-DEBOUNCE_S = 0.15
+#: Default pause that ends a burst of typing (the `diagnosticDelay` setting, in ms).
+DELAY_S = 0.05
 
 _SEVERITY = {
     Severity.ERROR: types.DiagnosticSeverity.Error,
@@ -104,19 +105,52 @@ def result_id(version: int | None, diags: list[types.Diagnostic]) -> str:
     return f"{version}:{hashlib.blake2b(blob, digest_size=8).hexdigest()}"
 
 
-class Debouncer:
-    """Runs `action` once, `delay` seconds after the last `poke` (typing resets the clock)."""
+class Scheduler:
+    """When to check: at once after a keystroke that follows a pause, else `delay` seconds after
+    the last of a burst; never two checks at a time. A check that a newer edit supersedes stops
+    at its next checkpoint (the store cancels it), and the next one starts when the burst
+    pauses."""
 
-    def __init__(self, action: Callable[[], object], delay: float = DEBOUNCE_S) -> None:
-        self.action = action
+    def __init__(self, run: Callable[[], Awaitable[object]], delay: float = DELAY_S) -> None:
+        self.run = run
         self.delay = delay
-        self._handle: asyncio.TimerHandle | None = None
+        self._last = -1e9
+        self._dirty = False
+        self._running = False
+        self._timer: asyncio.TimerHandle | None = None
+        self._task: asyncio.Task[None] | None = None
 
     def poke(self) -> None:
-        if self._handle is not None:
-            self._handle.cancel()
-        self._handle = asyncio.get_running_loop().call_later(self.delay, self._fire)
+        loop = asyncio.get_running_loop()
+        now = loop.time()
+        idle = now - self._last >= self.delay
+        self._last = now
+        self._dirty = True
+        if self._running:
+            return
+        if self._timer is not None:
+            self._timer.cancel()
+            self._timer = None
+        if idle:
+            self._start()
+        else:
+            self._timer = loop.call_later(self.delay, self._start)
 
-    def _fire(self) -> None:
-        self._handle = None
-        self.action()
+    def _start(self) -> None:
+        self._timer = None
+        if not self._running:
+            self._running = True
+            self._task = asyncio.ensure_future(self._loop())
+
+    async def _loop(self) -> None:
+        loop = asyncio.get_running_loop()
+        try:
+            while self._dirty:
+                self._dirty = False
+                await self.run()
+                if self._dirty:  # typing went on during the check: wait for a pause
+                    wait = self.delay - (loop.time() - self._last)
+                    if wait > 0:
+                        await asyncio.sleep(wait)
+        finally:
+            self._running = False

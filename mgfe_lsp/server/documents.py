@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import os
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import PurePosixPath
 from urllib.parse import quote
@@ -19,21 +20,23 @@ from urllib.parse import quote
 from lsprotocol import types
 from pygls.uris import from_fs_path, to_fs_path
 
-from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Resolver
-from mgfe_lsp.semantics.checker import CheckResult, check_files
+from mgfe_lsp.lint.config import Resolver
+from mgfe_lsp.semantics.checker import CheckResult
 from mgfe_lsp.semantics.contexts import Definition
+from mgfe_lsp.semantics.resume import Cancelled, Changes, LiveLoader, Run, check_component
 from mgfe_lsp.server.findings import Kept, lint_view
-from mgfe_lsp.server.positions import UTF16, LineIndex, apply_change
+from mgfe_lsp.server.includers import SCENE_SUFFIXES, IncluderIndex
+from mgfe_lsp.server.positions import UTF16, LineIndex
+from mgfe_lsp.syntax.incremental import NodeEdit, reparse
 from mgfe_lsp.syntax.parser import Parser
 from mgfe_lsp.syntax.tree import ParseResult
 from mgfe_lsp.workspace import files as safe_files
 from mgfe_lsp.workspace.config import ConfigError
-from mgfe_lsp.workspace.includes import components, include_refs
-from mgfe_lsp.workspace.loader import Loader, norm
+from mgfe_lsp.workspace.includes import components
+from mgfe_lsp.workspace.loader import norm
 
 log = logging.getLogger(__name__)
 
-SCENE_SUFFIXES = (".mgf", ".mgfe")
 
 
 def uri_to_path(uri: str, language_id: str = "") -> str:
@@ -56,93 +59,28 @@ class Document:
     path: str
     version: int
     text: str
-    #: Positions in `text`, when known (reused by the next incremental change).
-    index: LineIndex | None = None
+    #: The parse of `text`, kept current edit by edit (only the edited lines are re-parsed).
+    parse: ParseResult | None = None
+    _index: LineIndex | None = field(default=None, repr=False)
+
+    @property
+    def shift(self) -> int:
+        """How far editor offsets are ahead of the parse's (a byte order mark the parser
+        strips)."""
+        return 1 if self.text.startswith("\ufeff") else 0
+
+    def line_index(self, encoding: str) -> LineIndex:
+        idx = self._index
+        if idx is None or idx.text is not self.text or idx.encoding != encoding:
+            parse = self.parse
+            starts = parse.line_starts if parse is not None and not self.shift else None
+            idx = self._index = LineIndex(self.text, encoding, starts)
+        return idx
 
 
-class IncluderIndex:
-    """Which workspace scene files include which: re-read only files whose mtime changed.
-
-    The directory listing is kept per directory and re-listed when the directory's mtime
-    changes, so a check after a keystroke costs a `stat` per directory and per scene file.
-    """
-
-    def __init__(self) -> None:
-        self._refs: dict[str, tuple[tuple[int, int], list[str]]] = {}
-        self._dirs: dict[str, tuple[int, list[str], list[str]]] = {}
-
-    def _listing(self, directory: str) -> tuple[list[str], list[str]]:
-        """(subdirectories, scene files) of one directory."""
-        try:
-            mtime = os.stat(directory).st_mtime_ns
-        except OSError:
-            return [], []
-        hit = self._dirs.get(directory)
-        if hit is not None and hit[0] == mtime:
-            return hit[1], hit[2]
-        subdirs, files = [], []
-        try:
-            with os.scandir(directory) as it:
-                for e in it:
-                    if e.is_dir(follow_symlinks=False):
-                        if e.name not in DEFAULT_EXCLUDE and not e.name.startswith("."):
-                            subdirs.append(e.path)
-                    elif e.name.endswith(SCENE_SUFFIXES):
-                        files.append(norm(e.path))
-        except OSError:
-            pass
-        self._dirs[directory] = (mtime, subdirs, files)
-        return subdirs, files
-
-    def scene_files(self, root: str) -> list[str]:
-        out: list[str] = []
-        stack = [root]
-        while stack:
-            subdirs, files = self._listing(stack.pop())
-            out.extend(files)
-            stack.extend(subdirs)
-        return out
-
-    def refs(self, path: str, overlays: dict[str, str]) -> list[str]:
-        """Files a scene file's `i` lines name (editor text wins over the disk)."""
-        if path in overlays:
-            return include_refs(path, overlays[path])
-        try:
-            st = os.stat(path)
-        except OSError:
-            return []
-        stamp = (st.st_mtime_ns, st.st_size)
-        hit = self._refs.get(path)
-        if hit is not None and hit[0] == stamp:
-            return hit[1]
-        data = safe_files.read_bytes(path)  # regular files only, size-capped: a FIFO cannot block
-        if isinstance(data, safe_files.Refusal):
-            return []
-        text = safe_files.decode(data)
-        refs = include_refs(path, text) if "i" in text else []
-        self._refs[path] = (stamp, refs)
-        return refs
-
-    def includers(self, targets: set[str], roots: list[str], overlays: dict[str, str]) -> set[str]:
-        """Every workspace file that includes one of `targets`, directly or not."""
-        graph: dict[str, set[str]] = {}  # included -> includers
-        files = {f for r in roots for f in self.scene_files(r)} | set(overlays)
-        for f in files:
-            for t in self.refs(f, overlays):
-                graph.setdefault(t, set()).add(f)
-        found: set[str] = set()
-        todo = list(targets)
-        while todo:
-            for inc in graph.get(todo.pop(), ()):
-                if inc not in found:
-                    found.add(inc)
-                    todo.append(inc)
-        return found - targets
-
-
-class _ServerLoader(Loader):
-    """The checker's loader with one long-lived parser (its line cache makes a re-parse after
-    an edit cost only the changed lines) and each file's configured dialect."""
+class _ServerLoader(LiveLoader):
+    """The checker's loader: open documents' live parses, one long-lived parser (its line
+    cache serves the included files too) and each file's configured dialect."""
 
     def __init__(self, parser: Parser, resolver: Resolver, allow_outside: bool = False) -> None:
         scopes = safe_files.Scopes(allow_outside=allow_outside, settings=resolver.scope_settings)
@@ -150,6 +88,9 @@ class _ServerLoader(Loader):
         self.resolver = resolver
 
     def parse(self, path: str) -> ParseResult | None:
+        live = self.live.get(path)
+        if live is not None:
+            return live
         try:
             self.dialect = self.resolver.for_file(path).dialect()
         except ConfigError:
@@ -159,24 +100,37 @@ class _ServerLoader(Loader):
 
 @dataclass
 class Analysis:
-    """One check of every open document (plus their includers), at one generation."""
+    """One check of every open document (plus their includers), at one generation.
+
+    Features answer from the latest analysis even while a newer check runs: names and nodes
+    come from the analysis, positions and the parse from the document as it is now (nodes
+    after an edit move with it), so nothing waits for a check.
+    """
 
     generation: int
     #: Every file checked -> the check of its include-connected component.
     results: dict[str, CheckResult]
     #: path -> diagnostics after configuration and suppressions.
     kept: dict[str, Kept]
-    #: Editor text of every open document, by path.
+    #: Editor text of every open document, by path (as checked).
     texts: dict[str, str]
     versions: dict[str, int]
     encoding: str = UTF16
     config_error: str = ""
+    #: The open document of a path as it is now (None: not open).
+    current: Callable[[str], Document | None] | None = field(default=None, repr=False)
     _indexes: dict[str, tuple[LineIndex, int]] = field(default_factory=dict, repr=False)
+
+    def _doc(self, path: str) -> Document | None:
+        return self.current(path) if self.current is not None else None
 
     def check_for(self, path: str) -> CheckResult | None:
         return self.results.get(path)
 
     def parse(self, path: str) -> ParseResult | None:
+        doc = self._doc(path)
+        if doc is not None and doc.parse is not None:
+            return doc.parse
         result = self.results.get(path)
         return result.parses.get(path) if result is not None else None
 
@@ -188,18 +142,14 @@ class Analysis:
     def _index(self, path: str) -> tuple[LineIndex, int]:
         """Positions in `path`, and how far the editor's text is ahead of the parse's offsets
         (1 when the editor kept a byte order mark that the parser strips)."""
+        doc = self._doc(path)
+        if doc is not None:
+            return doc.line_index(self.encoding), doc.shift
         hit = self._indexes.get(path)
         if hit is None:
             parse = self.parse(path)
-            text = self.texts.get(path)
-            if text is None:
-                text = parse.text if parse is not None else ""
-                hit = (LineIndex(text, self.encoding, parse.line_starts if parse else None), 0)
-            elif parse is not None and not parse.bom and parse.text == text:
-                hit = (LineIndex(text, self.encoding, parse.line_starts), 0)  # the parser's own
-            else:
-                shift = 1 if parse is not None and parse.bom and text.startswith("\ufeff") else 0
-                hit = (LineIndex(text, self.encoding), shift)
+            text = parse.text if parse is not None else ""
+            hit = (LineIndex(text, self.encoding, parse.line_starts if parse else None), 0)
             self._indexes[path] = hit
         return hit
 
@@ -222,10 +172,18 @@ class Analysis:
 
 
 class DocumentStore:
-    """Open documents and the workspace; `analyze()` is safe to call from a worker thread."""
+    """Open documents and the workspace.
+
+    Text sync (`open`, `change`, `close`) runs on the event loop and keeps each document's
+    parse current; `analyze()` runs in the one check thread and resumes every component's
+    previous check (`mgfe_lsp.semantics.resume`). An analysis started before the latest edit
+    is superseded: `analyze(cancel=...)` stops it at its next checkpoint, and whatever it
+    computed is dropped (it may have read nodes an edit was moving).
+    """
 
     def __init__(self) -> None:
         self.docs: dict[str, Document] = {}
+        self._by_path: dict[str, Document] = {}
         self.roots: list[str] = []
         #: The `allowOutsideWorkspace` setting: includes may reach outside the workspace root.
         self.allow_outside = False
@@ -237,13 +195,28 @@ class DocumentStore:
         self._resolver: Resolver | None = None
         self._loader: _ServerLoader | None = None
         self._analysis: Analysis | None = None
-        self._components: dict[tuple, tuple[CheckResult, dict[str, Kept]]] = {}
+        self._components: dict[tuple, tuple[tuple, CheckResult, dict[str, Kept]]] = {}
+        self._runs: dict[tuple, dict[str, Run]] = {}
+        #: Edits since the stored runs, per path, and paths whose parse was replaced.
+        self._edits: dict[str, list[NodeEdit]] = {}
+        self._replaced: set[str] = set()
+        #: (walked, reused) entities of the last check (what incremental checking saved).
+        self.last_work: tuple[int, int] = (0, 0)
 
     # ---------------------------------------------------------------- text sync
+    def _parse(self, doc: Document) -> None:
+        doc.parse = self.parser.parse(doc.text, path=doc.path)
+        self._replaced.add(doc.path)
+
     def open(self, uri: str, text: str, version: int, language_id: str = "") -> Document:
         with self._lock:
             doc = Document(uri, uri_to_path(uri, language_id), version, text)
+            old = self.docs.get(uri)
+            if old is not None:
+                self._by_path.pop(old.path, None)
             self.docs[uri] = doc
+            self._by_path[doc.path] = doc
+            self._parse(doc)
             self.generation += 1
         return doc
 
@@ -253,15 +226,38 @@ class DocumentStore:
             if doc is None:
                 return None
             for ch in changes:
-                doc.text = apply_change(doc.text, ch, self.encoding, doc.index)
-                doc.index = None
+                self._apply(doc, ch)
             doc.version = version
             self.generation += 1
         return doc
 
+    def _apply(self, doc: Document, change: object) -> None:
+        rng = getattr(change, "range", None)
+        new = change.text  # type: ignore[attr-defined]
+        if rng is None or doc.parse is None:
+            doc.text = new
+            self._parse(doc)
+            return
+        index = doc.line_index(self.encoding)
+        start, end = index.offset(rng.start), index.offset(rng.end)
+        end = max(start, end)
+        doc.text = doc.text[:start] + new + doc.text[end:]
+        shift = doc.shift
+        got = None
+        if not shift and start >= 0:
+            got = reparse(self.parser, doc.parse, doc.text, start, end, len(new))
+        if got is None:
+            self._parse(doc)
+            return
+        doc.parse = got[0]
+        self._edits.setdefault(doc.path, []).append(got[1])
+
     def close(self, uri: str) -> None:
         with self._lock:
-            if self.docs.pop(uri, None) is not None:
+            doc = self.docs.pop(uri, None)
+            if doc is not None:
+                self._by_path.pop(doc.path, None)
+                self._replaced.add(doc.path)  # read from the disk from now on
                 self.generation += 1
 
     def invalidate(self) -> None:
@@ -270,13 +266,24 @@ class DocumentStore:
             self._resolver = None
             self._loader = None
             self._components = {}
+            self._runs = {}
+            self._edits = {}
+            self._replaced = set()
             self.generation += 1
 
     def get(self, uri: str) -> Document | None:
         return self.docs.get(uri)
 
+    def by_path(self, path: str) -> Document | None:
+        return self._by_path.get(path)
+
+    def latest(self) -> Analysis | None:
+        """The latest finished analysis (possibly of an older generation)."""
+        return self._analysis
+
     # ---------------------------------------------------------------- analysis
-    def analyze(self) -> Analysis:
+    def analyze(self, cancel: Callable[[], bool] | None = None) -> Analysis:
+        """Check what changed since the last analysis; `Cancelled` when superseded."""
         with self._lock:
             cached = self._analysis
             if cached is not None and cached.generation == self.generation:
@@ -284,42 +291,63 @@ class DocumentStore:
             generation = self.generation
             texts = {d.path: d.text for d in self.docs.values()}
             versions = {d.path: d.version for d in self.docs.values()}
+            live = {d.path: d.parse for d in self.docs.values() if d.parse is not None}
+            edits = {p: list(es) for p, es in self._edits.items()}
+            replaced = set(self._replaced)
             if self._resolver is None or self._loader is None:
                 self._resolver = Resolver()
                 self._loader = _ServerLoader(self.parser, self._resolver, self.allow_outside)
             resolver, loader = self._resolver, self._loader
-        loader.overlays = dict(texts)
+        superseded = cancel or (lambda: self.generation != generation)
+        loader.live = live
+        loader.overlays = texts
         paths = set(texts)
         if self.roots:
-            paths |= self.includers.includers(set(texts), self.roots, loader.overlays)
+            paths |= self.includers.includers(set(texts), texts)
         config_error = ""
         results: dict[str, CheckResult] = {}
         kept: dict[str, Kept] = {}
-        cache: dict[tuple, tuple[CheckResult, dict[str, Kept]]] = {}
+        cache: dict[tuple, tuple[tuple, CheckResult, dict[str, Kept]]] = {}
+        runs: dict[tuple, dict[str, Run]] = {}
+        walked = reused = 0
         # One check per include-connected component: names of unrelated scenes must not mix,
         # and a component without an edited document is not checked again.
-        for comp in components(sorted(paths), loader.overlays):
-            key = (tuple(comp), tuple(texts.get(p) for p in comp))
+        for comp in components(sorted(paths), texts):
+            key = tuple(comp)
+            stamp = tuple(texts.get(p) for p in comp)
             hit = self._components.get(key)
-            if hit is None:
-                check = check_files(comp, loader=loader, collect=False)
+            touched = any(p in edits or p in replaced for p in comp)
+            if hit is not None and hit[0] == stamp and not touched:
+                runs[key] = self._runs.get(key, {})
+            else:
+                changes = Changes({p: edits[p] for p in comp if p in edits}, replaced & set(comp))
+                check, runs[key] = check_component(comp, loader, self._runs.get(key, {}),
+                                                   changes, superseded)  # fmt: skip
+                for r in runs[key].values():
+                    walked, reused = walked + r.walked, reused + r.reused
                 try:
-                    hit = (check, lint_view(check, resolver))
+                    hit = (stamp, check, lint_view(check, resolver))
                 except ConfigError as e:
                     # A broken configuration is reported, never replaced by the defaults.
                     config_error = str(e)
-                    hit = (check, {})
+                    hit = (stamp, check, {})
             cache[key] = hit
-            for p in hit[0].parses:
-                results.setdefault(p, hit[0])
-            for p, items in hit[1].items():
+            for p in hit[1].parses:
+                results.setdefault(p, hit[1])
+            for p, items in hit[2].items():
                 kept.setdefault(p, []).extend(items)
-        if not config_error:
-            self._components = cache
-        analysis = Analysis(generation, results, kept, texts, versions, self.encoding, config_error)
+        analysis = Analysis(generation, results, kept, texts, versions, self.encoding,
+                            config_error, self.by_path)  # fmt: skip
         with self._lock:
-            if generation >= (self._analysis.generation if self._analysis else -1):
-                self._analysis = analysis
+            if generation != self.generation:
+                raise Cancelled  # an edit arrived meanwhile: nothing here can be trusted
+            if not config_error:
+                self._components = cache
+            self._runs = runs
+            self._edits = {}
+            self._replaced = set()
+            self._analysis = analysis
+            self.last_work = (walked, reused)
         return analysis
 
 
