@@ -11,9 +11,11 @@ from __future__ import annotations
 import argparse
 import asyncio
 import functools
+import gc
 import inspect
 import logging
 import sys
+import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import PurePosixPath
@@ -23,6 +25,7 @@ from lsprotocol import types
 from pygls.lsp.server import LanguageServer
 
 from mgfe_lsp.fmt.config import ConfigCache
+from mgfe_lsp.semantics.resume import Cancelled
 from mgfe_lsp.server import diagnostics as diag
 from mgfe_lsp.server import features, formatting, symbols
 from mgfe_lsp.server.documents import Analysis, Document, DocumentStore, uri_to_path
@@ -43,12 +46,58 @@ class MgfeServer(LanguageServer):
         #: Push diagnostics unless the client pulls them (both would show every one twice).
         self.push = True
         self.published: dict[str, str] = {}
-        self.debouncer = diag.Debouncer(self._schedule_publish)
-        self._tasks: set[asyncio.Task] = set()
+        #: Settings the server itself reads (`initializationOptions`, `didChangeConfiguration`).
+        self.settings = diag.ServerSettings()
+        self.scheduler = diag.Scheduler(self.publish, self.settings.delay)
+        self.settings.on_change = self._settings_changed
+        self.debouncer = self.scheduler  # the name the feature modules poke
+        self._scan: threading.Thread | None = None
+        self._checks = 0
+
+    def _settings_changed(self) -> None:
+        self.scheduler.delay = self.settings.delay
 
     async def analysis(self) -> Analysis:
+        """A fresh analysis (what pull diagnostics answer with): waits for the check."""
         loop = asyncio.get_running_loop()
-        return await loop.run_in_executor(self.checker, self.store.analyze)
+        while True:
+            try:
+                return await loop.run_in_executor(self.checker, self.store.analyze)
+            except Cancelled:
+                await asyncio.sleep(0)  # an edit arrived meanwhile: check that one
+
+    async def latest(self, path: str) -> Analysis:
+        """The latest finished analysis, without waiting for a running check (features map it
+        through the edits since: see `Analysis`); waits only when none has checked `path` yet
+        (a document just opened)."""
+        got = self.store.latest()
+        if got is not None and path in got.results:
+            return got
+        return await self.analysis()
+
+    def scan_includers(self) -> None:
+        """Find the workspace's includers in the background; check again when found."""
+        roots = list(self.store.roots)
+        if not roots or (self._scan is not None and self._scan.is_alive()):
+            return
+        loop = asyncio.get_running_loop()
+
+        def run() -> None:
+            try:
+                self.store.includers.scan(roots)
+            except Exception:
+                log.exception("includer scan failed")
+                return
+            if self.store.includers.truncated:
+                log.warning("includer scan stopped early: %s", self.store.includers.truncated)
+            loop.call_soon_threadsafe(self._includers_found)
+
+        self._scan = threading.Thread(target=run, name="mgfe-includers", daemon=True)
+        self._scan.start()
+
+    def _includers_found(self) -> None:
+        self.store.bump()
+        self.scheduler.poke()
 
     def log_info(self, message: str) -> None:
         log.info(message)
@@ -56,16 +105,15 @@ class MgfeServer(LanguageServer):
             types.LogMessageParams(type=types.MessageType.Info, message=message)
         )
 
-    def _schedule_publish(self) -> None:
-        task = asyncio.ensure_future(self.publish())
-        self._tasks.add(task)
-        task.add_done_callback(self._tasks.discard)
-
     async def publish(self) -> None:
+        loop = asyncio.get_running_loop()
         try:
-            analysis = await self.analysis()
+            try:
+                analysis = await loop.run_in_executor(self.checker, self.store.analyze)
+            except Cancelled:
+                return  # a newer edit superseded it; the scheduler checks that one next
             if analysis.generation != self.store.generation:
-                return  # a newer edit arrived; its own debounced check will publish
+                return  # a newer edit arrived; its own check will publish
             refresh = False
             for doc in list(self.store.docs.values()):
                 items = diag.for_path(analysis, doc.path, self.rules_url)
@@ -88,8 +136,19 @@ class MgfeServer(LanguageServer):
                     refresh = True  # changed without an edit of its own: the client must re-pull
             if refresh and _refresh_supported(self):
                 self.workspace_diagnostic_refresh(None)
+            self._freeze()
         except Exception:
             log.exception("publishing diagnostics failed")
+
+    def _freeze(self) -> None:
+        """Keep the cyclic collector off the long-lived results (parses, checkpoints): it
+        would walk them all again after every check. Now and then the frozen heap is thawed
+        and collected, so that cycles among discarded results do not pile up."""
+        self._checks += 1
+        if self._checks % 200 == 0:
+            gc.unfreeze()
+            gc.collect()
+        gc.freeze()
 
 
 def _refresh_supported(ls: MgfeServer) -> bool:
@@ -125,12 +184,16 @@ def guarded(fn: F) -> F:
 server = MgfeServer()
 
 
-async def _doc_and_analysis(ls: MgfeServer, uri: str) -> tuple[Document, Analysis] | None:
+async def _doc_and_analysis(
+    ls: MgfeServer, uri: str, fresh: bool = False
+) -> tuple[Document, Analysis] | None:
+    """The document and the latest analysis (never waiting for a running check), or with
+    `fresh` the analysis of the document as it is now (diagnostics, their fixes)."""
     doc = ls.store.get(uri)
     if doc is None:
         log.debug("request for %s, which is not open", uri)
         return None
-    return doc, await ls.analysis()
+    return doc, await (ls.analysis() if fresh else ls.latest(doc.path))
 
 
 # ------------------------------------------------------------------ lifecycle and text sync
@@ -152,7 +215,9 @@ def initialize(ls: MgfeServer, params: types.InitializeParams) -> None:
     ls.store.allow_outside = opts.get("allowOutsideWorkspace") is True
     if isinstance(opts.get("rulesUrl"), str):
         ls.rules_url = opts["rulesUrl"]
+    ls.settings.update(opts)
     features.SETTINGS.update(opts)
+    ls.scan_includers()
 
 
 @server.feature(types.WORKSPACE_DID_CHANGE_WORKSPACE_FOLDERS)
@@ -162,7 +227,8 @@ def folders_changed(ls: MgfeServer, params: types.DidChangeWorkspaceFoldersParam
     added = [uri_to_path(f.uri) for f in params.event.added]
     ls.store.roots = [r for r in ls.store.roots if r not in removed] + added
     ls.store.invalidate()
-    ls.debouncer.poke()
+    ls.scan_includers()
+    ls.scheduler.poke()
 
 
 @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
@@ -170,7 +236,7 @@ def folders_changed(ls: MgfeServer, params: types.DidChangeWorkspaceFoldersParam
 def did_open(ls: MgfeServer, params: types.DidOpenTextDocumentParams) -> None:
     td = params.text_document
     ls.store.open(td.uri, td.text, td.version, td.language_id)
-    ls.debouncer.poke()
+    ls.scheduler.poke()
 
 
 @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
@@ -178,7 +244,7 @@ def did_open(ls: MgfeServer, params: types.DidOpenTextDocumentParams) -> None:
 def did_change(ls: MgfeServer, params: types.DidChangeTextDocumentParams) -> None:
     # Applied to our own copy (pygls' copy splits lines at form feeds, an MGF blank).
     ls.store.change(params.text_document.uri, params.text_document.version, params.content_changes)
-    ls.debouncer.poke()
+    ls.scheduler.poke()
 
 
 @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
@@ -186,7 +252,7 @@ def did_change(ls: MgfeServer, params: types.DidChangeTextDocumentParams) -> Non
 def did_save(ls: MgfeServer, params: types.DidSaveTextDocumentParams) -> None:
     if PurePosixPath(uri_to_path(params.text_document.uri)).name in CONFIG_NAMES:
         _config_changed(ls)
-    ls.debouncer.poke()
+    ls.scheduler.poke()
 
 
 @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
@@ -199,7 +265,7 @@ def did_close(ls: MgfeServer, params: types.DidCloseTextDocumentParams) -> None:
         ls.text_document_publish_diagnostics(
             types.PublishDiagnosticsParams(uri=uri, diagnostics=[])
         )
-    ls.debouncer.poke()  # the other documents may have been checked in its context
+    ls.scheduler.poke()  # the other documents may have been checked in its context
 
 
 @server.feature(types.WORKSPACE_DID_CHANGE_WATCHED_FILES)
@@ -208,7 +274,7 @@ def watched_files(ls: MgfeServer, params: types.DidChangeWatchedFilesParams) -> 
     if any(PurePosixPath(uri_to_path(c.uri)).name in CONFIG_NAMES for c in params.changes):
         _config_changed(ls)
     ls.store.invalidate()  # an include or configuration changed on disk
-    ls.debouncer.poke()
+    ls.scheduler.poke()
 
 
 def _config_changed(ls: MgfeServer) -> None:
@@ -226,7 +292,7 @@ def _config_changed(ls: MgfeServer) -> None:
 )  # fmt: skip
 @guarded
 async def pull_diagnostics(ls: MgfeServer, params: types.DocumentDiagnosticParams) -> Any:
-    found = await _doc_and_analysis(ls, params.text_document.uri)
+    found = await _doc_and_analysis(ls, params.text_document.uri, fresh=True)
     if found is None:
         return types.FullDocumentDiagnosticReport(items=[])
     doc, analysis = found

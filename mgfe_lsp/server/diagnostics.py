@@ -105,6 +105,24 @@ def result_id(version: int | None, diags: list[types.Diagnostic]) -> str:
     return f"{version}:{hashlib.blake2b(blob, digest_size=8).hexdigest()}"
 
 
+class ServerSettings:
+    """What the server's own machinery reads from the editor's settings (section `mgfe`, or
+    `initializationOptions`): `diagnosticDelay`, the pause in ms that ends a burst of typing."""
+
+    def __init__(self) -> None:
+        self.delay = DELAY_S
+        self.on_change: Callable[[], object] | None = None
+
+    def update(self, raw: object) -> None:
+        if not isinstance(raw, dict):
+            return
+        ms = raw.get("diagnosticDelay")
+        if isinstance(ms, (int, float)) and not isinstance(ms, bool) and 0 <= ms <= 10_000:
+            self.delay = ms / 1000
+            if self.on_change is not None:
+                self.on_change()
+
+
 class Scheduler:
     """When to check: at once after a keystroke that follows a pause, else `delay` seconds after
     the last of a burst; never two checks at a time. A check that a newer edit supersedes stops

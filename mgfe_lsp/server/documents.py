@@ -38,7 +38,6 @@ from mgfe_lsp.workspace.loader import norm
 log = logging.getLogger(__name__)
 
 
-
 def uri_to_path(uri: str, language_id: str = "") -> str:
     """The path the core knows a document by; unsaved buffers get a stable pseudo-path."""
     fs = to_fs_path(uri) if uri.startswith("file:") else None
@@ -269,6 +268,11 @@ class DocumentStore:
             self._runs = {}
             self._edits = {}
             self._replaced = set()
+            self.generation += 1
+
+    def bump(self) -> None:
+        """Something outside the documents changed (includers found): analyse again."""
+        with self._lock:
             self.generation += 1
 
     def get(self, uri: str) -> Document | None:

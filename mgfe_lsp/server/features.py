@@ -80,11 +80,12 @@ async def pull_settings(ls: MgfeServer) -> None:
     )
     if got:
         SETTINGS.update(got[0])
+        ls.settings.update(got[0])
 
 
 def register(
     server: MgfeServer,
-    find: Callable[[MgfeServer, str], Awaitable[Found]],
+    find: Callable[..., Awaitable[Found]],
     guarded: Callable[[F], F],
 ) -> None:
     async def found(ls: MgfeServer, uri: str) -> Found:
@@ -157,7 +158,7 @@ def register(
     )
     @guarded
     async def on_code_action(ls: MgfeServer, params: types.CodeActionParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
+        hit = await find(ls, params.text_document.uri, True)  # fixes of the current text
         if hit is None:
             return None
         doc, analysis = hit
@@ -278,6 +279,7 @@ def register(
         pushed = params.settings.get(SECTION) if isinstance(params.settings, dict) else None
         if pushed is not None:
             SETTINGS.update(pushed)
+            ls.settings.update(pushed)
         else:
             await pull_settings(ls)
         ls.store.invalidate()  # the project configuration may have changed with the settings

@@ -118,8 +118,10 @@ class IncluderIndex:
                 except OSError:
                     continue
                 if is_dir:
-                    if name in DEFAULT_EXCLUDE or name.startswith(".") or self._excluded(
-                        norm(e.path), resolver
+                    if (
+                        name in DEFAULT_EXCLUDE
+                        or name.startswith(".")
+                        or self._excluded(norm(e.path), resolver)
                     ):
                         continue
                     stack.append((e.path, sub, ignores))
@@ -159,6 +161,15 @@ class IncluderIndex:
             self._rev = None
 
     # ---------------------------------------------------------------- queries
+    def scene_files(self, root: str) -> list[str]:
+        """The scene files under `root` the index knows (a bounded scan first, if none ran;
+        call it off the event loop)."""
+        if not self.scanned:
+            self.scan([root])
+        prefix = norm(root).rstrip("/") + "/"
+        with self._lock:
+            return sorted(p for p in self._refs if p.startswith(prefix))
+
     def _reverse(self) -> dict[str, set[str]]:
         with self._lock:
             if self._rev is None:

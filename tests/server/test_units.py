@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
 from lsprotocol import types
 
 from mgfe_lsp.server import completion, hover, symbols
-from mgfe_lsp.server.documents import DocumentStore, IncluderIndex
+from mgfe_lsp.server.documents import DocumentStore
+from mgfe_lsp.server.includers import IncluderIndex
 from mgfe_lsp.server.positions import UTF8, UTF16, UTF32, LineIndex, apply_change
 from mgfe_lsp.workspace.loader import norm
 
@@ -48,7 +48,7 @@ def test_incremental_change_in_utf16_units() -> None:
     assert apply_change(text, whole, UTF16) == "o\n"
 
 
-def test_includers_are_found_transitively_and_rescanned_on_mtime(tmp_path: Path) -> None:
+def test_includers_are_found_transitively_and_updated_from_file_events(tmp_path: Path) -> None:
     (tmp_path / "sub").mkdir()
     (tmp_path / "top.mgf").write_text("i mid.mgf\n")
     (tmp_path / "mid.mgf").write_text("i sub/leaf.mgf -t 1 0 0\n")
@@ -56,20 +56,20 @@ def test_includers_are_found_transitively_and_rescanned_on_mtime(tmp_path: Path)
     (tmp_path / "other.mgfe").write_text("v a =\n")
     leaf, root = norm(tmp_path / "sub" / "leaf.mgf"), norm(tmp_path)
     index = IncluderIndex()
-    assert index.includers({leaf}, [root], {}) == {
-        norm(tmp_path / "mid.mgf"),
-        norm(tmp_path / "top.mgf"),
-    }
+    assert index.includers({leaf}, {}) == set()  # nothing scanned yet: nothing known
+    index.scan([root])
+    assert index.includers({leaf}, {}) == {norm(tmp_path / "mid.mgf"), norm(tmp_path / "top.mgf")}
     mid = tmp_path / "mid.mgf"
     mid.write_text("# no include any more\n")
-    st = mid.stat()
-    os.utime(mid, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
-    assert index.includers({leaf}, [root], {}) == set()
+    index.update(str(mid), exists=True)  # what a watched-file event does
+    assert index.includers({leaf}, {}) == set()
     # Editor text wins over the disk.
-    assert index.includers({leaf}, [root], {norm(mid): "i sub/leaf.mgf\n"}) == {
+    assert index.includers({leaf}, {norm(mid): "i sub/leaf.mgf\n"}) == {
         norm(mid),
         norm(tmp_path / "top.mgf"),
     }
+    index.update(str(tmp_path / "top.mgf"), exists=False)
+    assert index.includers({leaf}, {norm(mid): "i sub/leaf.mgf\n"}) == {norm(mid)}
 
 
 def _store(tmp: Path, text: str) -> tuple[DocumentStore, str]:
