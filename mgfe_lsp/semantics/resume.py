@@ -127,6 +127,15 @@ class Checkpoint:
     files: frozenset[str]
     #: Files parsed before it, in order (the checker's `parses`).
     parses: tuple[str, ...]
+    #: The checker's own state outside `Contexts`: redefinitions waiting to be settled.
+    pending: dict[str, tuple[str, object, Diagnostic]] = field(default_factory=dict)
+
+    def same_pending(self, other: Checkpoint, edits: dict[str, list[TextEdit]]) -> bool:
+        a, b = self.pending, other.pending
+        return a.keys() == b.keys() and all(
+            a[k][:2] == b[k][:2] and _diag_key(a[k][2]) == _diag_key(map_diagnostic(b[k][2], edits))
+            for k in a
+        )
 
 
 @dataclass
@@ -156,6 +165,18 @@ class Changes:
 
     def touched(self) -> set[str]:
         return set(self.edits) | self.replaced
+
+
+Pending = dict[str, tuple[str, object, Diagnostic]]
+
+
+def _moved_pending(pending: Pending, edits: dict[str, list[TextEdit]]) -> Pending:
+    return {k: (name, meaning, map_diagnostic(d, edits))
+            for k, (name, meaning, d) in pending.items()}  # fmt: skip
+
+
+def _diag_key(d: Diagnostic) -> tuple:
+    return (d.path, d.start, d.end, d.rule.code, d.message, d.related, d.chain)
 
 
 def map_offset(edits: list[TextEdit], offset: int) -> int:
@@ -208,13 +229,15 @@ class ResumableChecker(C.Checker):
 
     def _checkpoint(self, index: int) -> Checkpoint:
         cp = Checkpoint(index, self.ctx.snapshot(), len(self.diags), frozenset(self._files),
-                        tuple(self.parses))  # fmt: skip
+                        tuple(self.parses), dict(self._redefined))  # fmt: skip
         self._files = set()
         return cp
 
-    def _restore(self, cp: Checkpoint, diagnostics: list[Diagnostic]) -> None:
+    def _restore(self, cp: Checkpoint, diagnostics: list[Diagnostic],
+                 edits: dict[str, list[TextEdit]]) -> None:  # fmt: skip
         self.ctx = cp.state.restore()
         self.ctx.out.diagnostics = diagnostics
+        self._redefined = _moved_pending(cp.pending, edits)
         for p in cp.parses:
             parse = self.loader.parse(p)
             if parse is not None:
@@ -245,7 +268,8 @@ class ResumableChecker(C.Checker):
             if checkpoints:
                 cp = checkpoints[-1]
                 assert prev is not None
-                self._restore(cp, [map_diagnostic(d, edits) for d in prev.diagnostics[: cp.found]])
+                found = [map_diagnostic(d, edits) for d in prev.diagnostics[: cp.found]]
+                self._restore(cp, found, edits)
                 start = cp.index
         self.file_stack.append(fs)
         handlers = self._handlers
@@ -267,7 +291,7 @@ class ResumableChecker(C.Checker):
                     checkpoints.append(cp)
                     if self.cancel is not None and self.cancel():
                         raise Cancelled
-                    if old is not None and old.state == cp.state:
+                    if old is not None and old.state == cp.state and cp.same_pending(old, edits):
                         converged = old
                         break
                 since += 1
@@ -288,10 +312,11 @@ class ResumableChecker(C.Checker):
             for old in [*prev.checkpoints[k + 1 :], prev.end]:
                 j = self._map_index(old.index)
                 if j is not None:
+                    moved = _moved_pending(old.pending, edits)
                     checkpoints.append(Checkpoint(j, old.state, old.found + base, old.files,
-                                                  old.parses))  # fmt: skip
+                                                  old.parses, moved))  # fmt: skip
             end = checkpoints.pop()
-            self._restore(prev.end, found)
+            self._restore(prev.end, found, edits)
             self.file_stack[-1:] = [fs]
             tail_files = prev.tail_files
             reused = n - i
@@ -366,7 +391,9 @@ class ResumableChecker(C.Checker):
             if files & touched:
                 lo = min(lo, bounds[k])
                 hi = max(hi, bounds[k + 1])
-        resume = [Checkpoint(j, cp.state, cp.found, cp.files, cp.parses)
+        edits = self._text_edits()
+        resume = [Checkpoint(j, cp.state, cp.found, cp.files, cp.parses,
+                             _moved_pending(cp.pending, edits))
                   for j, cp in mapped if j <= lo]  # fmt: skip
         later = {j: cp for j, cp in mapped if j > lo}
         return resume, later, max(hi, 0)
@@ -404,6 +431,9 @@ class LiveLoader(Loader):
     def __init__(self, **kw: Any) -> None:
         super().__init__(**kw)
         self.live: dict[str, ParseResult] = {}
+
+    def refusal(self, path: str, scope: Any, word: str | None = None) -> Any:
+        return None if path in self.live else super().refusal(path, scope, word)
 
     def exists(self, path: str) -> bool:
         return path in self.live or super().exists(path)
