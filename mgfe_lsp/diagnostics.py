@@ -29,6 +29,17 @@ class Severity(enum.IntEnum):
         return cls[text.strip().upper()]
 
 
+#: What each default severity means; every rule's default follows it (docs/rules.md).
+SEVERITY_POLICY: dict[Severity, str] = {
+    Severity.ERROR: "a conforming reader rejects the line or reads a different scene than the "
+    "one written, or the spec forbids it in so many words",
+    Severity.WARNING: "readers accept it, but it is almost certainly a mistake or the spec "
+    "discourages it",
+    Severity.INFO: "a portability or quality note",
+    Severity.HINT: "something unused or redundant",
+}
+
+
 @dataclass(frozen=True, slots=True)
 class Rule:
     code: str
@@ -51,6 +62,8 @@ class Rule:
     def doc(self) -> str:
         """The catalogue entry as Markdown (used by `--explain`, hover and docs/rules.md)."""
         parts = [f"## {self.code} `{self.name}` ({self.severity.label})", "", self.summary, ""]
+        parts += [f"Default severity: {self.severity.label}, {SEVERITY_POLICY[self.severity]}.",
+                  ""]  # fmt: skip
         if self.explanation:
             parts += [textwrap.dedent(self.explanation).strip(), ""]
         if self.mgflib:

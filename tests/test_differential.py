@@ -20,16 +20,13 @@ if radiance_bin("mgf2rad") is None:
     pytest.skip("pyradiance (Radiance's mgf2rad) is not installed", allow_module_level=True)
 
 #: Error codes we report on input that mgf2rad accepts, and why (the spec or a clear error
-#: where mgflib crashes, hangs or silently loses data).
+#: where mgflib crashes, hangs or silently loses data). The severity policy (docs/rules.md)
+#: keeps this list short: what readers skip (unknown entities, `#text`, a bare `0 0 0`, MGFE
+#: entities in an MGF file) is a warning, not an error.
 DELIBERATE: dict[str, str] = {
-    "MG101": "unknown entities lose what the line meant; mgflib only warns",
-    "MG103": "a line of numbers without its keyword (mgflib ignores it as an unknown entity)",
-    "MG102": "`#text` is not a comment (mgflib warns and ignores it); ours is a warning too",
     "MG105": "`-a` counts must be integers (the spec); mgflib reads them with atoi",
     "MG104": "`xf -a` without a count crashes mgflib",
     "MG106": "illegal names",
-    "MG107": "an unterminated block comment",
-    "MG109": "MGFE entities in an MGF file are unknown to mgflib",
     "MG112": "a NUL byte silently truncates the line in mgflib",
     "MG201": "references broken by a truncated or swallowed line",
     "MG205": "a close made unmatched by an earlier broken line",
@@ -105,3 +102,21 @@ def test_documented_differences_are_real(tmp_path: Path) -> None:
         else:
             continue
         assert not mgf2rad_verdict(path).ok and not _our_errors(path), label
+
+
+def test_published_scenes_mgf2rad_converts_get_no_error(capsys: pytest.CaptureFixture[str]) -> None:
+    """The severity policy on real files: what Radiance reads without error, the default lint
+    (checker and geometry) does not call an error."""
+    import json
+
+    from mgfe_lsp.lint.cli import main as lint
+
+    real = sorted((REPO_ROOT / "corpus" / "real").glob("*.mgf"))
+    converted = [f for f in real if mgf2rad_verdict(f).ok]
+    assert len(converted) >= 4, "the published scenes convert"
+    for f in converted:
+        capsys.readouterr()
+        assert lint(["--isolated", "--no-cache", "--format", "json", str(f)]) == 0
+        report = json.loads(capsys.readouterr().out)
+        errors = [d for d in report["diagnostics"] if d["severity"] == "error"]
+        assert not errors, (f.name, errors)

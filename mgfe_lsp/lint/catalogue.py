@@ -11,7 +11,7 @@ import pkgutil
 import sys
 from pathlib import Path
 
-from mgfe_lsp.diagnostics import RULES, Rule
+from mgfe_lsp.diagnostics import RULES, SEVERITY_POLICY, Rule, Severity
 
 #: Packages whose modules declare rules next to their checks (ruff style).
 _PACKAGES = ("mgfe_lsp.syntax", "mgfe_lsp.semantics", "mgfe_lsp.geometry", "mgfe_lsp.lint")
@@ -65,6 +65,22 @@ def render() -> str:
         "rules by code or prefix (see docs/lint.md). Short examples use the vertices `a` (0 0 0), "
         "`b` (1 0 0), `c` (0 1 0), `d` (1 1 0), `nz` (0 0 0, normal 0 0 1) and `top` (0 0 1) "
         "without defining them, as mgflib's verdict table does.",
+        "",
+        "## Severity policy",
+        "",
+        "Every rule's default severity follows one policy (each entry below restates it):",
+        "",
+        *(f"- **{s.label}**: {SEVERITY_POLICY[s]};" for s in sorted(Severity, reverse=True)),
+        "",
+        "The MGF spec says readers skip entities they do not know, for forward compatibility. "
+        "So by default a scene that mgflib and Radiance's `mgf2rad` read without error gets no "
+        "error, unless the spec forbids what it does in so many words (an absolute include "
+        "path, a non-integer array count); the tests check this on the published scenes in "
+        "`corpus/real`. Unknown entities, a bare `0 0 0` and MGFE entities in a `.mgf` file are "
+        "warnings. For a stricter reading, fail on warnings (`mgfe-lint --fail-on warning`, or "
+        "`fail-on = \"warning\"`) or raise single rules in the `[severity]` table of "
+        "`mgfe.toml` (`MG101 = \"error\"`); see docs/lint.md. The terminal report shows "
+        "errors and warnings and counts the rest (`--show-severity info` shows them).",
         "",
         "| code | name | severity | summary |",
         "|---|---|---|---|",

@@ -41,12 +41,14 @@ from mgfe_lsp.util import gc_paused
 # ------------------------------------------------------------------ rules (syntax family)
 
 UNKNOWN_ENTITY = Rule(
-    "MG101", "unknown-entity", Severity.ERROR,
+    "MG101", "unknown-entity", Severity.WARNING,
     "A line starts with a word that is not an MGF or MGFE keyword.",
     """
     Keywords are case-sensitive (`F` is not `f`). mgflib warns once about the first unknown
     entity and ignores the line, so whatever it meant to define is silently lost. The message
-    suggests the closest keyword.
+    suggests the closest keyword. A warning, not an error: the MGF spec has readers skip
+    entities they do not know (for forward compatibility), and mgf2rad converts such files;
+    set `MG101 = "error"` under `[severity]` for the strict reading.
     """,
     bad="F a b c\n", good="f a b c\n", mgflib="warns about the first one, then ignores it",
 )  # fmt: skip
@@ -58,10 +60,11 @@ COMMENT_WITHOUT_BLANK = Rule(
     bad="#red wall\n", good="# red wall\n", mgflib="warns `Unknown entity`",
 )  # fmt: skip
 MISSING_KEYWORD = Rule(
-    "MG103", "missing-keyword", Severity.ERROR,
+    "MG103", "missing-keyword", Severity.WARNING,
     "A line of numbers has no keyword (for example `0 0 0` where `p 0 0 0` was meant).",
     "Inside a vertex definition three numbers are almost certainly a position; the fix adds "
-    "`p` when the line directly follows `v name =`.",
+    "`p` when the line directly follows `v name =`. mgflib skips the line as an unknown "
+    "entity (the vertex keeps its default position), so readers accept the file: a warning.",
     bad="v a =\n  0 0 0\n", good="v a =\n  p 0 0 0\n",
 )  # fmt: skip
 ARGUMENT_COUNT = Rule(
@@ -89,13 +92,14 @@ INVALID_NAME = Rule(
     bad="v 1abc =\n", good="v abc1 =\n", mgflib="EILL (Illegal argument value)",
 )  # fmt: skip
 UNTERMINATED_BLOCK = Rule(
-    "MG107", "unterminated-block-comment", Severity.ERROR,
+    "MG107", "unterminated-block-comment", Severity.WARNING,
     "A block comment `{` is never closed by a line starting with `}`.",
-    "Everything up to the end of the file is inside the comment, which is rarely intended.",
+    "Everything up to the end of the file is inside the comment, which is rarely intended; "
+    "an MGFE reader accepts it (and an MGF reader skips `{` as an unknown entity).",
     bad="{ old lamp\nsph c 1\n", good="{ old lamp\n}\nsph c 1\n",
 )  # fmt: skip
 UNMATCHED_BLOCK_END = Rule(
-    "MG108", "unmatched-block-comment-end", Severity.ERROR,
+    "MG108", "unmatched-block-comment-end", Severity.WARNING,
     "A line starts with `}` but no block comment is open.",
     bad="}\n", good="{ note\n}\n",
     explanation=(
@@ -104,10 +108,11 @@ UNMATCHED_BLOCK_END = Rule(
     ),
 )  # fmt: skip
 MGFE_IN_MGF = Rule(
-    "MG109", "mgfe-entity-in-mgf", Severity.ERROR,
+    "MG109", "mgfe-entity-in-mgf", Severity.WARNING,
     "An MGFE-only entity appears in a plain MGF 2.0 file.",
-    "MGF readers such as mgflib and Radiance's mgf2rad do not know MGFE entities. Rename the "
-    "file to `.mgfe`, or set the dialect in the configuration.",
+    "MGF readers such as mgflib and Radiance's mgf2rad do not know MGFE entities: they warn "
+    "and skip the line, so the scene they read lacks it. Rename the file to `.mgfe`, or set "
+    "the dialect in the configuration.",
     bad="# scene.mgf\nrectprism a b\n", good="# scene.mgfe\nrectprism a b\n",
     mgflib="Unknown entity",
 )  # fmt: skip
@@ -136,10 +141,11 @@ NUL_BYTE = Rule(
     good='f a b c\n',
 )  # fmt: skip
 UNDECODABLE = Rule(
-    "MG113", "undecodable-bytes", Severity.ERROR,
+    "MG113", "undecodable-bytes", Severity.WARNING,
     "The file is not valid UTF-8 (or ASCII) here; the bytes are kept as they are.",
-    "MGF is ASCII; names must be visible ASCII. mgfe keeps such bytes unchanged, but they can "
-    "only be part of words that no MGF reader accepts.",
+    "MGF is ASCII; names must be visible ASCII. mgfe keeps such bytes unchanged. In a comment "
+    "(a Latin-1 accent in a DOS-era scene) readers do not care, so this is a warning; in a "
+    "name the name itself is reported as illegal (MG106).",
     bad='# the bytes caf\\xe9 (Latin-1, not UTF-8) in a name or comment\n',
     good='# cafe (ASCII)\n',
 )  # fmt: skip
