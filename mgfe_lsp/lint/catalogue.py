@@ -78,8 +78,8 @@ def render() -> str:
         "path, a non-integer array count); the tests check this on the published scenes in "
         "`corpus/real`. Unknown entities, a bare `0 0 0` and MGFE entities in a `.mgf` file are "
         "warnings. For a stricter reading, fail on warnings (`mgfe-lint --fail-on warning`, or "
-        "`fail-on = \"warning\"`) or raise single rules in the `[severity]` table of "
-        "`mgfe.toml` (`MG101 = \"error\"`); see docs/lint.md. The terminal report shows "
+        '`fail-on = "warning"`) or raise single rules in the `[severity]` table of '
+        '`mgfe.toml` (`MG101 = "error"`); see docs/lint.md. The terminal report shows '
         "errors and warnings and counts the rest (`--show-severity info` shows them).",
         "",
         "| code | name | severity | summary |",

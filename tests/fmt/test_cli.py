@@ -157,8 +157,12 @@ def test_stdin_to_stdout(monkeypatch, capsysbinary) -> None:
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"rectprism a b\r\n")))
     assert main(["-", "--stdin-filename", "x.mgfe"]) == 0
     assert capsysbinary.readouterr().out == b"rectprism a b\r\n"
-    # Without the name it is an MGF file, where rectprism is an error.
-    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"rectprism a b\n")))
+    # Without the name it is an MGF file, where rectprism is only a warning (MG109): formatted.
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"rectprism  a b\n")))
+    assert main(["-"]) == 0
+    assert capsysbinary.readouterr().out == b"rectprism a b\n"
+    # A syntax error refuses the text.
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"p 1 2\n")))
     assert main(["-"]) == 2
 
 

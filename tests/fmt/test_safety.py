@@ -22,12 +22,13 @@ def test_refuses_syntax_errors() -> None:
     with pytest.raises(SyntaxErrorsFound) as info:
         format_text(text)
     codes = {d.code for d in info.value.diagnostics}
-    assert codes == {"MG104", "MG101"}
+    assert codes == {"MG104"}  # an unknown entity (MG101) is a warning: it does not refuse
 
 
-def test_refuses_unterminated_block_comment() -> None:
-    with pytest.raises(SyntaxErrorsFound):
-        format_text("{ never closed\nv a =\np 0 0 0\n", path="x.mgfe")
+def test_unterminated_block_comment_stays_a_comment() -> None:
+    # A warning (MG107), so the text is formatted; what the comment swallowed is not touched.
+    text = "o  x\no\n{ never closed\nv a =\np   0 0 0\n"
+    assert format_text(text, path="x.mgfe") == "o x\no\n{ never closed\nv a =\np   0 0 0\n"
 
 
 def test_force_leaves_malformed_lines_byte_for_byte() -> None:
@@ -39,12 +40,11 @@ def test_force_leaves_malformed_lines_byte_for_byte() -> None:
     assert out == "v a =\n" + bad1 + "v b =\n  p 0 0 0\n" + bad2 + "o x\n  f a b c\no\n"
 
 
-def test_force_keeps_mgfe_entity_in_mgf_file_verbatim() -> None:
+def test_mgfe_entity_in_mgf_file_is_formatted_like_any_entity() -> None:
     text = "rectprism   a   b\nv a =\np 0 0 0\n"
-    with pytest.raises(SyntaxErrorsFound):
-        format_text(text, path="scene.mgf")
-    out = format_text(text, FORCE, path="scene.mgf")
-    assert out.startswith("rectprism   a   b\n")
+    # MG109 is a warning (mgflib skips the line): the file is formatted, not refused.
+    for options in (None, FORCE):
+        assert format_text(text, options, path="scene.mgf").startswith("rectprism a b\n")
     assert format_text(text, path="scene.mgfe").startswith("rectprism a b\n")
 
 
