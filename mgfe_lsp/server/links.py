@@ -10,7 +10,7 @@ from lsprotocol import types
 
 from mgfe_lsp.server.documents import Analysis, path_to_uri
 from mgfe_lsp.syntax.tree import Node
-from mgfe_lsp.workspace.includes import resolve
+from mgfe_lsp.workspace.includes import is_absolute, resolve
 
 _PATH_WORD = {"i": 1, "ies": 1, "ktgridfile": 1, "albedogridfile": 1}
 
@@ -31,7 +31,7 @@ def path_word(node: Node) -> int | None:
 
 
 def target(analysis: Analysis, path: str, word: str) -> str | None:
-    if word.startswith("/") or (len(word) > 1 and word[1] == ":"):
+    if is_absolute(word):
         return None  # absolute paths are an error in MGF (MG402); no link
     t = resolve(path, word)
     return t if t in analysis.texts or os.path.isfile(t) else None

@@ -30,7 +30,7 @@ from mgfe_lsp.server import query
 from mgfe_lsp.server.query import arg_slot, slot_space
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
-from mgfe_lsp.workspace.includes import resolve
+from mgfe_lsp.workspace.includes import is_absolute, resolve
 
 if TYPE_CHECKING:
     from mgfe_lsp.server.documents import Analysis
@@ -315,7 +315,7 @@ class _Walker:
             self.context(space, path, node, words)
             return
         if kw == "i":
-            if n >= 2 and not words[1].startswith("/"):
+            if n >= 2 and not is_absolute(words[1]):
                 target = resolve(path, words[1])
                 self.walk(target)
             return

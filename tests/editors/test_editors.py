@@ -170,3 +170,82 @@ def test_vscode_jsonrpc_reads_the_byte_stream(scenes: Path, tmp_path: Path) -> N
             "runpy.run_module('mgfe_lsp.server.app', run_name='__main__')"]  # fmt: skip
     rc, records, _ = jsonrpc(bad, line, col, junk, tmp_path)
     assert rc == 1 and "Content-Length" in str(records[0])
+
+
+def doc_block(language: str, after: str) -> str:
+    """The first ```language block of docs/server.md after the line starting with `after`."""
+    text = (ROOT / "docs" / "server.md").read_text(encoding="utf-8")
+    rest = text[text.index("\n" + after) :]
+    start = rest.index(f"```{language}\n") + len(language) + 4
+    return rest[start : rest.index("```", start)]
+
+
+@pytest.fixture
+def shim(tmp_path: Path) -> dict[str, str]:
+    """`mgfe-lsp` on PATH, running this tree's server (the snippets name the command)."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    exe = bin_dir / "mgfe-lsp"
+    exe.write_text(f'#!/bin/sh\nexec "{sys.executable}" -m mgfe_lsp.server.app "$@"\n')
+    exe.chmod(0o755)
+    e = env(tmp_path)
+    e["PATH"] = f"{bin_dir}{os.pathsep}{e['PATH']}"
+    return e
+
+
+WAIT_LUA = """
+local function out(s) io.stdout:write(s .. "\\n") end
+local ok, err = pcall(function()
+  vim.cmd("edit " .. vim.fn.fnameescape(os.getenv("MGFE_FILE")))
+  local got = vim.wait(20000, function() return #vim.diagnostic.get(0) > 0 end, 20)
+  for _, d in ipairs(vim.diagnostic.get(0)) do out(d.message) end
+  if not got then error("no diagnostics") end
+end)
+if ok then vim.cmd("qall!") else out("ERROR: " .. tostring(err)); vim.cmd("cquit 1") end
+"""
+
+WAIT_EL = """
+(condition-case err
+    (progn
+      (setq project-find-functions
+            (list (lambda (_d) (cons 'transient (file-name-directory (getenv "MGFE_FILE"))))))
+      (find-file (getenv "MGFE_FILE"))
+      ;; eglot-ensure connects after the next command; batch Emacs runs none, so run the hook
+      (run-hooks 'post-command-hook)
+      (let ((deadline (+ (float-time) 20)))
+        (while (and (null (flymake-diagnostics)) (< (float-time) deadline))
+          (accept-process-output nil 0.1)))
+      (dolist (d (flymake-diagnostics)) (princ (concat (flymake-diagnostic-text d) "\\n")))
+      (kill-emacs (if (flymake-diagnostics) 0 1)))
+  (error (princ (format "ERROR: %s\\n" (error-message-string err))) (kill-emacs 1)))
+"""
+
+
+def test_the_documented_neovim_set_up_works(
+    scenes: Path, tmp_path: Path, shim: dict[str, str]
+) -> None:
+    exe = need("nvim")
+    new = vim_version(exe) >= (0, 11)
+    snippet = doc_block("lua", "Neovim 0.11 and later" if new else "Neovim 0.7 to 0.10")
+    init = tmp_path / "init.lua"
+    init.write_text(snippet + WAIT_LUA, encoding="utf-8")
+    shim["MGFE_FILE"] = str(scenes / "undefined_vertex.mgf")
+    rc, records, err = run([exe, "--headless", "--clean", "-u", str(init)], shim)
+    assert rc == 0 and any("`zz`" in str(r) for r in records), (records, err[-2000:])
+
+
+def test_the_documented_emacs_set_up_works(
+    scenes: Path, tmp_path: Path, shim: dict[str, str]
+) -> None:
+    exe = need("emacs")
+    init = tmp_path / "init.el"
+    init.write_text("(require 'eglot)\n" + doc_block("elisp", "Emacs with eglot") + WAIT_EL)
+    shim["MGFE_FILE"] = str(scenes / "undefined_vertex.mgf")
+    rc, records, err = run([exe, "-q", "--batch", "-l", str(init)], shim)
+    assert rc == 0 and any("`zz`" in str(r) for r in records), (records, err[-2000:])
+
+
+def vim_version(exe: str) -> tuple[int, int]:
+    first = subprocess.run([exe, "--version"], capture_output=True, text=True).stdout.split()[1]
+    major, minor = first.lstrip("v").split(".")[:2]
+    return int(major), int(minor)
