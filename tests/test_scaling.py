@@ -115,7 +115,7 @@ def test_check_is_linear(what, make, n):
 def test_check_is_linear_in_includes(tmp_path: Path):
     def run(n: int) -> Callable[[], object]:
         root = tmp_path / str(n)
-        root.mkdir()
+        root.mkdir(exist_ok=True)  # a retry measures again
         main = grow.write_includes(root, n)
         return lambda: check_files([os.fspath(main)])
 

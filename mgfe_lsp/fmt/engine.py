@@ -258,6 +258,12 @@ def render(
             pieces.append(text)
     if run:
         flush(True)
+    if _BARE_CR.search(result.text) and "\n" in result.text and not any("\n" in p for p in pieces):
+        # Dropping the last LF would turn a mixed file into a CR-only one, which the next run
+        # reads differently: keep the blank lines that hold it, so formatting stays idempotent.
+        for i, node in enumerate(nodes):
+            if node.kind is Kind.BLANK and formatted[i]:
+                pieces[i] = node.text
     _unmerge(pieces, formatted)
     return Rendered(result, pieces, "\ufeff" if result.bom else "")
 

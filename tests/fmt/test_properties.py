@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from decimal import Decimal
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from mgfe_lsp.diagnostics import Edit, Severity
@@ -123,6 +123,8 @@ def _same(a: list[tuple], b: list[tuple], numbers: bool) -> bool:
 
 @SETTINGS
 @given(document(garbage=True), OPTIONS)
+# Dropping the only LF-ended blank line turned a mixed file into a CR-only one.
+@example("\n  o\r", FormatOptions(indent=2, width=10, max_blank_lines=0, force=True))
 def test_idempotent(text: str, options: FormatOptions) -> None:
     once = format_text(text, options)
     assert format_text(once, options) == once
