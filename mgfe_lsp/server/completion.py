@@ -65,9 +65,10 @@ def name_items(analysis: Analysis, space: str, path: str, offset: int, prefix: s
     if space == names.OBJECT:  # a channel may name an object opened anywhere in the scene
         sites = [ix.sites[i] for i in ix.by_space.get(space, ())]
     else:
-        node = analysis.parse(path).node_at(offset)  # type: ignore[union-attr]
+        parse = names.query_parse(analysis, path)
+        node = parse.node_at(offset) if parse is not None else None
         # The line being typed does not count: `m a = |` must not offer `a` as its template.
-        sites = ix.in_scope(space, path, node.start if node else offset, limit=10_000)
+        sites = ix.in_scope(space, parse, node.start, limit=10_000) if parse and node else []
     sites = [s for s in sites if s.name.startswith(prefix)]
     kind = _KIND.get(space, types.CompletionItemKind.Reference)
     items = [

@@ -283,7 +283,7 @@ def register(
         else:
             await pull_settings(ls)
         ls.store.invalidate()  # the project configuration may have changed with the settings
-        ls.debouncer.poke()
+        ls.scheduler.poke()
 
     @server.feature(preview.METHOD)
     async def on_preview(ls: MgfeServer, params: Any) -> Any:

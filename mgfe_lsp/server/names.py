@@ -93,16 +93,21 @@ class NameIndex:
         #: Entity nodes that hold a name, and the file of each (reference codes index them).
         self.nodes: list[Node] = []
         self.node_paths: list[str] = []
-        #: path -> node start -> occurrence code(s): `(site << 17) | (word << 1) | is_def`.
+        #: path -> id(node) -> occurrence code(s): `(site << 17) | (word << 1) | is_def`. Keyed
+        #: by identity, not offset: an edit moves later nodes in place (their offsets change),
+        #: and a line the edit re-read is a new node the index does not know (no answer, rather
+        #: than the answer for whatever line now sits at the old offset). The index keeps every
+        #: node it names alive (through the check's parses), so no id is reused meanwhile.
         self.occ: dict[str, dict[int, int | list[int]]] = {}
         #: path -> (entity start offsets, their sequence numbers), in walk order.
-        self.seqs: dict[str, tuple[list[int], list[int]]] = {}
+        #: id(node) -> sequence number, for every entity line that names something.
+        self.node_seq: dict[int, int] = {}
         #: space -> site indices in sequence order.
         self.by_space: dict[str, list[int]] = {}
 
     # ---------------------------------------------------------------- queries
     def at(self, path: str, node: Node, word: int) -> Occurrence | None:
-        hit = self.occ.get(path, {}).get(node.start)
+        hit = self.occ.get(path, {}).get(id(node))
         for code in (hit,) if isinstance(hit, int) else hit or ():
             if (code >> 1) & _WORD_MASK == word:
                 site = self.sites[code >> (_WORD_BITS + 1)]
@@ -117,18 +122,27 @@ class NameIndex:
     def refs_of(self, site: Site) -> list[tuple[str, Node, int]]:
         return [self.ref(c) for c in site.refs]
 
-    def seq_at(self, path: str, offset: int) -> int | None:
-        """The sequence number of the point just before `offset` in `path` (None: not walked)."""
-        hit = self.seqs.get(path)
-        if hit is None:
-            return None
-        starts, seqs = hit
-        i = bisect.bisect_left(starts, offset) - 1
-        return seqs[i] + 1 if i >= 0 else (seqs[0] if seqs else 0)
+    def seq_before(self, parse: ParseResult, offset: int) -> int | None:
+        """The sequence number of the point just before the line at `offset` (None: nothing
+        before it is known), found from the nearest line above that the index knows."""
+        nodes, seq_of = parse.nodes, self.node_seq
+        i = bisect.bisect_right(nodes, offset, key=_start) - 1
+        node = nodes[i] if i >= 0 else None
+        if node is not None and node.start == offset:
+            i -= 1  # the line itself does not count
+        for k in range(i, max(-1, i - 20_000), -1):
+            seq = seq_of.get(id(nodes[k]))
+            if seq is not None:
+                return seq + 1
+        return 0 if i < 20_000 else None
 
-    def in_scope(self, space: str, path: str, offset: int, limit: int = 500) -> list[Site]:
-        """Definitions in force at `offset`, the most recent first, one per name."""
-        seq = self.seq_at(path, offset)
+    def seq_of(self, node: Node) -> int:
+        return self.node_seq.get(id(node), -1)
+
+    def in_scope(self, space: str, parse: ParseResult, offset: int, limit: int = 500
+                 ) -> list[Site]:  # fmt: skip
+        """Definitions in force at the line at `offset`, the most recent first, one per name."""
+        seq = self.seq_before(parse, offset)
         if seq is None:
             return []
         order = self.by_space.get(space, [])
@@ -168,7 +182,7 @@ class _Walker:
         self.ix = NameIndex()
         #: space -> name -> the site in force.
         self.state: dict[str, dict[str, int]] = {}
-        #: The occurrences of the file being walked (node start -> codes).
+        #: The occurrences of the file being walked (id(node) -> codes).
         self.occ: dict[int, int | list[int]] = {}
         #: Every definition made, in order (site indices): a file's share is its delta.
         self.log: list[int] = []
@@ -225,11 +239,12 @@ class _Walker:
 
     def _occ(self, node: Node, word: int, si: int, is_def: int) -> None:
         code = (((si << _WORD_BITS) | word) << 1) | is_def
-        hit = self.occ.get(node.start)
+        key = id(node)
+        hit = self.occ.get(key)
         if hit is None:
-            self.occ[node.start] = code
+            self.occ[key] = code
         elif isinstance(hit, int):
-            self.occ[node.start] = [hit, code]
+            self.occ[key] = [hit, code]
         else:
             hit.append(code)
 
@@ -257,7 +272,7 @@ class _Walker:
         first_log = len(self.log)
         outer_occ = self.occ
         self.occ = self.ix.occ.setdefault(path, {})
-        starts, seqs = self.ix.seqs.setdefault(path, ([], []))
+        seq_of = self.ix.node_seq
         entity, error = Kind.ENTITY, Kind.ERROR
         silent, special, plans = _SILENT, _SPECIAL, _PLANS
         state, sites, occ = self.state, self.ix.sites, self.occ
@@ -267,8 +282,7 @@ class _Walker:
                 words = node.words
                 if words[0] in silent:
                     continue  # `p`, `rd`, ...: no names (most lines of a scene)
-                starts.append(node.start)
-                seqs.append(self.seq)
+                seq_of[id(node)] = self.seq
                 self.seq += 1
                 kw = words[0]
                 n = len(words)
@@ -293,7 +307,7 @@ class _Walker:
                             sites[si].refs.append((nid << _WORD_BITS) | i)
                             codes.append(((si << _WORD_BITS) | i) << 1)
                     if codes:
-                        occ[node.start] = codes[0] if len(codes) == 1 else codes
+                        occ[id(node)] = codes[0] if len(codes) == 1 else codes
             elif kind is error:
                 self.recover(path, node)
         self.stack.pop()
@@ -368,6 +382,10 @@ class _Walker:
             self.define(space, path, node, 1)
 
 
+def _start(node: Node) -> int:
+    return node.start
+
+
 _PLANS: dict[tuple[str, int], tuple[tuple[int, str], ...]] = {}
 #: Keywords with their own handling in `_Walker.entity` (the rest only reference names).
 _SPECIAL = frozenset({*SPACES, "i", "o", "cvs", "channel"})
@@ -436,12 +454,25 @@ def index_for(result: CheckResult) -> NameIndex:
         return ix
 
 
+def query_parse(analysis: Analysis, path: str) -> ParseResult | None:
+    """The parse to look names up in: the checked one while the document still reads the
+    same (a document opened after its file was checked from disk has new nodes with the same
+    text), else the live one (an edit keeps unchanged lines' nodes, moved in place)."""
+    live = analysis.parse(path)
+    result = analysis.check_for(path)
+    checked = result.parses.get(path) if result is not None else None
+    if checked is not None and live is not None and checked is not live:
+        if len(checked.text) == len(live.text) and checked.text == live.text:
+            return checked
+    return live
+
+
 def occurrence_at(
     analysis: Analysis, path: str, offset: int
 ) -> tuple[NameIndex, Occurrence] | None:
     """The name word at `offset` of `path` and what it means, if it is one."""
     result = analysis.check_for(path)
-    parse = analysis.parse(path)
+    parse = query_parse(analysis, path)
     if result is None or parse is None:
         return None
     cur = query.at(parse, offset)

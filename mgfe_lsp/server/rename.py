@@ -33,11 +33,6 @@ def prepare(
     return types.PrepareRenamePlaceholder(range=rng, placeholder=occ.name)
 
 
-def _seq(ix: names.NameIndex, path: str, offset: int) -> int:
-    s = ix.seq_at(path, offset + 1)
-    return (s - 1) if s is not None else -1
-
-
 def check_name(ix: names.NameIndex, site: names.Site, new: str) -> None:
     if not is_name(new):
         raise RenameError(
@@ -53,7 +48,7 @@ def check_name(ix: names.NameIndex, site: names.Site, new: str) -> None:
         return
     if site.space == names.OBJECT:
         raise RenameError(f"an object `{new}` already exists: the two would merge")
-    ref_seqs = [_seq(ix, p, n.start) for p, n, _ in ix.refs_of(site)]
+    ref_seqs = [ix.seq_of(n) for _, n, _ in ix.refs_of(site)]
     last_use = max(ref_seqs, default=site.seq)
     for o in others:
         if site.seq < o.seq < last_use and any(o.seq < r for r in ref_seqs):
@@ -63,7 +58,7 @@ def check_name(ix: names.NameIndex, site: names.Site, new: str) -> None:
                 "read the other definition"
             )
         for p, n, _ in ix.refs_of(o):
-            if o.seq < site.seq < _seq(ix, p, n.start):
+            if o.seq < site.seq < ix.seq_of(n):
                 raise RenameError(
                     f"a use of `{new}` at line {n.line + 1} of {p.rsplit('/', 1)[-1]} would "
                     f"read the renamed `{site.name}` instead of its own definition"

@@ -195,3 +195,26 @@ async def test_a_fragment_reads_its_own_earlier_definition(client: LanguageClien
         types.DefinitionParams(text_document=doc_id(main.as_uri()), position=pos(7, 4))
     )
     assert link.uri == wing.as_uri()
+
+
+async def test_navigation_right_after_an_edit_above(client: LanguageClient, tmp_path: Path) -> None:
+    """An edit moves every later line; a definition asked for at once (before or after the
+    re-check) lands on the moved definition, never on whatever now sits at its old place."""
+    uri = (tmp_path / "edited.mgf").as_uri()
+    text = REUSE.read_text(encoding="utf-8")
+    open_doc(client, uri, text)
+    await definition_at(client, uri, line_of("f v0 v1 v2"), 3)  # checked once
+    for version in (2, 3):
+        client.text_document_did_change(
+            types.DidChangeTextDocumentParams(
+                text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
+                content_changes=[
+                    types.TextDocumentContentChangePartial(
+                        range=types.Range(start=pos(0, 0), end=pos(0, 0)), text="# added\n"
+                    )
+                ],
+            )
+        )
+        shift = version - 1
+        loc = await definition_at(client, uri, line_of("f v0 v1 v2") + shift, 3)
+        assert loc.range.start == pos(76 + shift, 2)
