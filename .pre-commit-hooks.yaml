@@ -4,7 +4,7 @@
   description: Lint MGF / MGFE scene files.
   entry: mgfe-lint
   language: python
-  files: \.mgfe?$
+  files: (?i)\.mgfe?$
   # Every file of the commit is checked in one run, so fragments get their includers' context.
   require_serial: true
   args: [--format, concise]
@@ -13,7 +13,7 @@
   description: Lint MGF / MGFE scene files and apply the safe fixes.
   entry: mgfe-lint --fix
   language: python
-  files: \.mgfe?$
+  files: (?i)\.mgfe?$
   require_serial: true
   args: [--format, concise]
 - id: mgfe-fmt
@@ -21,4 +21,4 @@
   description: Format MGF / MGFE scene files.
   entry: mgfe-fmt
   language: python
-  files: \.mgfe?$
+  files: (?i)\.mgfe?$

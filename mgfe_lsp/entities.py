@@ -187,7 +187,8 @@ ENUMS: dict[str, tuple[str, ...]] = {
     "COORD": ("[X]", "[Y]", "[Z]"),
 }
 
-#: The transform flags: flag -> argument kinds (the `xf` grammar of mgf-reference.md §4.1).
+#: The transform flags: flag -> argument kinds (the `xf` grammar of the MGF spec and mgflib's
+#: xf.c).
 XF_FLAGS: dict[str, tuple[str, ...]] = {
     "-t": (NUM, NUM, NUM),
     "-rx": (NUM,),

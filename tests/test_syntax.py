@@ -1,4 +1,4 @@
-"""The lexical level and the parser: losslessness, positions, every §1 case of mgf-reference.md."""
+"""The lexical level and the parser: losslessness, positions, logical lines, words, comments."""
 
 from __future__ import annotations
 
@@ -97,7 +97,7 @@ def test_signature_shortcut_matches_full_computation(word: str) -> None:
     assert g.candidates(word) == g._sigs[g._full_signature(word)]
 
 
-# ------------------------------------------------------------------ §1.1 logical lines
+# ------------------------------------------------------------------ logical lines
 
 
 def test_continuation_lf() -> None:
@@ -176,7 +176,7 @@ def test_undecodable_bytes_are_kept_and_reported() -> None:
     assert "MG113" in [d.code for d in result.diagnostics]
 
 
-# ------------------------------------------------------------------ §1.2 words and §1.3 comments
+# ------------------------------------------------------------------ words and comments
 
 
 def test_words_split_on_ascii_blanks_only() -> None:

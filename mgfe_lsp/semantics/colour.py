@@ -1,6 +1,6 @@
 """Colour arithmetic for the MGF colour entities (`cxy`, `cspec`, `cct`, `cmix`).
 
-Follows mgflib's ccolor.c model (mgf-reference.md sections 3.2 and 7): an internal spectrum of 41
+Follows the model of mgflib's ccolor.c (Radiance, src/cv/mgflib): an internal spectrum of 41
 samples at 380, 390, ... 780 nm, chromaticity from the CIE 1931 2 degree observer with each of
 X, Y and Z normalised by the sum of its own observer curve (so an equal-energy spectrum is exactly
 (1/3, 1/3)), and a black body sampled on the same grid.
@@ -218,7 +218,7 @@ def _analyse(lmin: float, lmax: float, values: Sequence[float]) -> tuple[int, st
 def cspec_problems(lmin: float, lmax: float, values: Sequence[float]) -> list[str]:
     """Why mgflib's c_sset must reject `cspec lmin lmax values...` (empty list: accepted).
 
-    Rules 1-5 of mgf-reference.md section 3.2, with the luminance (rule 5) computed from the
+    The five checks of mgflib's c_sset (ccolor.c), with the luminance (the fifth) computed from the
     spectrum at its true wavelengths, i.e. without mgflib's ybar pairing bug. The luminance is on
     the scale of the given values (a flat spectrum of value v has Y weight v), as in mgflib.
     Non-finite input is reported too (mgflib's number check would not let it through).

@@ -173,7 +173,7 @@ DEFAULT_VFOV = 45.0
 
 
 def mgflib_triangles(p: Primitive) -> int:
-    """Triangles mgflib's fallbacks make for one primitive (mgf-reference §6.3, N = 5).
+    """Triangles mgflib's fallbacks make for one primitive (N = 5, mgflib's default).
 
     A closed MGFE `cyl`/`cone` counts as its flattened MGF: the tube plus a 20-triangle
     disc `ring` on each end with a non-zero radius; a `rectprism` as its six quads.

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -144,3 +145,13 @@ def test_closed_pipe_ends_quietly(tree):
     os.close(write)
     assert p.returncode == 141
     assert p.stderr == b""
+
+
+def test_readme_example_output_is_current(lint):
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    block = re.search(r"```console\n(.*?)```", readme, re.S).group(1)
+    command, _, rest = block.partition("\n")
+    assert command == "$ mgfe-lint corpus/invalid/undefined_vertex.mgf"
+    shown = rest.split("\n$ ", 1)[0]
+    r = lint(*command.split()[2:], cwd=REPO)
+    assert r.out == shown + "\n"

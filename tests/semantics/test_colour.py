@@ -141,7 +141,7 @@ def test_cct_matches_planck_integrated_at_1nm(t):
 
 
 def test_cct_known_values():
-    # mgflib's own cxy fallback for cct 3000 (mgf-reference.md section 6.5).
+    # mgflib's own cxy fallback for cct 3000.
     assert cct_to_xy(3000) == pytest.approx((0.4370, 0.4041), abs=1e-3)
     d65 = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
     assert cct_to_xy(6500) == pytest.approx(tuple(d65), abs=0.01)
