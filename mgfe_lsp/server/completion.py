@@ -101,7 +101,7 @@ def path_items(analysis: Analysis, path: str, keyword: str, typed: str, offset: 
     base = os.path.join(os.path.dirname(path), folder)
     rng = analysis.range(path, offset - len(segment), offset)
     want = _SUFFIXES.get(keyword)
-    items = []
+    items: list[types.CompletionItem] = []
     try:
         with os.scandir(base) as it:
             for e in it:

@@ -11,10 +11,11 @@ from __future__ import annotations
 import asyncio
 from collections.abc import Awaitable, Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, TypeVar
+from typing import Any, Protocol, TypeVar
 
 from lsprotocol import types
 from pygls.exceptions import JsonRpcInvalidParams
+from pygls.lsp.server import LanguageServer
 
 from mgfe_lsp.server import (
     code_actions,
@@ -37,10 +38,19 @@ from mgfe_lsp.server import (
 )
 from mgfe_lsp.server.documents import Analysis, Document
 
-#: The server (`app.MgfeServer`): not imported, since `app` imports this module.
+#: `app.MgfeServer` in handlers: not imported (`app` imports this module, and an import cycle,
+#: even for type checking only, is what the layer test forbids); registration uses pygls' type.
 MgfeServer = Any
 
 F = TypeVar("F", bound=Callable[..., Any])
+
+
+class Guard(Protocol):
+    """`app.guarded`: a decorator that keeps the handler's type."""
+
+    def __call__(self, fn: F, /) -> F: ...
+
+
 Found = tuple[Document, Analysis] | None
 _POOL = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mgfe-names")
 #: Files whose changes the server wants to hear of (scenes, data files, configuration).
@@ -84,9 +94,9 @@ async def pull_settings(ls: MgfeServer) -> None:
 
 
 def register(
-    server: MgfeServer,
+    server: LanguageServer,
     find: Callable[..., Awaitable[Found]],
-    guarded: Callable[[F], F],
+    guarded: Guard,
 ) -> None:
     async def found(ls: MgfeServer, uri: str) -> Found:
         hit = await find(ls, uri)
@@ -214,7 +224,8 @@ def register(
     @guarded
     async def on_selection(ls: MgfeServer, params: types.SelectionRangeParams) -> Any:
         hit = await find(ls, params.text_document.uri)
-        return selection.selection_ranges(hit[1], hit[0].path, params.positions) if hit else None
+        positions = list(params.positions)
+        return selection.selection_ranges(hit[1], hit[0].path, positions) if hit else None
 
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_COLOR)
     @guarded

@@ -296,7 +296,7 @@ class _Walker:
                     plan = plans.get((kw, n))
                     if plan is None:
                         plan = _plan(kw, n)
-                    codes = []
+                    codes: list[int] = []
                     nid = 0
                     for i, sp in plan:
                         table = state.get(sp)

@@ -9,6 +9,8 @@ small and fast on a 60k-line scene.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from lsprotocol import types
 
 from mgfe_lsp.entities import ENTITIES
@@ -129,7 +131,7 @@ def document_symbols(analysis: Analysis, path: str) -> list[types.DocumentSymbol
 
 
 def flatten(
-    symbols: list[types.DocumentSymbol], uri: str, container: str | None = None
+    symbols: Sequence[types.DocumentSymbol], uri: str, container: str | None = None
 ) -> list[types.SymbolInformation]:
     """For clients without hierarchical symbol support."""
     out = []
