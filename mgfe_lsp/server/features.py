@@ -93,6 +93,87 @@ async def pull_settings(ls: MgfeServer) -> None:
         ls.settings.update(got[0])
 
 
+#: A document feature: (analysis, document, params) -> the answer.
+Answer = Callable[[Analysis, Document, Any], Any]
+
+
+def _always() -> bool:
+    return True
+
+
+def _never() -> bool:
+    return False
+
+
+def _world_positions() -> bool:
+    return SETTINGS.inlay.world_positions
+
+
+_TOKENS = types.SemanticTokensRegistrationOptions(
+    legend=tokens.LEGEND,
+    full=types.SemanticTokensFullDelta(delta=True),
+    range=True,
+    document_selector=[types.TextDocumentFilterLanguage(language="mgf"),
+                       types.TextDocumentFilterLanguage(language="mgfe")],
+)  # fmt: skip
+
+#: The features that answer from one document's latest analysis: (method, options, whether
+#: the answer reads the names index, the plain function that answers).
+DOCUMENT_FEATURES: list[tuple[str, object | None, Callable[[], bool], Answer]] = [
+    (types.TEXT_DOCUMENT_HOVER, None, _always,
+     lambda a, d, p: hover.hover(a, d.path, p.position)),
+    (types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[" ", "/"]),
+     _always, lambda a, d, p: completion.complete(a, d.path, p.position)),
+    (types.TEXT_DOCUMENT_DEFINITION, None, _always,
+     lambda a, d, p: definition.definition(a, d.path, p.position)),
+    (types.TEXT_DOCUMENT_DECLARATION, None, _always,
+     lambda a, d, p: definition.definition(a, d.path, p.position)),
+    (types.TEXT_DOCUMENT_REFERENCES, None, _always,
+     lambda a, d, p: references.references(a, d.path, p.position,
+                                           p.context.include_declaration)),
+    (types.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT, None, _always,
+     lambda a, d, p: references.highlights(a, d.path, p.position)),
+    (types.TEXT_DOCUMENT_PREPARE_RENAME, None, _always,
+     lambda a, d, p: rename.prepare(a, d.path, p.position)),
+    (types.TEXT_DOCUMENT_SIGNATURE_HELP,
+     types.SignatureHelpOptions(trigger_characters=[" "], retrigger_characters=[" "]), _never,
+     lambda a, d, p: signature.signature_help(a, d.path, p.position)),
+    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, _TOKENS, _never,
+     lambda a, d, p: tokens.full(a, d.path, d.uri)),
+    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL_DELTA, None, _never,
+     lambda a, d, p: tokens.delta(a, d.path, d.uri, p.previous_result_id)),
+    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_RANGE, None, _never,
+     lambda a, d, p: tokens.in_range(a, d.path, p.range)),
+    (types.TEXT_DOCUMENT_FOLDING_RANGE, None, _never,
+     lambda a, d, p: folding.folding_ranges(a, d.path)),
+    (types.TEXT_DOCUMENT_SELECTION_RANGE, None, _never,
+     lambda a, d, p: selection.selection_ranges(a, d.path, list(p.positions))),
+    (types.TEXT_DOCUMENT_DOCUMENT_LINK, None, _never,
+     lambda a, d, p: links.document_links(a, d.path)),
+    (types.TEXT_DOCUMENT_DOCUMENT_COLOR, None, _never,
+     lambda a, d, p: colours.document_colours(a, d.path)),
+    (types.TEXT_DOCUMENT_COLOR_PRESENTATION, None, _never,
+     lambda a, d, p: colours.presentations(a, d.path, p.color, p.range)),
+    (types.TEXT_DOCUMENT_INLAY_HINT, None, _world_positions,
+     lambda a, d, p: inlay.inlay_hints(a, d.path, p.range, SETTINGS.inlay)),
+]  # fmt: skip
+
+
+def _document_handler(
+    find: Callable[..., Awaitable[Found]],
+    found: Callable[[MgfeServer, str], Awaitable[Found]],
+    method: str,
+    with_names: Callable[[], bool],
+    answer: Answer,
+) -> Callable[[MgfeServer, Any], Awaitable[Any]]:
+    async def handler(ls: MgfeServer, params: Any) -> Any:
+        hit = await (found if with_names() else find)(ls, params.text_document.uri)
+        return answer(hit[1], hit[0], params) if hit is not None else None
+
+    handler.__name__ = handler.__qualname__ = "on_" + method.replace("/", "_")
+    return handler
+
+
 def register(
     server: LanguageServer,
     find: Callable[..., Awaitable[Found]],
@@ -104,52 +185,9 @@ def register(
             await warm_names(hit[1], hit[0].path)
         return hit
 
-    @server.feature(types.TEXT_DOCUMENT_HOVER)
-    @guarded
-    async def on_hover(ls: MgfeServer, params: types.HoverParams) -> types.Hover | None:
-        hit = await found(ls, params.text_document.uri)
-        return hover.hover(hit[1], hit[0].path, params.position) if hit else None
-
-    @server.feature(
-        types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[" ", "/"])
-    )
-    @guarded
-    async def on_completion(ls: MgfeServer, params: types.CompletionParams) -> Any:
-        hit = await found(ls, params.text_document.uri)
-        return completion.complete(hit[1], hit[0].path, params.position) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_DEFINITION)
-    @guarded
-    async def on_definition(ls: MgfeServer, params: types.DefinitionParams) -> Any:
-        hit = await found(ls, params.text_document.uri)
-        return definition.definition(hit[1], hit[0].path, params.position) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_DECLARATION)
-    @guarded
-    async def on_declaration(ls: MgfeServer, params: types.DeclarationParams) -> Any:
-        hit = await found(ls, params.text_document.uri)
-        return definition.definition(hit[1], hit[0].path, params.position) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_REFERENCES)
-    @guarded
-    async def on_references(ls: MgfeServer, params: types.ReferenceParams) -> Any:
-        hit = await found(ls, params.text_document.uri)
-        if hit is None:
-            return None
-        decl = params.context.include_declaration
-        return references.references(hit[1], hit[0].path, params.position, decl)
-
-    @server.feature(types.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT)
-    @guarded
-    async def on_highlight(ls: MgfeServer, params: types.DocumentHighlightParams) -> Any:
-        hit = await found(ls, params.text_document.uri)
-        return references.highlights(hit[1], hit[0].path, params.position) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
-    @guarded
-    async def on_prepare_rename(ls: MgfeServer, params: types.PrepareRenameParams) -> Any:
-        hit = await found(ls, params.text_document.uri)
-        return rename.prepare(hit[1], hit[0].path, params.position) if hit else None
+    for method, options, with_names, answer in DOCUMENT_FEATURES:
+        handler = _document_handler(find, found, method, with_names, answer)
+        server.feature(method, options)(guarded(handler))
 
     # Not guarded: a refused rename must reach the client as an error with its reason.
     @server.feature(types.TEXT_DOCUMENT_RENAME, types.RenameOptions(prepare_provider=True))
@@ -175,79 +213,6 @@ def register(
         only = list(params.context.only) if params.context.only else None
         return code_actions.code_actions(analysis, doc.path, doc.uri, params.range, only,
                                          ls.rules_url)  # fmt: skip
-
-    @server.feature(
-        types.TEXT_DOCUMENT_SIGNATURE_HELP,
-        types.SignatureHelpOptions(trigger_characters=[" "], retrigger_characters=[" "]),
-    )
-    @guarded
-    async def on_signature_help(ls: MgfeServer, params: types.SignatureHelpParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        return signature.signature_help(hit[1], hit[0].path, params.position) if hit else None
-
-    @server.feature(
-        types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL,
-        types.SemanticTokensRegistrationOptions(
-            legend=tokens.LEGEND,
-            full=types.SemanticTokensFullDelta(delta=True),
-            range=True,
-            document_selector=[types.TextDocumentFilterLanguage(language="mgf"),
-                               types.TextDocumentFilterLanguage(language="mgfe")],
-        ),
-    )  # fmt: skip
-    @guarded
-    async def on_tokens_full(ls: MgfeServer, params: types.SemanticTokensParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        return tokens.full(hit[1], hit[0].path, hit[0].uri) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL_DELTA)
-    @guarded
-    async def on_tokens_delta(ls: MgfeServer, params: types.SemanticTokensDeltaParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        if hit is None:
-            return None
-        return tokens.delta(hit[1], hit[0].path, hit[0].uri, params.previous_result_id)
-
-    @server.feature(types.TEXT_DOCUMENT_SEMANTIC_TOKENS_RANGE)
-    @guarded
-    async def on_tokens_range(ls: MgfeServer, params: types.SemanticTokensRangeParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        return tokens.in_range(hit[1], hit[0].path, params.range) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_FOLDING_RANGE)
-    @guarded
-    async def on_folding(ls: MgfeServer, params: types.FoldingRangeParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        return folding.folding_ranges(hit[1], hit[0].path) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_SELECTION_RANGE)
-    @guarded
-    async def on_selection(ls: MgfeServer, params: types.SelectionRangeParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        positions = list(params.positions)
-        return selection.selection_ranges(hit[1], hit[0].path, positions) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_DOCUMENT_COLOR)
-    @guarded
-    async def on_colours(ls: MgfeServer, params: types.DocumentColorParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        return colours.document_colours(hit[1], hit[0].path) if hit else None
-
-    @server.feature(types.TEXT_DOCUMENT_COLOR_PRESENTATION)
-    @guarded
-    async def on_colour_presentation(ls: MgfeServer, params: types.ColorPresentationParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        if hit is None:
-            return None
-        return colours.presentations(hit[1], hit[0].path, params.color, params.range)
-
-    @server.feature(types.TEXT_DOCUMENT_INLAY_HINT)
-    @guarded
-    async def on_inlay(ls: MgfeServer, params: types.InlayHintParams) -> Any:
-        hit = await (found if SETTINGS.inlay.world_positions else find)(
-            ls, params.text_document.uri
-        )
-        return inlay.inlay_hints(hit[1], hit[0].path, params.range, SETTINGS.inlay) if hit else None
 
     @server.feature(types.WORKSPACE_SYMBOL)
     @guarded
@@ -303,9 +268,3 @@ def register(
         if doc is None:
             raise JsonRpcInvalidParams(f"{uri} is not open")
         return await preview.run(doc.text, doc.path, uri, doc.version, kw)
-
-    @server.feature(types.TEXT_DOCUMENT_DOCUMENT_LINK)
-    @guarded
-    async def on_links(ls: MgfeServer, params: types.DocumentLinkParams) -> Any:
-        hit = await find(ls, params.text_document.uri)
-        return links.document_links(hit[1], hit[0].path) if hit else None
