@@ -312,8 +312,8 @@ def test_hierarchical_whole_file_grammar_agrees_with_the_fast_lexer() -> None:
     for path in CORPUS_FILES:
         text = path.read_bytes().decode("utf-8", "surrogateescape").lstrip("\ufeff")
         ours_parse = parse(text, path=str(path))
-        if any(d.code == "MG107" for d in ours_parse.diagnostics):
-            continue  # an unterminated block is error recovery, not grammar
+        if any(d.code in ("MG107", "MG108") for d in ours_parse.diagnostics):
+            continue  # an unterminated block or a stray `}` is error recovery, not grammar
         try:
             tree = fp.parse(text)
         except Exception:  # unterminated block comments and other invalid files
