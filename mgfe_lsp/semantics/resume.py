@@ -17,6 +17,7 @@ field was set, ...) are moved by `_Mover`, once per edit, in the checkpoints pas
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from operator import attrgetter
@@ -34,8 +35,11 @@ _START = attrgetter("start")
 #: Checkpoints per root file (about): more make a resume cheaper and a full check dearer.
 CHECKPOINTS = 128
 MIN_SPACING = 32
-#: A checkpoint copying n records comes at least n / COST_RATIO entities after the last one.
-COST_RATIO = 2
+#: A checkpoint whose restore copies n records comes at least n / COST_RATIO entities after
+#: the last one (a restore copies the tables; a snapshot itself is copy on write).
+COST_RATIO = 64
+#: At most this many changed vertices are carried over a reused stretch (see `Checkpoint.patch`).
+MAX_PATCH = 64
 
 #: Positions in `Contexts.spaces()` of the spaces whose records hold offsets (material, phf,
 #: cam, curve: where each field was set).
@@ -129,6 +133,9 @@ class Checkpoint:
     parses: tuple[str, ...]
     #: The checker's own state outside `Contexts`: redefinitions waiting to be settled.
     pending: dict[str, tuple[str, object, Diagnostic]] = field(default_factory=dict)
+    #: Vertices whose value differs from `state`'s: a later run changed them, and nothing
+    #: after this checkpoint names them, so that run reused this one with these on top.
+    patch: dict[str, Any] = field(default_factory=dict)
 
     def same_pending(self, other: Checkpoint, edits: dict[str, list[TextEdit]]) -> bool:
         a, b = self.pending, other.pending
@@ -220,6 +227,7 @@ class ResumableChecker(C.Checker):
         self.previous: Run | None = None
         self.run: Run | None = None
         self._files: set[str] = set()
+        self._witness: tuple[int, str] | None = None
 
     def _walk_file(self, path: str, chain: tuple[tuple[str, int], ...]) -> bool:
         if self.file_stack:
@@ -236,8 +244,13 @@ class ResumableChecker(C.Checker):
     def _restore(self, cp: Checkpoint, diagnostics: list[Diagnostic],
                  edits: dict[str, list[TextEdit]]) -> None:  # fmt: skip
         self.ctx = cp.state.restore()
+        vs = self.ctx.vertex
+        for name, d in cp.patch.items():
+            vs.defs[name] = d
+            if vs.name == name:
+                vs.value = d
         self.ctx.out.diagnostics = diagnostics
-        self._redefined = _moved_pending(cp.pending, edits)
+        self._redefined = dict(cp.pending)  # already moved through the edits
         for p in cp.parses:
             parse = self.loader.parse(p)
             if parse is not None:
@@ -275,8 +288,10 @@ class ResumableChecker(C.Checker):
         handlers = self._handlers
         entity, error = Kind.ENTITY, Kind.ERROR
         since = walked = 0
+        need = spacing
         i = start
         converged: Checkpoint | None = None
+        patch: dict[str, Any] | None = None
         while i < n:
             node = nodes[i]
             kind = node.kind
@@ -284,16 +299,22 @@ class ResumableChecker(C.Checker):
                 # Checkpoints where the previous run had them (past the changes), so that
                 # states can be compared, and wherever the spacing asks for one.
                 old = later.get(i) if i >= hi else None
-                if old is not None or (since >= spacing
-                                       and since >= self._state_size() // COST_RATIO):  # fmt: skip
+                if since >= need and old is None:
+                    # Spaced so that copying state on a restore stays a fraction of walking.
+                    need = max(spacing, self._state_size() // COST_RATIO)
+                if old is not None or since >= need:
                     since = 0
+                    need = spacing
                     cp = self._checkpoint(i)
                     checkpoints.append(cp)
                     if self.cancel is not None and self.cancel():
                         raise Cancelled
-                    if old is not None and old.state == cp.state and cp.same_pending(old, edits):
-                        converged = old
-                        break
+                    if old is not None:
+                        patch = self._same(cp, old, edits)
+                        if patch is not None:
+                            converged = old
+                            cp.patch = patch
+                            break
                 since += 1
                 walked += 1
                 words = node.words
@@ -313,10 +334,11 @@ class ResumableChecker(C.Checker):
                 j = self._map_index(old.index)
                 if j is not None:
                     moved = _moved_pending(old.pending, edits)
+                    both = {**old.patch, **cp.patch}
                     checkpoints.append(Checkpoint(j, old.state, old.found + base, old.files,
-                                                  old.parses, moved))  # fmt: skip
+                                                  old.parses, moved, both))  # fmt: skip
             end = checkpoints.pop()
-            self._restore(prev.end, found, edits)
+            self._restore(end, found, edits)
             self.file_stack[-1:] = [fs]
             tail_files = prev.tail_files
             reused = n - i
@@ -331,6 +353,78 @@ class ResumableChecker(C.Checker):
         self._close_file(fs)
         self.file_stack.pop()
         return True
+
+    def _same(self, cp: Checkpoint, old: Checkpoint,
+              edits: dict[str, list[TextEdit]]) -> dict[str, Any] | None:  # fmt: skip
+        """The previous run's checkpoint `old` holds the state at `cp` (None if it does not),
+        up to vertices that differ but that nothing after `cp` names: the patch of those.
+
+        A difference found once is looked at first next time (a changed vertex that stays
+        defined differs at every later checkpoint: one lookup says so instead of a comparison
+        of everything written since)."""
+        if not cp.same_pending(old, edits):
+            return None
+        w = self._witness
+        if w is not None:
+            k, name = w
+            a = cp.state.spaces[k].defs.get(name)
+            b = old.patch.get(name) if k == 0 and name in old.patch else None
+            b = b if b is not None else old.state.spaces[k].defs.get(name)
+            if a is not b and a != b and (k != 0 or self._named_later({name}, cp, old)):
+                return None  # a changed vertex is still named later on (or another space)
+            self._witness = None
+        if not old.patch and old.state == cp.state:
+            return {}
+        return self._same_but_vertices(cp, old)
+
+    def _same_but_vertices(self, cp: Checkpoint, old: Checkpoint) -> dict[str, Any] | None:
+        a, b = cp.state, old.state
+        rest = dataclasses.replace
+        if rest(a, spaces=a.spaces[1:]) != rest(b, spaces=b.spaces[1:]):
+            self._witness = _difference(a, b)
+            return None
+        va, vb = a.spaces[0], b.spaces[0]
+        if va.name != vb.name:
+            return None
+        changed = _changed_keys(va.defs, vb.defs)
+        if changed is None:
+            return None
+        patch = old.patch
+        differ: dict[str, Any] = {}
+        for name in changed | patch.keys():
+            x = va.defs.get(name)
+            y = patch[name] if name in patch else vb.defs.get(name)
+            if x is not y and x != y:
+                if x is None or len(differ) >= MAX_PATCH:
+                    self._witness = (0, name)
+                    return None
+                differ[name] = x
+        current = va.value
+        if va.name in differ or not (current is vb.value or current == (
+                patch.get(va.name, vb.value) if va.name else vb.value)):  # fmt: skip
+            return None
+        if differ and self._named_later(set(differ), cp, old):
+            self._witness = (0, next(iter(differ)))
+            return None
+        for d in differ.values():
+            d.epoch = -1  # shared from now on: a resumed check copies before it writes
+        return {**patch, **differ}
+
+    def _named_later(self, names: set[str], cp: Checkpoint, old: Checkpoint) -> bool:
+        """Whether a later entity of the root, or a file the rest of the walk reads, has a
+        word equal to one of `names` (the text is searched: no walk)."""
+        assert self.previous is not None
+        root = self.parses[self.previous.root]
+        texts = [(root.text, root.nodes[cp.index].start if cp.index < len(root.nodes) else 0)]
+        k = self.previous.checkpoints.index(old)
+        files: set[str] = set(self.previous.tail_files)
+        for later in self.previous.checkpoints[k + 1 :]:
+            files |= later.files
+        for f in files:
+            parse = self.loader.parse(f)
+            if parse is not None:
+                texts.append((parse.text, 0))
+        return any(_mentioned(n, t, s) for n in names for t, s in texts)
 
     def _state_size(self) -> int:
         """About what a restore copies: checkpoints are spaced so that it stays a fraction of
@@ -393,10 +487,59 @@ class ResumableChecker(C.Checker):
                 hi = max(hi, bounds[k + 1])
         edits = self._text_edits()
         resume = [Checkpoint(j, cp.state, cp.found, cp.files, cp.parses,
-                             _moved_pending(cp.pending, edits))
+                             _moved_pending(cp.pending, edits), cp.patch)
                   for j, cp in mapped if j <= lo]  # fmt: skip
         later = {j: cp for j, cp in mapped if j > lo}
         return resume, later, max(hi, 0)
+
+
+def _changed_keys(s: Any, t: Any) -> set[str] | None:
+    """Keys written in either of two frozen tables since their common ancestor (None: none)."""
+    keys: set[str] = set()
+    while s is not t and s is not None and t is not None:
+        if s.depth >= t.depth:
+            keys.update(s.delta)
+            s = s.parent
+        else:
+            keys.update(t.delta)
+            t = t.parent
+    return keys if s is t else None
+
+
+def _mentioned(name: str, text: str, start: int) -> bool:
+    """`name` occurs in `text[start:]` as a whole word."""
+    i = text.find(name, start)
+    n = len(name)
+    while i >= 0:
+        before = text[i - 1] if i > 0 else " "
+        after = text[i + n] if i + n < len(text) else " "
+        if before.isspace() and after.isspace():
+            return True
+        i = text.find(name, i + 1)
+    return False
+
+
+def _difference(a: ctxs.Snapshot, b: ctxs.Snapshot) -> tuple[int, str] | None:
+    """A name defined differently in `a` and `b` (space index, name), looked for among the
+    names written since their common checkpoint; None when the difference is elsewhere."""
+    for k, (x, y) in enumerate(zip(a.spaces, b.spaces, strict=True)):
+        s: Any = x.defs
+        t: Any = y.defs
+        keys: set[str] = set()
+        while s is not t and s is not None and t is not None:
+            if s.depth >= t.depth:
+                keys.update(s.delta)
+                s = s.parent
+            else:
+                keys.update(t.delta)
+                t = t.parent
+        if s is not t:
+            continue  # no common ancestor: not worth the search
+        for name in keys:
+            p, q = x.defs.get(name), y.defs.get(name)
+            if p is not q and p != q:
+                return k, name
+    return None
 
 
 class Cancelled(Exception):

@@ -28,6 +28,21 @@ def _units(s: str, encoding: str) -> int:
     return len(s) + sum(1 for ch in s if ord(ch) > 0xFFFF)
 
 
+_POSITIONS: dict[tuple[int, int], types.Position] = {}
+
+
+def _position(line: int, col: int) -> types.Position:
+    """A shared `Position` (building one runs lsprotocol's validators: publishing a scene's
+    diagnostics after every keystroke built thousands). Nothing mutates them."""
+    key = (line, col)
+    p = _POSITIONS.get(key)
+    if p is None:
+        if len(_POSITIONS) > 200_000:
+            _POSITIONS.clear()
+        p = _POSITIONS[key] = types.Position(line=line, character=col)
+    return p
+
+
 class LineIndex:
     """Positions in one text; built once per text version (cheap for ASCII text)."""
 
@@ -53,7 +68,7 @@ class LineIndex:
         col = offset - start
         if not self.ascii:
             col = _units(self.text[start:offset], self.encoding)
-        return types.Position(line=line, character=col)
+        return _position(line, col)
 
     def range(self, start: int, end: int) -> types.Range:
         return types.Range(start=self.position(start), end=self.position(max(start, end)))
