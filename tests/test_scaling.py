@@ -19,6 +19,8 @@ from pathlib import Path
 import grow
 import pytest
 
+from mgfe_lsp.geometry import batch, check_primitives
+from mgfe_lsp.geometry.confirm import ConfirmCache
 from mgfe_lsp.semantics.checker import check_files, check_text
 from mgfe_lsp.syntax.grammar import default_grammar
 from mgfe_lsp.syntax.parser import Parser
@@ -102,6 +104,27 @@ CHECK = [
 ]
 
 
+def _geometry(make: Callable[[int], str]) -> Callable[[int], Callable[[], object]]:
+    def run(n: int) -> Callable[[], object]:
+        prims = check_text(make(n), "scene.mgf").primitives
+
+        def geometry() -> object:
+            batch._verdicts.clear()  # cold: the face verdicts too
+            return check_primitives(prims, cache=ConfirmCache())
+
+        return geometry
+
+    return run
+
+
+GEOMETRY = [
+    ("words per line (face)", grow.long_face, 2000),
+    ("lines", grow.many_lines, 20_000),
+    ("entities", grow.many_entities, 500),
+    ("instances", grow.many_instances, 1000),
+]
+
+
 @pytest.mark.parametrize(("what", "make", "n"), PARSE, ids=[c[0] for c in PARSE])
 def test_parse_is_linear(what, make, n):
     assert_linear(_parse(make), n)
@@ -120,3 +143,8 @@ def test_check_is_linear_in_includes(tmp_path: Path):
         return lambda: check_files([os.fspath(main)])
 
     assert_linear(run, 400)
+
+
+@pytest.mark.parametrize(("what", "make", "n"), GEOMETRY, ids=[c[0] for c in GEOMETRY])
+def test_geometry_is_linear(what, make, n):
+    assert_linear(_geometry(make), n)

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic, Rule, Severity
+from mgfe_lsp.geometry.bigpoly import large_convex_polygon
 from mgfe_lsp.geometry.polygon import analyse_polygon
 from mgfe_lsp.geometry.shapes import Shape, make_axes, rigid
 from mgfe_lsp.semantics.scene import Primitive
@@ -559,7 +560,9 @@ def _shape(
         out.append(diag(ZERO_SIZE, prim, "prism length is zero"))
         return None
     names = [v.name for v in prim.vertices]
-    poly = analyse_polygon(names, np.array(pts), prim.holes if kw == "fh" else None)
+    poly = None if prim.holes else large_convex_polygon(names, np.array(pts))
+    if poly is None:
+        poly = analyse_polygon(names, np.array(pts), prim.holes if kw == "fh" else None)
     for kind, message in poly.issues:
         if checked and not solid and kind in CHECKER_FACE_KINDS:
             continue

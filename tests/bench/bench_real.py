@@ -13,7 +13,8 @@ Rows:
 1. every real scene in corpus/real/ (and in each --extra directory);
 2. a real-shaped 59k-line office scene (`realistic.real_shaped_scene`);
 3. the whole pipeline on a 100k-line synthetic scene with primitives, in lines per second;
-4. with --big, 1e6 vertices (24 MB): time and peak RSS against 15x the file plus the
+4. in-process, one face of 2,000 vertices: parse, check and geometry, beside `str.split`;
+5. with --big, 1e6 vertices (24 MB): time and peak RSS against 15x the file plus the
    interpreter's baseline; with --huge, a 100 MB scene as well (takes minutes).
 """
 
@@ -103,6 +104,37 @@ def compare(label: str, path: Path, repeat: int, target: str = "") -> Row:
     return ours
 
 
+def long_face_row(repeat: int) -> None:
+    """A 2,000-vertex face: parse + check and geometry in-process, beside `str.split`."""
+    from grow import long_face
+
+    from mgfe_lsp.geometry import batch, check_primitives
+    from mgfe_lsp.semantics.checker import check_text
+    from mgfe_lsp.syntax.grammar import default_grammar
+
+    text = long_face(2000)
+    check_text("v a =\n  p 0 0 0\n", "warm.mgf")
+    checks, geo, split = [], [], []
+    for _ in range(repeat):
+        default_grammar().clear_caches()  # a face shape never seen before
+        t = time.perf_counter()
+        r = check_text(text, "face.mgf")
+        checks.append(time.perf_counter() - t)
+        batch._verdicts.clear()
+        t = time.perf_counter()
+        check_primitives(r.primitives)
+        geo.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        for line in text.splitlines():
+            line.split()
+        split.append(time.perf_counter() - t)
+    c, g, s = (statistics.median(x) for x in (checks, geo, split))
+    print(
+        f"{'one face of 2,000 vertices':<32} parse + check {c * 1000:6.1f} ms ({c / s:5.1f}x "
+        f"str.split {s * 1000:.2f} ms), geometry {g * 1000:6.1f} ms; target <= 50 ms"
+    )
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -135,6 +167,8 @@ def main() -> int:
             f"{'':<34} pipeline: {n / row.med:,.0f} lines/s (best {n / row.min:,.0f}); "
             "target >= 167,000 lines/s"
         )
+
+        long_face_row(args.repeat)
 
         if args.big or args.huge:
             tiny = root / "tiny.mgf"
