@@ -1,0 +1,125 @@
+"""End to end in real VS Code: the built .vsix in code-server, driven in headless Chromium.
+
+One code-server session per scenario (`features`, `disabled`, `setup`); each test asserts on
+what the browser saw or on the files VS Code saved. Screenshots stay in
+vscode-extension/e2e-artifacts/<scenario>/.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from mgfe_lsp.fmt import format_text
+
+sys.path.insert(0, str(Path(__file__).parent))
+import harness  # noqa: E402
+
+missing = harness.missing_tools()
+if missing and not harness.REQUIRED:
+    pytest.skip(f"needs {', '.join(missing)} for VS Code end to end", allow_module_level=True)
+
+
+def server_has(method: str) -> bool:
+    from mgfe_lsp.server.app import server
+
+    return method in server.protocol.fm.features
+
+
+@pytest.fixture(scope="session")
+def vscode_build() -> tuple[Path, Path]:
+    return harness.install_code_server(), harness.build_vsix()
+
+
+@pytest.fixture(scope="module")
+def features(vscode_build, tmp_path_factory) -> harness.Run:
+    settings = {"mgfe.interpreter": [sys.executable]}
+    # Steps whose server feature has not landed yet are skipped (their tests say so).
+    skip = tuple(
+        step for step, method in (("rename", "textDocument/rename"), ("preview", "mgfe/preview"))
+        if not server_has(method)
+    )  # fmt: skip
+    return harness.run_scenario(
+        *vscode_build, "features", settings, tmp_path_factory.mktemp("f"), skip=skip
+    )
+
+
+def test_diagnostics_squiggles_and_problems_panel(features: harness.Run) -> None:
+    step = features.step("diagnostics")
+    assert step["ok"], step
+    assert step["squiggles"] >= 1
+    rows = " | ".join(step["problems"])
+    assert "MG201" in rows and "undefined vertex" in rows, rows
+    assert "zz" in rows
+
+
+def test_hover_shows_entity_documentation(features: harness.Run) -> None:
+    step = features.step("hover")
+    assert step["ok"], step
+    assert "sph" in step["text"] and "Sphere" in step["text"], step["text"]
+
+
+def test_completion_lists_names_in_scope(features: harness.Run) -> None:
+    step = features.step("completion")
+    assert step["ok"], step
+    assert {"a", "b", "c"} <= set(step["labels"]), step["labels"]
+
+
+def test_definition_across_include(features: harness.Run) -> None:
+    step = features.step("definition")
+    assert step["ok"], step
+    assert "materials.mgf" in step["tab"]
+    library = (features.workspace / "lib" / "materials.mgf").read_text().splitlines()
+    line = next(i for i, t in enumerate(library, 1) if t.startswith("m white ="))
+    assert step["cursor"].startswith(f"Ln {line},"), step["cursor"]
+
+
+def test_rename_across_include(features: harness.Run) -> None:
+    if not server_has("textDocument/rename"):
+        pytest.skip("the server has no rename yet")
+    step = features.step("rename")
+    assert step["ok"], step
+    cornell = (features.workspace / "cornell.mgf").read_text()
+    library = (features.workspace / "lib" / "materials.mgf").read_text()
+    assert "m chalkwhite =" in library and "m white =" not in library
+    assert "m chalkwhite" in cornell and "m white\n" not in cornell
+
+
+def test_format_on_save_changes_the_document(features: harness.Run) -> None:
+    step = features.step("formatOnSave")
+    assert step["ok"], step
+    saved = (features.workspace / "unformatted.mgf").read_text()
+    typed = harness.unformatted() + "# edited in VS Code"
+    assert saved != typed
+    assert saved == format_text(typed, path="unformatted.mgf")
+
+
+def test_preview_shows_a_non_blank_image(features: harness.Run) -> None:
+    if not server_has("mgfe/preview"):
+        pytest.skip("the server has no mgfe/preview yet")
+    step = features.step("preview")
+    assert step["ok"], step
+    from PIL import Image
+
+    with Image.open(features.outdir / "preview-image.png") as im:
+        rgb = im.convert("RGB")
+        assert rgb.size == tuple(step["size"])
+        colours = rgb.getcolors(maxcolors=1 << 20) or []
+    assert len(colours) > 8, "the preview is blank"
+    biggest = max(n for n, _ in colours)
+    assert biggest < 0.98 * rgb.size[0] * rgb.size[1], "the preview is (almost) one colour"
+    assert step["cameras"] == ["chase"]
+    assert step["timeShown"], "car.mgfe is animated: the time slider must show"
+
+
+def test_negative_control_server_disabled(vscode_build, tmp_path_factory) -> None:
+    """The same diagnostics step with the server disabled must fail: the assertion is real."""
+    settings = {"mgfe.interpreter": [sys.executable], "mgfe.server.enable": False}
+    run = harness.run_scenario(
+        *vscode_build, "disabled", settings, tmp_path_factory.mktemp("d"), timeout_ms=12000
+    )
+    step = run.step("diagnostics")
+    assert not step["ok"], "diagnostics appeared with the server disabled"
+    assert "squiggly-error" in step["error"] or "MG201" in step["error"], step

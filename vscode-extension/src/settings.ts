@@ -1,0 +1,84 @@
+// The extension's settings, mapped to what the server reads (`initializationOptions.settings`
+// and `workspace/didChangeConfiguration`). Pure: takes a getter, so it is unit-tested without
+// VS Code. Anything malformed is dropped with a warning rather than sent on.
+
+export interface Getter {
+  get<T>(key: string): T | undefined;
+}
+
+export type Level = 'error' | 'warning' | 'info' | 'hint';
+const LEVELS: readonly string[] = ['error', 'warning', 'info', 'hint'];
+const SELECTOR = /^(ALL|MG[0-9]{0,3})$/;
+
+export interface ServerSettings {
+  lint: { select?: string[]; ignore: string[]; severity: Record<string, Level> };
+  /** Formatter options by the formatter's own names; only those the user set. */
+  format: { indent?: number | 'tab'; width?: number; max_blank_lines?: number; normalize_numbers?: boolean };
+  diagnosticsDelayMs: number;
+  preview: { tolerancePx: number };
+}
+
+export interface Mapped {
+  settings: ServerSettings;
+  warnings: string[];
+}
+
+function selectors(raw: unknown, key: string, warnings: string[]): string[] {
+  if (!Array.isArray(raw)) return [];
+  const out: string[] = [];
+  for (const item of raw) {
+    const code = typeof item === 'string' ? item.trim().toUpperCase() : '';
+    if (SELECTOR.test(code)) out.push(code);
+    else warnings.push(`${key}: ${JSON.stringify(item)} is not a rule code or prefix (like MG201 or MG2)`);
+  }
+  return out;
+}
+
+function intIn(raw: unknown, lo: number, hi: number): number | undefined {
+  return typeof raw === 'number' && Number.isInteger(raw) && raw >= lo && raw <= hi ? raw : undefined;
+}
+
+export function mapSettings(cfg: Getter): Mapped {
+  const warnings: string[] = [];
+  const select = selectors(cfg.get('lint.select'), 'mgfe.lint.select', warnings);
+  const ignore = selectors(cfg.get('lint.ignore'), 'mgfe.lint.ignore', warnings);
+  const severity: Record<string, Level> = {};
+  const rawSeverity = cfg.get<Record<string, unknown>>('lint.severity') ?? {};
+  for (const [key, value] of Object.entries(typeof rawSeverity === 'object' ? rawSeverity : {})) {
+    const code = key.trim().toUpperCase();
+    const level = typeof value === 'string' ? value.trim().toLowerCase() : '';
+    if (!SELECTOR.test(code)) warnings.push(`mgfe.lint.severity: ${JSON.stringify(key)} is not a rule code or prefix`);
+    else if (!LEVELS.includes(level)) warnings.push(`mgfe.lint.severity.${key}: ${JSON.stringify(value)} is not one of ${LEVELS.join(', ')}`);
+    else severity[code] = level as Level;
+  }
+
+  const format: ServerSettings['format'] = {};
+  const indent = cfg.get<unknown>('format.indent');
+  if (indent === 'tab' || intIn(indent, 0, 16) !== undefined) format.indent = indent as number | 'tab';
+  else if (indent !== undefined && indent !== null) warnings.push(`mgfe.format.indent: ${JSON.stringify(indent)} is neither 0..16 nor "tab"`);
+  const width = cfg.get<unknown>('format.width');
+  if (intIn(width, 10, 10_000) !== undefined) format.width = width as number;
+  else if (width !== undefined && width !== null) warnings.push(`mgfe.format.width: ${JSON.stringify(width)} is not an integer >= 10`);
+  const blank = cfg.get<unknown>('format.maxBlankLines');
+  if (intIn(blank, 0, 1000) !== undefined) format.max_blank_lines = blank as number;
+  else if (blank !== undefined && blank !== null) warnings.push(`mgfe.format.maxBlankLines: ${JSON.stringify(blank)} is not an integer >= 0`);
+  const norm = cfg.get<unknown>('format.normalizeNumbers');
+  if (typeof norm === 'boolean') format.normalize_numbers = norm;
+
+  const delay = intIn(cfg.get('diagnostics.delay'), 0, 5000) ?? 150;
+  const tol = cfg.get<unknown>('preview.tolerance');
+  const tolerancePx = typeof tol === 'number' && tol > 0 && tol <= 8 ? tol : 0.5;
+
+  return {
+    settings: {
+      lint: { ...(select.length ? { select } : {}), ignore, severity },
+      format,
+      diagnosticsDelayMs: delay,
+      preview: { tolerancePx },
+    },
+    warnings,
+  };
+}
+
+/** Settings whose change needs a new server process rather than a configuration notification. */
+export const RESTART_KEYS = ['mgfe.server.enable', 'mgfe.interpreter', 'mgfe.server.command', 'mgfe.server.args'];
