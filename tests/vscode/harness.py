@@ -134,7 +134,7 @@ class Run:
 
 def run_scenario(
     code_server: Path, vsix: Path, scenario: str, settings: dict[str, object], tmp: Path,
-    timeout_ms: int = 30000, skip: tuple[str, ...] = (),
+    timeout_ms: int = 30000, skip: tuple[str, ...] = (), checkout_on_path: bool = True,
 ) -> Run:  # fmt: skip
     outdir = ARTIFACTS / scenario
     shutil.rmtree(outdir, ignore_errors=True)
@@ -152,10 +152,13 @@ def run_scenario(
         "XDG_DATA_HOME": str(home / ".local" / "share"),
         "XDG_CACHE_HOME": str(home / ".cache"),
         "TMPDIR": str(tmp / "tmp"),
-        # The server the extension starts imports this checkout's mgfe_lsp.
-        "PYTHONPATH": str(ROOT),
         "PIP_DISABLE_PIP_VERSION_CHECK": "1",
+        # The private environment's pip downloads the dependencies once per machine.
+        "PIP_CACHE_DIR": str(CACHE / "pip"),
     }
+    env.pop("PYTHONPATH", None)
+    if checkout_on_path:  # the server the extension starts imports this checkout's mgfe_lsp
+        env["PYTHONPATH"] = str(ROOT)
     base = [str(code_server), "--user-data-dir", str(data), "--extensions-dir", str(exts)]
     _run([*base, "--install-extension", str(vsix)], tmp, 120, env)
     port = free_port()

@@ -7,6 +7,8 @@ vscode-extension/e2e-artifacts/<scenario>/.
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -108,8 +110,9 @@ def test_preview_shows_a_non_blank_image(features: harness.Run) -> None:
         assert rgb.size == tuple(step["size"])
         colours = rgb.getcolors(maxcolors=1 << 20) or []
     assert len(colours) > 8, "the preview is blank"
-    biggest = max(n for n, _ in colours)
-    assert biggest < 0.98 * rgb.size[0] * rgb.size[1], "the preview is (almost) one colour"
+    background = max(n for n, _ in colours)
+    # car.mgfe's chase camera sees the car small: a few hundred pixels of it, shaded.
+    assert rgb.size[0] * rgb.size[1] - background > 200, "the preview is (almost) one colour"
     assert step["cameras"] == ["chase"]
     assert step["timeShown"], "car.mgfe is animated: the time slider must show"
 
@@ -123,3 +126,24 @@ def test_negative_control_server_disabled(vscode_build, tmp_path_factory) -> Non
     step = run.step("diagnostics")
     assert not step["ok"], "diagnostics appeared with the server disabled"
     assert "squiggly-error" in step["error"] or "MG201" in step["error"], step
+
+
+def test_new_user_one_click_private_environment(vscode_build, tmp_path_factory) -> None:
+    """No interpreter configured, no Python extension, mgfe not importable: the extension offers
+    the set-up; one click creates a venv in its storage from the bundled wheel (pip installs the
+    dependencies from the package index), and diagnostics follow."""
+    tmp = tmp_path_factory.mktemp("s")
+    run = harness.run_scenario(
+        *vscode_build, "setup", {}, tmp, timeout_ms=60000, checkout_on_path=False
+    )
+    step = run.step("setup")
+    assert step["ok"], step
+    venvs = list((tmp / "data" / "User" / "globalStorage").glob("*/venv/bin/python"))
+    assert len(venvs) == 1, venvs
+    p = subprocess.run(
+        [str(venvs[0]), "-c", "import mgfe_lsp, sys; print(mgfe_lsp.__file__)"],
+        capture_output=True, text=True, check=True, env={"PATH": os.environ["PATH"]}, cwd=tmp,
+    )  # fmt: skip
+    assert "site-packages" in p.stdout and str(harness.ROOT) not in p.stdout, p.stdout
+    # The time from the click to the first squiggle is recorded in the artefacts'
+    # result.json (secondsToDiagnostics), not asserted: it depends on the package index.

@@ -18,6 +18,7 @@ const say = (msg) => {
 const save = () => fs.writeFileSync(path.join(outdir, 'result.json'), JSON.stringify(result, null, 2));
 
 let profile = '';
+let failureShot;
 const profileDir = () => profile;
 const SKIP = (process.env.E2E_SKIP || '').split(',');
 const ONLY = process.env.E2E_ONLY ? process.env.E2E_ONLY.split(',') : null;
@@ -32,6 +33,7 @@ async function step(name, fn) {
   } catch (e) {
     result.steps[name] = { ok: false, seconds: (Date.now() - started) / 1000, error: String(e.message || e).split('\n').slice(0, 3).join(' ') };
     say(`${name}: FAILED ${result.steps[name].error}`);
+    if (failureShot) await failureShot(`failed-${name}`).catch(() => undefined);
   }
   save();
 }
@@ -50,6 +52,7 @@ async function main() {
   if (process.env.E2E_DEBUG) page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') say('console: ' + m.text().slice(0, 300)); });
   page.setDefaultTimeout(TIMEOUT);
   const shot = (name) => page.screenshot({ path: path.join(outdir, `${name}.png`) });
+  failureShot = shot;
   const key = (k) => page.keyboard.press(k);
 
   async function quickOpen(name) {
@@ -57,7 +60,8 @@ async function main() {
     const input = page.locator('.quick-input-widget input');
     await input.waitFor({ state: 'visible' });
     await input.fill(name);
-    await page.locator('.quick-input-list .monaco-list-row', { hasText: name }).first().waitFor();
+    // Enter opens the focused row: wait until the filter has put our file there.
+    await page.locator('.quick-input-list .monaco-list-row.focused', { hasText: name }).waitFor();
     await key('Enter');
     await page.locator(`.tabs-container .tab.active[aria-label*="${name}"]`).waitFor();
     await page.locator('.monaco-editor.focused').waitFor();
@@ -67,7 +71,7 @@ async function main() {
     const input = page.locator('.quick-input-widget input');
     await input.waitFor({ state: 'visible' });
     await input.fill('>' + title);
-    await page.locator('.quick-input-list .monaco-list-row', { hasText: title }).first().waitFor();
+    await page.locator('.quick-input-list .monaco-list-row.focused', { hasText: title }).waitFor();
     await key('Enter');
   }
   async function goTo(line, column) {
@@ -174,7 +178,7 @@ async function main() {
     await input.waitFor();
     await input.fill('chalkwhite');
     await key('Enter');
-    await page.locator('.rename-box').waitFor({ state: 'hidden' });
+    await input.waitFor({ state: 'hidden' });
     await page.waitForTimeout(500);
     await command('File: Save All');
     await page.waitForTimeout(1500);
