@@ -73,7 +73,8 @@ def test_definition_across_include(features: harness.Run) -> None:
     step = features.step("definition")
     assert step["ok"], step
     assert "materials.mgf" in step["tab"]
-    library = (features.workspace / "lib" / "materials.mgf").read_text().splitlines()
+    # (the workspace copy is renamed by a later step: read the corpus original)
+    library = (harness.CORPUS / "valid" / "lib" / "materials.mgf").read_text().splitlines()
     line = next(i for i, t in enumerate(library, 1) if t.startswith("m white ="))
     assert step["cursor"].startswith(f"Ln {line},"), step["cursor"]
 

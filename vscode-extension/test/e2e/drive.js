@@ -128,8 +128,10 @@ async function main() {
     const hover = page.locator('.monaco-hover:not(.hidden) .monaco-hover-content', { hasText: 'Sphere' }).first();
     // The mouse rests on the keyword; a user moves it again if the first hover was empty.
     const deadline = Date.now() + TIMEOUT;
+    await word.waitFor();
     for (;;) {
       const box = await word.boundingBox();
+      if (!box) throw new Error('the keyword scrolled out of view');
       await page.mouse.move(box.x - 40, box.y - 40);
       await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2, { steps: 4 });
       try {
