@@ -18,7 +18,8 @@ from mgfe_lsp.fmt.layout import levels
 from mgfe_lsp.fmt.numbers import normalize_number
 from mgfe_lsp.fmt.options import FormatOptions
 from mgfe_lsp.fmt.safety import SyntaxErrorsFound, assert_equivalent, assert_same_for_mgflib
-from mgfe_lsp.syntax.parser import CRLF_CONTINUATION, parse, physical_lines
+from mgfe_lsp.rules.portability import CRLF_CONTINUATION
+from mgfe_lsp.syntax.parser import parse, physical_lines
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 
 _BLANKS = " \t\f\v"

@@ -17,6 +17,23 @@ from mgfe_lsp.diagnostics import Diagnostic, Rule, Severity
 from mgfe_lsp.geometry.bigpoly import large_convex_polygon
 from mgfe_lsp.geometry.polygon import analyse_polygon
 from mgfe_lsp.geometry.shapes import Shape, make_axes, rigid
+from mgfe_lsp.rules.geometry import (
+    BELOW_FTINY,
+    DEGENERATE_POLYGON,
+    FLOAT32_PRECISION,
+    HORN_TORUS,
+    INVALID_HOLES,
+    INWARD_NORMALS,
+    NON_FINITE_GEOMETRY,
+    NON_PLANAR_POLYGON,
+    PRECISION_LOSS,
+    REPEATED_VERTEX,
+    SELF_INTERSECTING_POLYGON,
+    SINGULAR_TRANSFORM,
+    SIZE_OUT_OF_RANGE,
+)
+from mgfe_lsp.rules.media import RECTPRISM_CORNERS
+from mgfe_lsp.rules.values import DEGENERATE_PRIMITIVE, MISSING_NORMAL
 from mgfe_lsp.semantics.scene import Primitive
 
 #: mgflib's absolute zero (fvect.h FTINY): `round0` turns |x| <= FTINY into 0.
@@ -29,277 +46,14 @@ FLOAT32_INFO = 1e-5
 #: Squares and cubes of sizes outside this range under- or overflow float64.
 SIZE_RANGE = (1e-100, 1e100)
 
-NON_FINITE = Rule(
-    "MG601",
-    "non-finite-geometry",
-    Severity.ERROR,
-    "A size, vertex coordinate or transform entry is NaN or infinite.",
-    explanation="""
-    Nothing sensible can be tessellated from a NaN or an infinity, and the mesh libraries
-    do not reliably reject them (manifold3d turns `sphere(nan)` into eight triangles at the
-    origin and reports no error). The primitive is skipped.
-    """,
-    bad="v c =\n\tp 0 0 0\nsph c 1e999\n",
-    good="v c =\n\tp 0 0 0\nsph c 1\n",
-)
-ZERO_SIZE = Rule(
-    "MG602",
-    "zero-size",
-    Severity.ERROR,
-    "A radius, length or box extent is zero, so the primitive has no surface or volume.",
-    explanation="""
-    A zero sphere radius, zero cylinder radius, both cone radii zero, a zero prism length,
-    `torus c 0 0`, or a `rectprism` whose corners share a coordinate. mgflib reports most of
-    these as MG_EILL (a zero sphere radius only fails later, inside the cone expansion).
-    """,
-    mgflib="MG_EILL",
-    bad="v c =\n\tp 0 0 0\nsph c 0\n",
-    good="v c =\n\tp 0 0 0\nsph c 0.5\n",
-)
-SINGULAR_TRANSFORM = Rule(
-    "MG603",
-    "singular-transform",
-    Severity.ERROR,
-    "The transform squashes the primitive flat (a zero or vanishing scale).",
-    explanation="""
-    The linear part of the accumulated transform has a (near) zero singular value, so the
-    placed geometry would have no volume. Usually `xf -s 0` or a product of tiny scales.
-    """,
-    bad="xf -s 0\nsph c 1\nxf\n",
-    good="xf -s 0.5\nsph c 1\nxf\n",
-)
-COINCIDENT_ENDS = Rule(
-    "MG604",
-    "coincident-ends",
-    Severity.ERROR,
-    "The two end points of a cylinder or cone are at the same position.",
-    explanation="""
-    The axis has zero length, so the direction of the surface is undefined. The MGF spec
-    asks for a `ring` instead; mgflib reports MG_EILL.
-    """,
-    mgflib="MG_EILL",
-    bad="v a =\n\tp 0 0 0\nv b =\n\tp 0 0 0\ncyl a 1 b\n",
-    good="v a =\n\tp 0 0 0\nv b =\n\tp 0 0 1\ncyl a 1 b\n",
-)
-OPPOSITE_RADII = Rule(
-    "MG605",
-    "opposite-sign-radii",
-    Severity.ERROR,
-    "Cone radii have opposite signs; the normals would point both in and out.",
-    explanation="""
-    A negative radius means inward normals, and both ends must agree. One radius may be
-    zero (an apex). mgflib reports MG_EILL; several mesh libraries silently take the
-    absolute value instead.
-    """,
-    mgflib="MG_EILL",
-    bad="cone a 1 b -0.5\n",
-    good="cone a 1 b 0.5\n",
-)
-TORUS_RADII = Rule(
-    "MG606",
-    "torus-radii",
-    Severity.ERROR,
-    "Torus radii break the sign rules: need 0 <= rmin < rmax, or rmax < rmin <= 0.",
-    explanation="""
-    `rmin` and `rmax` are the inner and outer radii; the tube radius is (rmax-rmin)/2.
-    Mixed signs would describe a self-intersecting (spindle) torus, which MGF cannot
-    express, and `|rmax| <= |rmin|` is not a torus at all. mgflib reports MG_EILL.
-    """,
-    mgflib="MG_EILL",
-    bad="torus nz 2 1\n",
-    good="torus c 1 2\n",
-)
-MISSING_NORMAL = Rule(
-    "MG607",
-    "missing-normal",
-    Severity.ERROR,
-    "A ring or torus centre vertex has no normal, so its plane is undefined.",
-    explanation="""
-    `ring` and `torus` lie in the plane perpendicular to their centre vertex's normal. A
-    vertex without `n` (or with `n 0 0 0`) gives no plane; mgflib reports MG_EILL.
-    """,
-    mgflib="MG_EILL",
-    bad="v c =\n\tp 0 0 0\nring c 0 1\n",
-    good="v c =\n\tp 0 0 0\n\tn 0 0 1\nring c 0 1\n",
-)
-RING_RADII = Rule(
-    "MG608",
-    "ring-radii",
-    Severity.ERROR,
-    "Ring radii must satisfy 0 <= rmin < rmax.",
-    explanation="""
-    A ring is a flat disc (rmin = 0) or annulus. A negative inner radius or an outer radius
-    that does not exceed the inner one is illegal (mgflib: MG_EILL); unlike the solids, a
-    ring has no inward form.
-    """,
-    mgflib="MG_EILL",
-    bad="ring nz 1 1\n",
-    good="ring c 0.5 1\n",
-)
-DEGENERATE_POLYGON = Rule(
-    "MG609",
-    "degenerate-polygon",
-    Severity.ERROR,
-    "A polygon (face or prism base) has zero area: collinear or self-cancelling vertices.",
-    explanation="""
-    For a prism this is an error (mgflib: a zero area normal, MG_EILL). For `f`/`fh` it is
-    reported as a warning: the face is accepted but draws nothing.
-    """,
-    mgflib="MG_EILL for prism; f is accepted",
-    bad="v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 2 0 0\nf a b c\n",
-    good="v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 0 1 0\nf a b c\n",
-)
-SELF_INTERSECTING = Rule(
-    "MG610",
-    "self-intersecting-polygon",
-    Severity.ERROR,
-    "A polygon's edges cross or touch, so it does not bound a region.",
-    explanation="""
-    A bow-tie prism base cannot be extruded into a closed solid: its caps no longer match
-    its walls. Tested exactly on the edges (seam edges excluded) before any triangulation.
-    An error for prisms, a warning for faces.
-    """,
-    mgflib="accepts",
-    bad="# a=(0,0) b=(1,0) c=(0,1) d=(1,2)\nprism a b c d 1\n",
-    good="prism a b d c 1\n",
-)
-NON_PLANAR = Rule(
-    "MG611",
-    "non-planar-polygon",
-    Severity.WARNING,
-    "A polygon's vertices leave its plane by more than 0.1 % of its size.",
-    explanation="""
-    MGF requires planar faces but mgflib never checks. A non-planar face or prism base is
-    rendered by triangulating it, and the result depends on the triangulation.
-    """,
-    mgflib="accepts",
-    bad="# d lifted by 0.07 out of the plane of a, b, c\nf a b c d\n",
-    good="f a b c d\n",
-)
-REPEATED_VERTEX = Rule(
-    "MG612",
-    "repeated-vertex",
-    Severity.WARNING,
-    "A polygon repeats a vertex consecutively (by name or position); the repeat is dropped.",
-    explanation="""
-    A zero-length edge makes a degenerate wall on a prism and breaks its manifoldness
-    unless dropped; in a face it is harmless but pointless.
-    """,
-    mgflib="accepts",
-    bad="f a b b c\n",
-    good="f a b c\n",
-)
-BELOW_FTINY = Rule(
-    "MG613",
-    "below-ftiny",
-    Severity.WARNING,
-    "A size is at most 1e-6 (mgflib's FTINY), which Radiance tools read as zero.",
-    explanation="""
-    mgflib rounds cone and ring radii, the torus inner radius and the prism length to 0
-    when |x| <= 1e-6 (an absolute, unit-dependent threshold), so the same file means
-    something else there: an apex, a disc, a horn torus, or an illegal prism. Scale the
-    geometry with `xf -s` instead of writing micro-sizes.
-    """,
-    mgflib="rounds to 0",
-    bad="sph c 1e-7\n",
-    good="xf -s 1e-7\nsph c 1\nxf\n",
-)
-PRECISION_LOSS = Rule(
-    "MG614",
-    "precision-loss",
-    Severity.WARNING,
-    "A feature is too small for the size of its coordinates to be represented faithfully.",
-    explanation="""
-    Float64 has about 16 significant digits: a 1e-6 detail at 1e9 keeps only a handful of
-    distinct coordinate values, and mesh libraries collapse it with no error. Warned below a
-    ratio of 1e-8, an error (the primitive is not meshed) below 1e-13. Model in local
-    coordinates and move the whole object with `xf -t`.
-    """,
-    bad="v c =\n\tp 1e9 0 0\nsph c 1e-6\n",
-    good="xf -t 1e9 0 0\nv c =\n\tp 0 0 0\nsph c 1e-6\nxf\n",
-)
-SIZE_RANGE_RULE = Rule(
-    "MG615",
-    "size-out-of-range",
-    Severity.WARNING,
-    "A size is below 1e-100 or above 1e100: its areas and volumes under- or overflow.",
-    explanation="""
-    Legal, but r*r*r is 0 or infinite in float64, so volumes, areas and any downstream
-    physics come out wrong. Choose sensible units.
-    """,
-    bad="sph c 1e-300\n",
-    good="sph c 0.001\n",
-)
-HORN_TORUS = Rule(
-    "MG616",
-    "horn-torus",
-    Severity.INFO,
-    "A torus with rmin = 0 touches its axis: a horn torus with a singular point.",
-    explanation="""
-    Legal, but the surface pinches at the centre (genus 0, not 1). It is tessellated with
-    the pinch closed by two apex vertices; renderers may shade the point oddly.
-    """,
-    bad="torus nz 0 2\n",
-    good="torus c 0.5 2\n",
-)
-INWARD_NORMALS = Rule(
-    "MG617",
-    "inward-normals",
-    Severity.INFO,
-    "A negative size makes the primitive's normals point inward (legal in MGF).",
-    explanation="""
-    Negative radii (sphere, cylinder, cone, torus) and negative prism lengths describe the
-    inside of a cavity. Reported so an accidental sign is noticed.
-    """,
-    bad="sph c -1\n",
-    good="sph c 1\n",
-)
-RECTPRISM_CORNERS = Rule(
-    "MG618",
-    "rectprism-corners",
-    Severity.WARNING,
-    "`rectprism pmin pmax`: a coordinate of pmin exceeds the same one of pmax.",
-    explanation="""
-    The box between the two corners is still taken (from the component-wise minimum and
-    maximum), but readers that trust the argument order will build an inside-out box.
-    """,
-    bad="rectprism hi lo\n",
-    good="rectprism lo hi\n",
-)
-HOLE_LAYOUT = Rule(
-    "MG619",
-    "invalid-holes",
-    Severity.ERROR,
-    "A hole lies outside the outline, inside another hole, or runs the wrong way round.",
-    explanation="""
-    Holes (`fh` contours after `-`, or seam loops in an `f` or prism base) must lie inside
-    the outline, not in each other, and go the opposite way round. A hole written the
-    outline's way is reversed (info); the others are errors for prisms, warnings for faces.
-    """,
-    bad="# e f g h lie outside a b c d\nfh a b c d - e f g h\n",
-    good="fh a b c d - h g f e\n",
-)
-FLOAT32_PRECISION = Rule(
-    "MG620",
-    "float32-precision",
-    Severity.INFO,
-    "A feature is below 1e-5 of its coordinates: float32 consumers (GPU, embree) lose it.",
-    explanation="""
-    Float64 still holds the shape, but single-precision renderers and mesh formats
-    (glTF positions, embree) snap it to a coarse grid. Exported meshes should be placed
-    with a node transform rather than baked into large coordinates.
-    """,
-    bad="v c =\n\tp 1e5 0 0\nsph c 0.5\n",
-    good="xf -t 1e5 0 0\nsph c 0.5\nxf\n",
-)
 
 _POLY_RULES = {
     "repeated": REPEATED_VERTEX,
     "degenerate": DEGENERATE_POLYGON,
-    "self-intersecting": SELF_INTERSECTING,
-    "holes": HOLE_LAYOUT,
-    "hole-direction": HOLE_LAYOUT,
-    "non-planar": NON_PLANAR,
+    "self-intersecting": SELF_INTERSECTING_POLYGON,
+    "holes": INVALID_HOLES,
+    "hole-direction": INVALID_HOLES,
+    "non-planar": NON_PLANAR_POLYGON,
 }
 
 
@@ -405,14 +159,16 @@ def analyse(
         return None, out
     sv, finite_xf, _ = (transforms or TransformInfo()).get(prim.transform)
     if not finite_xf or not _finite(prim):
-        out.append(diag(NON_FINITE, prim, f"{prim.keyword} has a NaN or infinite number"))
+        out.append(diag(NON_FINITE_GEOMETRY, prim, f"{prim.keyword} has a NaN or infinite number"))
         return None, out
     if sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
         out.append(diag(SINGULAR_TRANSFORM, prim, f"the transform flattens this {prim.keyword}"))
         return None, out
     for x in prim.numbers:
         if x != 0 and not (SIZE_RANGE[0] <= abs(x) <= SIZE_RANGE[1]):
-            out.append(diag(SIZE_RANGE_RULE, prim, f"size {x:g} under- or overflows when squared"))
+            out.append(
+                diag(SIZE_OUT_OF_RANGE, prim, f"size {x:g} under- or overflows when squared")
+            )
     shape = _shape(prim, dialect_closed, out, checked)
     if shape is not None and not _precision(prim, shape, sv, out):
         shape = None
@@ -427,7 +183,7 @@ def _shape(
     if kw == "sph":
         r = prim.numbers[0]
         if r == 0:
-            out.append(diag(ZERO_SIZE, prim, "sphere radius is zero"))
+            out.append(diag(DEGENERATE_PRIMITIVE, prim, "sphere radius is zero"))
             return None
         _ftiny(prim, out, "sphere radius", r)
         if r < 0:
@@ -442,7 +198,7 @@ def _shape(
         if r1 == 0 and r2 == 0:
             out.append(
                 diag(
-                    ZERO_SIZE,
+                    DEGENERATE_PRIMITIVE,
                     prim,
                     f"{kw} radius is zero" if kw == "cyl" else "both cone radii are zero",
                 )
@@ -450,13 +206,17 @@ def _shape(
             bad = True
         elif r1 * r2 < 0:
             out.append(
-                diag(OPPOSITE_RADII, prim, f"cone radii {r1:g} and {r2:g} have opposite signs")
+                diag(
+                    DEGENERATE_PRIMITIVE, prim, f"cone radii {r1:g} and {r2:g} have opposite signs"
+                )
             )
             bad = True
         axis = pts[1] - pts[0]
         h = float(np.linalg.norm(axis))
         if h == 0:
-            out.append(diag(COINCIDENT_ENDS, prim, f"{kw} end points coincide (zero axis length)"))
+            out.append(
+                diag(DEGENERATE_PRIMITIVE, prim, f"{kw} end points coincide (zero axis length)")
+            )
             bad = True
         if bad:
             return None
@@ -475,12 +235,12 @@ def _shape(
         n = _normal(prim, out)
         rmin, rmax = prim.numbers
         if rmin == 0 and rmax == 0:
-            out.append(diag(ZERO_SIZE, prim, "torus radii are both zero"))
+            out.append(diag(DEGENERATE_PRIMITIVE, prim, "torus radii are both zero"))
             return None
         if rmin * rmax < 0:
             out.append(
                 diag(
-                    TORUS_RADII,
+                    DEGENERATE_PRIMITIVE,
                     prim,
                     f"torus radii {rmin:g}, {rmax:g} have opposite signs "
                     "(a spindle torus cannot be written)",
@@ -491,7 +251,7 @@ def _shape(
         if s * (rmax - rmin) <= 0:
             out.append(
                 diag(
-                    TORUS_RADII,
+                    DEGENERATE_PRIMITIVE,
                     prim,
                     f"torus needs |rmax| > |rmin|, got rmin={rmin:g}, rmax={rmax:g}",
                 )
@@ -517,7 +277,7 @@ def _shape(
         if rmin < 0 or rmax <= rmin:
             out.append(
                 diag(
-                    RING_RADII,
+                    DEGENERATE_PRIMITIVE,
                     prim,
                     f"ring needs 0 <= rmin < rmax, got rmin={rmin:g}, rmax={rmax:g}",
                 )
@@ -534,7 +294,9 @@ def _shape(
         d = pts[1] - pts[0]
         if np.any(d == 0):
             out.append(
-                diag(ZERO_SIZE, prim, "rectprism corners share a coordinate: the box is flat")
+                diag(
+                    RECTPRISM_CORNERS, prim, "rectprism corners share a coordinate: the box is flat"
+                )
             )
             return None
         if np.any(d < 0):
@@ -557,7 +319,7 @@ def _shape(
     solid = kw == "prism"
     length = prim.numbers[0] if solid else 0.0
     if solid and length == 0:
-        out.append(diag(ZERO_SIZE, prim, "prism length is zero"))
+        out.append(diag(DEGENERATE_PRIMITIVE, prim, "prism length is zero"))
         return None
     names = [v.name for v in prim.vertices]
     poly = None if prim.holes else large_convex_polygon(names, np.array(pts))

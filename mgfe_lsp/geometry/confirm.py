@@ -15,38 +15,10 @@ from dataclasses import dataclass, field
 import manifold3d as m3
 import numpy as np
 
-from mgfe_lsp.diagnostics import Rule, Severity
+from mgfe_lsp.diagnostics import Rule
 from mgfe_lsp.geometry.shapes import Shape
 from mgfe_lsp.geometry.tessellate import Mesh, Segments, build
-
-NOT_WATERTIGHT = Rule(
-    "MG631",
-    "not-watertight",
-    Severity.ERROR,
-    "The tessellated solid is not a closed 2-manifold (manifold3d rejects or alters it).",
-    explanation="""
-    Every closed primitive (sph, torus, prism, rectprism, and cyl/cone in MGFE) is built
-    and handed to manifold3d in double precision: the status must be NoError, the mesh
-    non-empty, no triangle may be collapsed, there must be one connected component and its
-    genus must be the expected one (0; 1 for a torus; the number of holes for a prism).
-    A failure names the check that failed.
-    """,
-    bad="# a prism base whose seam does not match up\nprism a b c d e f e 1\n",
-    good="prism a b c d 1\n",
-)
-WRONG_ORIENTATION = Rule(
-    "MG632",
-    "wrong-orientation",
-    Severity.ERROR,
-    "The tessellated solid's signed volume disagrees with its declared orientation.",
-    explanation="""
-    Positive sizes must give a positive volume (outward normals), negative ones a negative
-    volume (inward). manifold3d accepts an inside-out mesh, so the sign is checked
-    separately.
-    """,
-    bad="# a solid whose triangles come out inside-out\n",
-    good="sph c 1\n",
-)
+from mgfe_lsp.rules.geometry import NOT_WATERTIGHT, WRONG_ORIENTATION
 
 #: The smallest counts that show every face type of each construction.
 CONFIRM_SEGMENTS = {

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mgfe_lsp.diagnostics import Diagnostic, Rule, Severity
+from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.checks import TransformInfo, diag
 from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
 from mgfe_lsp.geometry.tessellate import Segments, predicted_triangles
@@ -25,47 +25,8 @@ from mgfe_lsp.geometry.tolerance import (
     torus_error,
     torus_segments_for,
 )
+from mgfe_lsp.rules.geometry import TESSELLATION_REFUSED, TOLERANCE_CLAMPED, TRIANGLE_BUDGET
 from mgfe_lsp.semantics.scene import Primitive
-
-TOLERANCE_CLAMPED = Rule(
-    "MG641",
-    "tolerance-clamped",
-    Severity.INFO,
-    "Meeting the tolerance would need more segments than n_max; n_max is used instead.",
-    explanation="""
-    The segment count is derived from the tolerance (the chord sagitta r(1-cos(pi/n))) and
-    clamped to [n_min, n_max]. When the clamp bites, the real deviation is larger than the
-    tolerance; the message gives it.
-    """,
-    bad="# a 1 km sphere with a 1e-6 absolute tolerance\nsph c 1000\n",
-    good="# the same sphere with a relative tolerance (1e-3 of the scene)\nsph c 1000\n",
-)
-TRIANGLE_BUDGET = Rule(
-    "MG642",
-    "triangle-budget",
-    Severity.INFO,
-    "The scene would exceed its triangle budget at this tolerance; the tolerance is coarsened.",
-    explanation="""
-    Every tolerance in the scene is multiplied by the smallest common factor that brings
-    the predicted triangle count under the budget (default 2 million). Reported on the
-    primitive that needed the most triangles.
-    """,
-    bad="# 10000 spheres meshed for export at a tolerance of 1e-9 of their radius\n",
-    good="# the same at 1e-4, or with a larger `budget` in the tolerance\n",
-)
-TESSELLATION_REFUSED = Rule(
-    "MG643",
-    "tessellation-refused",
-    Severity.ERROR,
-    "Tessellating this would allocate more than the hard triangle limit; it is refused.",
-    explanation="""
-    Meshes above 20 million triangles (about 0.7 GB of vertices and faces) are never
-    allocated: very large segment counts get the process killed by the operating system
-    with no exception. Loosen the tolerance or lower n_max.
-    """,
-    bad="# a 1 km sphere meshed at a 1 nm absolute tolerance\n",
-    good="# the same sphere at a 1 mm tolerance\n",
-)
 
 
 @dataclass

@@ -6,47 +6,25 @@
 from __future__ import annotations
 
 import argparse
-import importlib
-import pkgutil
 import sys
 from pathlib import Path
 
+from mgfe_lsp import rules as registry
 from mgfe_lsp.diagnostics import RULES, SEVERITY_POLICY, Rule, Severity
+from mgfe_lsp.rules import ORIGIN, RETIRED
 
-#: Packages whose modules declare rules next to their checks (ruff style).
-_PACKAGES = ("mgfe_lsp.syntax", "mgfe_lsp.semantics", "mgfe_lsp.geometry", "mgfe_lsp.lint")
-_loaded = False
-#: Rule code -> the module that declares it (found by looking at each module's globals).
-ORIGIN: dict[str, str] = {}
+__all__ = ["ORIGIN", "RETIRED", "geometry_codes", "load_rules", "render", "sorted_rules"]
 
 
 def load_rules() -> dict[str, Rule]:
-    """Import every rule-declaring module once; geometry is optional (heavy dependencies)."""
-    global _loaded
-    if not _loaded:
-        for pkg_name in _PACKAGES:
-            try:
-                pkg = importlib.import_module(pkg_name)
-            except ImportError:
-                continue
-            for info in pkgutil.iter_modules(pkg.__path__, pkg_name + "."):
-                if info.name.endswith((".cli", ".__main__", ".catalogue")):
-                    continue
-                try:
-                    mod = importlib.import_module(info.name)
-                except ImportError:
-                    continue
-                for value in vars(mod).values():
-                    if isinstance(value, Rule):
-                        ORIGIN.setdefault(value.code, info.name)
-        _loaded = True
-    return RULES
+    """Every rule (the registry in `mgfe_lsp.rules`; an import error there propagates)."""
+    return registry.load()
 
 
 def geometry_codes() -> frozenset[str]:
     """Codes declared by the geometry package (they only fire when geometry runs)."""
     load_rules()
-    return frozenset(c for c, m in ORIGIN.items() if m.startswith("mgfe_lsp.geometry"))
+    return frozenset(c for c, m in ORIGIN.items() if m == "mgfe_lsp.rules.geometry")
 
 
 def sorted_rules() -> list[Rule]:
@@ -92,7 +70,22 @@ def render() -> str:
     out.append("")
     for r in rules:
         out.append(r.doc().rstrip("\n"))
+        out.append(f"Declared in `{ORIGIN[r.code].replace('.', '/')}.py`.")
         out.append("")
+    out += [
+        "## Retired codes",
+        "",
+        "One defect has one code. These codes were merged into the rule that reports the "
+        "defect; configurations and suppressions may still name them (they select nothing).",
+        "",
+        "| code | now | why |",
+        "|---|---|---|",
+        *(
+            f"| {c} | [{now}](#{now.lower()}) | {why} |"
+            for c, (now, why) in sorted(RETIRED.items())
+        ),
+        "",
+    ]
     return "\n".join(out).rstrip("\n") + "\n"
 
 

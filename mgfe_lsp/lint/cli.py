@@ -407,8 +407,15 @@ def _print_report(result: RunResult, args: argparse.Namespace, cwd: str, fixed: 
 
 
 def _explain(code: str) -> int:
+    from mgfe_lsp.rules import ORIGIN, RETIRED
+
     rules = load_rules()
-    rule = rules.get(code.strip().upper())
+    wanted = code.strip().upper()
+    if wanted in RETIRED:
+        now, why = RETIRED[wanted]
+        print(f"{wanted} is retired: {why}; it is reported as {now} now.\n")
+        wanted = now
+    rule = rules.get(wanted)
     if rule is None:
         by_name = {r.name: r for r in rules.values()}
         rule = by_name.get(code.strip())
@@ -416,6 +423,8 @@ def _explain(code: str) -> int:
         print(f"mgfe-lint: error: unknown rule `{code}` (see --list-rules)", file=sys.stderr)
         return ERROR
     print(rule.doc().rstrip("\n"))
+    module = ORIGIN[rule.code]
+    print(f"\nDeclared in `{module}` ({module.replace('.', '/')}.py).")
     return OK
 
 

@@ -40,8 +40,11 @@ FORMAT_KEYS = ("indent", "width", "max_blank_lines", "normalize_numbers")
 
 
 def known_codes() -> list[str]:
+    """Codes a selector may name: every rule's and the retired ones (which select nothing)."""
+    from mgfe_lsp.rules import RETIRED
+
     # Imports every rule-declaring module, so only called when a selector must be validated.
-    return sorted(load_rules())
+    return sorted([*load_rules(), *RETIRED])
 
 
 def check_selector(sel: str, where: str) -> str:

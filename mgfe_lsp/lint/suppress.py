@@ -14,7 +14,11 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix
-from mgfe_lsp.lint import rules as LR
+from mgfe_lsp.rules.suppressions import (
+    MALFORMED_SUPPRESSION,
+    UNKNOWN_SUPPRESSION_CODE,
+    UNUSED_SUPPRESSION,
+)
 from mgfe_lsp.syntax.tree import Kind, ParseResult
 
 _DIRECTIVE = re.compile(r"#[ \t]+mgfe:[ \t]*")
@@ -91,9 +95,9 @@ def scan(parse: ParseResult, path: str) -> FileSuppressions:
     out = FileSuppressions(path)
     if _MARK not in parse.text:  # one C-speed search instead of a walk over every node
         return out
-    from mgfe_lsp.lint.catalogue import load_rules
+    from mgfe_lsp.lint.catalogue import RETIRED, load_rules
 
-    known = load_rules()
+    known = [*load_rules(), *RETIRED]  # a retired code is known (it silences nothing now)
     nodes = parse.nodes
     pending: list[Suppression] = []
     for node in nodes:
@@ -110,7 +114,7 @@ def scan(parse: ParseResult, path: str) -> FileSuppressions:
             if f is None:
                 end = node.start + len(node.text.rstrip("\r\n"))
                 out.problems.append(Diagnostic(
-                    LR.MALFORMED_SUPPRESSION, "not a suppression: write `# mgfe: ignore[CODE]` "
+                    MALFORMED_SUPPRESSION, "not a suppression: write `# mgfe: ignore[CODE]` "
                     "or `# mgfe: ignore-file[CODE]`", node.start, end, path))  # fmt: skip
                 continue
             cs = node.start + rest_at + f.start("codes")
@@ -120,13 +124,13 @@ def scan(parse: ParseResult, path: str) -> FileSuppressions:
                 start, end = cs + t.start(), cs + t.end()
                 if not any(c.startswith(code) for c in known):
                     out.problems.append(Diagnostic(
-                        LR.UNKNOWN_SUPPRESSION, f"`{t.group()}` is not a rule code or prefix",
+                        UNKNOWN_SUPPRESSION_CODE, f"`{t.group()}` is not a rule code or prefix",
                         start, end, path))  # fmt: skip
                     continue
                 tokens.append(Token(code, start, end))
             if not f.group("codes").strip():
                 out.problems.append(Diagnostic(
-                    LR.MALFORMED_SUPPRESSION, "a suppression needs at least one code "
+                    MALFORMED_SUPPRESSION, "a suppression needs at least one code "
                     "(blanket suppressions hide too much)", node.start + rest_at,
                     node.start + rest_at + f.end(), path))  # fmt: skip
             s = Suppression(f.group("kind"), node.start, node.end, cs, cs + len(f.group("codes")),
@@ -166,4 +170,4 @@ def unused(fs: FileSuppressions, active: Callable[[str], bool]) -> Iterable[Diag
                 else:
                     fix = Fix("remove the unused suppression comment",
                               (Edit(s.node_start, s.node_end, ""),))  # fmt: skip
-            yield Diagnostic(LR.UNUSED_SUPPRESSION, msg, t.start, t.end, fs.path, fix=fix)
+            yield Diagnostic(UNUSED_SUPPRESSION, msg, t.start, t.end, fs.path, fix=fix)

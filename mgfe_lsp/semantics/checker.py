@@ -22,7 +22,34 @@ from typing import Any
 from mgfe_lsp import util
 from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
 from mgfe_lsp.entities import ENTITIES, is_name, is_number
-from mgfe_lsp.semantics import rules as R
+from mgfe_lsp.rules.animation import CHANNEL_DUPLICATE, CHANNEL_UNKNOWN_OBJECT
+from mgfe_lsp.rules.includes import (
+    ABSOLUTE_INCLUDE_PATH,
+    FILE_NOT_FOUND,
+    FILE_TOO_LARGE,
+    INCLUDE_CYCLE,
+    INCLUDE_DIRECTORY,
+    INCLUDE_TOO_DEEP,
+    NON_PORTABLE_PATH,
+    PATH_OUTSIDE_WORKSPACE,
+    UNBALANCED_INCLUDE,
+    UNREADABLE_FILE,
+)
+from mgfe_lsp.rules.references import (
+    OVERLAPPING_CONTEXTS,
+    REDEFINITION,
+    RESERVED_NAME,
+    SELF_TEMPLATE,
+    UNCLOSED_CONTEXT,
+    UNDEFINED_COLOUR,
+    UNDEFINED_MATERIAL,
+    UNDEFINED_NAME,
+    UNDEFINED_VERTEX,
+    UNMATCHED_CONTEXT_CLOSE,
+    UNNAMED_VERTEX_EDIT,
+    UNUSED_DEFINITION,
+)
+from mgfe_lsp.rules.values import ARRAY_TOO_LARGE
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.contexts import (
     CamVal,
@@ -37,7 +64,7 @@ from mgfe_lsp.semantics.contexts import (
     World,
 )
 from mgfe_lsp.semantics.scene import Primitive, Vertex
-from mgfe_lsp.semantics.transforms import ARRAY_EXPLOSION, Xform, parse_xform
+from mgfe_lsp.semantics.transforms import Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
 from mgfe_lsp.workspace import files
@@ -56,8 +83,8 @@ SPACES = {
     "v": "vertex", "c": "colour", "m": "material", "phf": "phf", "mpm": "mpm", "cam": "cam",
     "curve": "curve", "pcurve": "pcurve", "cv": "cv", "pv": "pv", "texture": "texture",
 }  # fmt: skip
-_UNDEFINED_RULE = {"vertex": R.UNDEFINED_VERTEX, "colour": R.UNDEFINED_COLOUR,
-                   "material": R.UNDEFINED_MATERIAL}  # fmt: skip
+_UNDEFINED_RULE = {"vertex": UNDEFINED_VERTEX, "colour": UNDEFINED_COLOUR,
+                   "material": UNDEFINED_MATERIAL}  # fmt: skip
 #: Spaces whose definitions are reported when never used.
 _REPORT_UNUSED = {"vertex", "colour", "material", "phf", "mpm", "curve", "pcurve", "cv", "pv"}
 
@@ -293,14 +320,14 @@ class Checker:
                 what = "`xf`" if fr.kind == "xf" else f"object `{fr.name}`"
                 if included:
                     self.report(
-                        R.UNBALANCED_INCLUDE,
+                        UNBALANCED_INCLUDE,
                         f"{what} opened here is never closed in this "
                         "included file (mgflib loops for ever on it)",
                         fr.start,
                         fr.end,
                     )
                 else:
-                    self.report(R.UNCLOSED_CONTEXT, f"{what} opened here is still open at the end "
+                    self.report(UNCLOSED_CONTEXT, f"{what} opened here is still open at the end "
                                 "of the file", fr.start, fr.end)  # fmt: skip
             self._restore_world(fr)
 
@@ -311,7 +338,7 @@ class Checker:
         V.check_phf_params(self)
         for v in ctx.vertex.defs.values():
             if not v.used and v.in_root:
-                self.diags.append(Diagnostic(R.UNUSED_DEFINITION, f"vertex `{v.name}` is defined "
+                self.diags.append(Diagnostic(UNUSED_DEFINITION, f"vertex `{v.name}` is defined "
                                              "but never used", v.start, v.end, v.path))  # fmt: skip
         for ns in ctx.named:
             if ns.space not in _REPORT_UNUSED:
@@ -321,7 +348,7 @@ class Checker:
                     continue
                 self.diags.append(
                     Diagnostic(
-                        R.UNUSED_DEFINITION,
+                        UNUSED_DEFINITION,
                         f"{ns.label} `{d.name}` is defined but never used",
                         d.start,
                         d.end,
@@ -334,14 +361,21 @@ class Checker:
             path, start, end, words, chain = c.path, c.start, c.end, c.words, c.chain
             obj, ctype = words[1], words[2]
             if obj not in objects:
-                self.diags.append(Diagnostic(R.CHANNEL_OBJECT, f"no object `{obj}` in the scene "
-                                             "(define it with `o " + obj + "`)", start, end, path,
-                                             chain=chain))  # fmt: skip
+                self.diags.append(
+                    Diagnostic(
+                        CHANNEL_UNKNOWN_OBJECT,
+                        f"no object `{obj}` in the scene (define it with `o " + obj + "`)",
+                        start,
+                        end,
+                        path,
+                        chain=chain,
+                    )
+                )
             key = (obj, ctype)
             if key in seen:
                 p0, s0, e0 = seen[key]
                 self.diags.append(Diagnostic(
-                    R.CHANNEL_DUPLICATE, f"a second {ctype} channel for `{obj}`", start, end, path,
+                    CHANNEL_DUPLICATE, f"a second {ctype} channel for `{obj}`", start, end, path,
                     related=(Related(p0, s0, e0, "first channel"),), chain=chain))  # fmt: skip
             else:
                 seen[key] = (path, start, end)
@@ -353,7 +387,7 @@ class Checker:
         ns = self.ctx.by_space(space)
         d = ns.defs.get(name)
         if d is None:
-            rule = _UNDEFINED_RULE.get(space, R.UNDEFINED_NAME)
+            rule = _UNDEFINED_RULE.get(space, UNDEFINED_NAME)
             label = kind or ns.label
             self.at_word(node, index, rule, f"undefined {label} `{name}`")
             return None
@@ -366,7 +400,7 @@ class Checker:
         if n == 3 and kw == "v":
             # `v name =`, by far the most common definition: the shortest path.
             if words[1][0] == "_":
-                self.at_word(node, 1, R.RESERVED_NAME, f"`{words[1]}`: names starting with `_` "
+                self.at_word(node, 1, RESERVED_NAME, f"`{words[1]}`: names starting with `_` "
                              "are reserved for the parser's own vertices")  # fmt: skip
             self._define_vertex(words[1], node, None)
             return
@@ -388,19 +422,19 @@ class Checker:
                 ns.select(d)
             return
         if name.startswith("_"):
-            self.at_word(node, 1, R.RESERVED_NAME, f"`{name}`: names starting with `_` are "
+            self.at_word(node, 1, RESERVED_NAME, f"`{name}`: names starting with `_` are "
                          "reserved for the parser's own vertices")  # fmt: skip
         if n == 4:
             tname = words[3]
             if tname == name:
                 prev = ns.defs.get(name)
                 if prev is None:
-                    self.at_word(node, 3, R.SELF_TEMPLATE, f"`{name}` is its own template but is "
+                    self.at_word(node, 3, SELF_TEMPLATE, f"`{name}` is its own template but is "
                                  "not defined yet")  # fmt: skip
                     self.define(space, name, ns.fresh(), node)
                     return
                 prev = ns.use(prev)
-                self.at_word(node, 3, R.SELF_TEMPLATE, f"`{words[0]} {name} = {name}` changes "
+                self.at_word(node, 3, SELF_TEMPLATE, f"`{words[0]} {name} = {name}` changes "
                              "nothing", severity=Severity.INFO)  # fmt: skip
                 ns.select(prev)
                 return
@@ -445,7 +479,7 @@ class Checker:
                 ws = node.word_spans()
                 w = ws[min(word, len(ws) - 1)]
                 fs = self.file_stack[-1]
-                diag = Diagnostic(R.REDEFINITION, f"{ns.label} `{name}` is redefined with "
+                diag = Diagnostic(REDEFINITION, f"{ns.label} `{name}` is redefined with "
                                   "different values", w.start, w.end, fs.path, related=(
                                       Related(prev.path, prev.start, prev.end,
                                               "previous definition"),), chain=fs.chain)  # fmt: skip
@@ -472,7 +506,7 @@ class Checker:
         v.point = (float(words[1]), float(words[2]), float(words[3]))
         v.has_point = True
         if vs.name is None:
-            self.at_node(node, R.UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
+            self.at_node(node, UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
                          "entity can reference")  # fmt: skip
 
     def _e_n(self, node: Node, words: tuple[str, ...]) -> None:
@@ -481,7 +515,7 @@ class Checker:
         n = (float(words[1]), float(words[2]), float(words[3]))
         v.normal = None if n == (0.0, 0.0, 0.0) else n
         if vs.name is None:
-            self.at_node(node, R.UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
+            self.at_node(node, UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
                          "entity can reference")  # fmt: skip
 
     # ------------------------------------------------------------------ colours and materials
@@ -537,7 +571,7 @@ class Checker:
         if total > self.max_instances:
             if not ctx.truncated:
                 self.report(
-                    ARRAY_EXPLOSION,
+                    ARRAY_TOO_LARGE,
                     f"nested arrays make {total} instances; "
                     f"mgfe expands the first {self.max_instances}",
                     start,
@@ -552,9 +586,9 @@ class Checker:
         fs = self.file_stack[-1]
         if len(self.frames) <= fs.frames_at_entry:
             where = " in this file" if len(self.file_stack) > 1 and self.frames else ""
-            rule = R.UNMATCHED_CLOSE
+            rule = UNMATCHED_CONTEXT_CLOSE
             if len(self.file_stack) > 1 and self.frames:
-                rule = R.UNBALANCED_INCLUDE
+                rule = UNBALANCED_INCLUDE
             self.report(rule, f"`{kind}` closes no open {kind} context{where}", ws[0].start,
                         ws[0].end)  # fmt: skip
             return
@@ -565,7 +599,7 @@ class Checker:
                           if self.frames[i].kind == kind), None)  # fmt: skip
             if match is None:
                 self.report(
-                    R.UNMATCHED_CLOSE,
+                    UNMATCHED_CONTEXT_CLOSE,
                     f"`{kind}` closes no open {kind} context",
                     ws[0].start,
                     ws[0].end,
@@ -573,7 +607,7 @@ class Checker:
                 return
             inside_array = any(f.is_array for f in self.frames[match:])
             self.report(
-                R.OVERLAPPING_CONTEXTS,
+                OVERLAPPING_CONTEXTS,
                 f"this `{kind}` closes a context opened before the still-open `{top.kind}`"
                 + (": inside an array this garbles the instance names" if inside_array else ""),
                 ws[0].start, ws[0].end,
@@ -598,23 +632,23 @@ class Checker:
         if target is None:
             return
         if self.loader.is_dir(target):
-            self.at_word(node, 1, R.NOT_A_FILE, f"`{words[1]}` is a directory")
+            self.at_word(node, 1, INCLUDE_DIRECTORY, f"`{words[1]}` is a directory")
             return
         if any(fs.path == target for fs in self.file_stack):
             chain = " → ".join(PurePosixPath(fs.path).name for fs in self.file_stack)
-            self.at_word(node, 1, R.INCLUDE_CYCLE, f"`{words[1]}` is already being included "
+            self.at_word(node, 1, INCLUDE_CYCLE, f"`{words[1]}` is already being included "
                          f"({chain} → {PurePosixPath(target).name})")  # fmt: skip
             return
         ctx = self.ctx
         if ctx.include_visits >= MAX_INCLUDE_VISITS:
             if not ctx.visits_reported:
                 ctx.visits_reported = True
-                self.at_word(node, 1, R.INCLUDE_DEPTH, f"more than {MAX_INCLUDE_VISITS} includes "
+                self.at_word(node, 1, INCLUDE_TOO_DEEP, f"more than {MAX_INCLUDE_VISITS} includes "
                              "from one file: the rest are not followed")  # fmt: skip
             return
         ctx.include_visits += 1
         if len(self.file_stack) >= MAX_INCLUDE_DEPTH:
-            self.at_word(node, 1, R.INCLUDE_DEPTH, f"includes nest deeper than "
+            self.at_word(node, 1, INCLUDE_TOO_DEEP, f"includes nest deeper than "
                          f"{MAX_INCLUDE_DEPTH} files")  # fmt: skip
             return
         ws = node.word_spans()
@@ -639,17 +673,21 @@ class Checker:
         """
         word = node.words[index]
         if is_absolute(word):
-            self.at_word(node, index, R.ABSOLUTE_PATH, f"absolute path `{word}`: MGF paths must be "
-                         "relative to the including file")  # fmt: skip
+            self.at_word(
+                node,
+                index,
+                ABSOLUTE_INCLUDE_PATH,
+                f"absolute path `{word}`: MGF paths must be relative to the including file",
+            )
             return None
         problem = _portability(word)
         if problem:
-            self.at_word(node, index, R.PATH_PORTABILITY, f"`{word}`: {problem}")
+            self.at_word(node, index, NON_PORTABLE_PATH, f"`{word}`: {problem}")
         target = resolve(self.path, word)
         why = self.loader.refusal(target, self.scope, word)
         if why is None or why.kind == files.DIRECTORY:
             return target
-        rule = _REFUSAL_RULE.get(why.kind, R.FILE_NOT_FOUND)
+        rule = _REFUSAL_RULE.get(why.kind, FILE_NOT_FOUND)
         if why.kind == files.MISSING:
             self.at_word(node, index, rule, f"{what} file `{word}` not found")
         else:
@@ -681,7 +719,7 @@ class Checker:
             if not self.ctx.truncated:
                 self.at_node(
                     node,
-                    ARRAY_EXPLOSION,
+                    ARRAY_TOO_LARGE,
                     f"the scene has more than "
                     f"{MAX_PRIMITIVES} primitives; the rest are not expanded",
                 )
@@ -721,9 +759,9 @@ class Checker:
 
 
 _REFUSAL_RULE = {
-    files.MISSING: R.FILE_NOT_FOUND, files.ABSOLUTE: R.ABSOLUTE_PATH,
-    files.OUTSIDE: R.OUTSIDE_WORKSPACE, files.SPECIAL: R.NOT_REGULAR,
-    files.UNREADABLE: R.NOT_REGULAR, files.TOO_LARGE: R.FILE_TOO_LARGE,
+    files.MISSING: FILE_NOT_FOUND, files.ABSOLUTE: ABSOLUTE_INCLUDE_PATH,
+    files.OUTSIDE: PATH_OUTSIDE_WORKSPACE, files.SPECIAL: UNREADABLE_FILE,
+    files.UNREADABLE: UNREADABLE_FILE, files.TOO_LARGE: FILE_TOO_LARGE,
 }  # fmt: skip
 
 
@@ -794,7 +832,7 @@ def check_files(
             ch = make() if make is not None else Checker(loader, collect=collect)
             if loader.parse(root) is None:
                 why = loader.refused.get(root)
-                rule = _REFUSAL_RULE.get(why.kind, R.FILE_NOT_FOUND) if why else R.FILE_NOT_FOUND
+                rule = _REFUSAL_RULE.get(why.kind, FILE_NOT_FOUND) if why else FILE_NOT_FOUND
                 msg = f"cannot read the file: {why.message}" if why else "cannot read the file"
                 diags.append(Diagnostic(rule, msg, 0, 0, root))
                 reached.add(root)  # reported: never picked again as a root

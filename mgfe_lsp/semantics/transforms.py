@@ -14,49 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mgfe_lsp.diagnostics import Rule, Severity
-
-ZERO_SCALE = Rule(
-    "MG301", "zero-scale", Severity.ERROR,
-    "A transform scales by zero (`-s 0`), which collapses the geometry.",
-    "mgflib rejects it. A negative scale is allowed: it reflects through the origin and flips "
-    "the face orientation.",
-    bad="xf -s 0\n", good="xf -s 2\n", mgflib="ETYPE",
-)  # fmt: skip
-ARRAY_COUNT = Rule(
-    "MG302", "bad-array-count", Severity.ERROR,
-    "`-a N` needs a positive integer instance count.",
-    "mgflib reads the count with `atoi` and never checks it: `-a 0`, `-a -3` and `-a x` give "
-    "one instance and `-a` with no count crashes it. The spec requires a positive integer.",
-    bad="xf -a 0 -t 1 0 0\n", good="xf -a 3 -t 1 0 0\n", mgflib="accepts (crashes on `xf -a`)",
-)  # fmt: skip
-TOO_MANY_ARRAYS = Rule(
-    "MG303", "too-many-array-dimensions", Severity.ERROR,
-    "More than 8 `-a` flags on one transform.",
-    "mgflib allows at most 8 array dimensions per `xf` (`XF_MAXDIM`) and reports "
-    "`Out of memory` for a ninth. Nest transforms instead.",
-    mgflib="EMEM",
-    bad='xf -a 2 -a 2 -a 2 -a 2 -a 2 -a 2 -a 2 -a 2 -a 2\nxf\n',
-    good='xf -a 2 -a 2 -a 2 -a 2\nxf -a 2 -a 2 -a 2 -a 2 -a 2\nxf\nxf\n',
-)  # fmt: skip
-REPEAT_COUNT = Rule(
-    "MG304", "non-positive-repeat", Severity.WARNING,
-    "`-i N` with N ≤ 0 applies the flags after it zero times.",
-    bad="xf -i 0 -rz 90\n", good="xf -i 1 -rz 90\n",
-    explanation=(
-        '`-i N` repeats the flags after it N times; N ≤ 0 makes them do nothing, which is '
-        'legal but almost never meant.'
-    ),
-)  # fmt: skip
-ARRAY_EXPLOSION = Rule(
-    "MG305", "array-too-large", Severity.ERROR,
-    "An array (with the arrays around it) makes more instances than mgfe expands.",
-    "mgfe expands at most `max_instances` instances (10000 by default) for geometry checks and "
-    "exports; the rest are not checked. mgflib's counters are 16-bit, so counts above 32767 "
-    "also overflow there.",
-    bad='xf -a 200 -t 1 0 0 -a 200 -t 0 1 0\nxf\n',
-    good='xf -a 20 -t 1 0 0 -a 20 -t 0 1 0\nxf\n',
-)  # fmt: skip
+from mgfe_lsp.diagnostics import Rule
+from mgfe_lsp.rules.values import (
+    ARRAY_TOO_LARGE,
+    BAD_ARRAY_COUNT,
+    NON_POSITIVE_REPEAT,
+    TOO_MANY_ARRAY_DIMENSIONS,
+    ZERO_SCALE,
+)
 
 
 @dataclass(slots=True)
@@ -118,12 +83,22 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
         if flag in ("-i", "-a"):
             count = int(words[i + 1])
             if flag == "-a" and count <= 0:
-                issues.append(XfIssue(ARRAY_COUNT, f"`-a {words[i + 1]}`: the instance count must "
-                                      "be a positive integer", i + 1))  # fmt: skip
+                issues.append(
+                    XfIssue(
+                        BAD_ARRAY_COUNT,
+                        f"`-a {words[i + 1]}`: the instance count must be a positive integer",
+                        i + 1,
+                    )
+                )
                 count = 1
             if flag == "-i" and count <= 0:
-                issues.append(XfIssue(REPEAT_COUNT, f"`-i {words[i + 1]}` applies the flags after "
-                                      "it zero times", i + 1))  # fmt: skip
+                issues.append(
+                    XfIssue(
+                        NON_POSITIVE_REPEAT,
+                        f"`-i {words[i + 1]}` applies the flags after it zero times",
+                        i + 1,
+                    )
+                )
             groups.append([flag, count, i, []])
             i += 2
             continue
@@ -136,8 +111,13 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
         i += 1 + arity
     arrays = [g for g in groups if g[0] == "-a"]
     if len(arrays) > 8:
-        issues.append(XfIssue(TOO_MANY_ARRAYS, f"{len(arrays)} `-a` flags: mgflib allows at most "
-                              "8 array dimensions per transform", arrays[8][2]))  # fmt: skip
+        issues.append(
+            XfIssue(
+                TOO_MANY_ARRAY_DIMENSIONS,
+                f"{len(arrays)} `-a` flags: mgflib allows at most 8 array dimensions per transform",
+                arrays[8][2],
+            )
+        )
     # Matrix and scale of each group applied once.
     scale = 1.0
     gm: list[np.ndarray] = []
@@ -159,7 +139,7 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
         total *= g[1]
     if total > max_instances:
         where = arrays[0][2] if arrays else 0
-        issues.append(XfIssue(ARRAY_EXPLOSION, f"the array makes {total} instances; mgfe expands "
+        issues.append(XfIssue(ARRAY_TOO_LARGE, f"the array makes {total} instances; mgfe expands "
                               f"the first {max_instances}", where))  # fmt: skip
     instances: list[tuple[np.ndarray, tuple[int, ...], bool]] = []
     for index in _indices([g[1] for g in arrays], max_instances):

@@ -16,8 +16,40 @@ from typing import Any, Protocol
 
 from mgfe_lsp.diagnostics import Related, Rule, Severity
 from mgfe_lsp.entities import ENTITIES
+from mgfe_lsp.rules.animation import (
+    CHANNEL_FORM,
+    CVS_WRONG_KIND,
+    INVALID_CAMERA,
+    KEYFRAMES_NOT_INCREASING,
+    NURBS_DEGREE,
+    NURBS_KNOTS,
+    NURBS_WEIGHT,
+)
+from mgfe_lsp.rules.includes import INVALID_GRID_FILE, INVALID_IES_FILE
+from mgfe_lsp.rules.media import (
+    FULLSPACE_WITHOUT_MEDIUM,
+    MEDIUM_IN_OPEN_SURFACE,
+    MEDIUM_VALUE_RANGE,
+    PHASE_PARAMETER_IGNORED,
+    PHASE_PARAMETER_RANGE,
+    RECTPRISM_CORNERS,
+)
+from mgfe_lsp.rules.references import FIELD_WITHOUT_CONTEXT, RESERVED_NAME
+from mgfe_lsp.rules.values import (
+    CMIX_MIXED_KINDS,
+    CONE_EQUAL_RADII,
+    CSPEC_MGFLIB_BUG,
+    CSPEC_OUTSIDE_VISIBLE,
+    CXY_OUTSIDE_LOCUS,
+    DEGENERATE_FACE,
+    DEGENERATE_PRIMITIVE,
+    ENERGY_NOT_CONSERVED,
+    ILLEGAL_VALUE,
+    MISSING_NORMAL,
+    NON_PLANAR_FACE,
+    UNUSUAL_ROUGHNESS,
+)
 from mgfe_lsp.semantics import colour
-from mgfe_lsp.semantics import rules as R
 from mgfe_lsp.semantics.contexts import CamVal, Channel, Contexts, CurveVal, Value
 from mgfe_lsp.semantics.scene import MediumState, Vertex
 from mgfe_lsp.syntax.tree import Node
@@ -78,13 +110,15 @@ def _set_colour(ch: Host, xy: tuple[float, float], spectral: bool) -> None:
 def cxy(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     x, y = float(words[1]), float(words[2])
     if x < 0 or y < 0 or x + y > 1:
-        ch.at_node(node, R.ILLEGAL_VALUE, f"cxy {words[1]} {words[2]}: x and y must be ≥ 0 with "
+        ch.at_node(node, ILLEGAL_VALUE, f"cxy {words[1]} {words[2]}: x and y must be ≥ 0 with "
                    "x + y ≤ 1")  # fmt: skip
         return
     if y == 0:
-        ch.at_word(node, 2, R.CXY_LOCUS, "y = 0 has no luminance (translators divide by y)")
+        ch.at_word(node, 2, CXY_OUTSIDE_LOCUS, "y = 0 has no luminance (translators divide by y)")
     elif not colour.in_spectrum_locus(x, y):
-        ch.at_node(node, R.CXY_LOCUS, f"({words[1]}, {words[2]}) lies outside the spectrum locus")
+        ch.at_node(
+            node, CXY_OUTSIDE_LOCUS, f"({words[1]}, {words[2]}) lies outside the spectrum locus"
+        )
     _set_colour(ch, (x, y), False)
 
 
@@ -93,14 +127,14 @@ def cspec(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     vals = [float(w) for w in words[3:]]
     problems = colour.cspec_problems(lmin, lmax, vals)
     if problems:
-        ch.at_node(node, R.ILLEGAL_VALUE, "cspec: " + "; ".join(problems))
+        ch.at_node(node, ILLEGAL_VALUE, "cspec: " + "; ".join(problems))
         return
     if lmin < 380 or lmax > 780:
-        ch.at_node(node, R.CSPEC_RANGE, f"cspec {words[1]}–{words[2]} nm reaches outside "
+        ch.at_node(node, CSPEC_OUTSIDE_VISIBLE, f"cspec {words[1]}–{words[2]} nm reaches outside "
                    "380–780 nm; those samples are dropped")  # fmt: skip
     bug = colour.mgflib_cspec_bug(lmin, lmax, vals)
     if bug:
-        ch.at_node(node, R.CSPEC_MGFLIB, bug)
+        ch.at_node(node, CSPEC_MGFLIB_BUG, bug)
     try:
         _set_colour(ch, colour.cspec_to_xy(lmin, lmax, vals), True)
     except ValueError:
@@ -110,7 +144,7 @@ def cspec(ch: Host, node: Node, words: tuple[str, ...]) -> None:
 def cct(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     t = float(words[1])
     if t < 1000:
-        ch.at_word(node, 1, R.ILLEGAL_VALUE, f"cct {words[1]}: the temperature must be ≥ 1000 K")
+        ch.at_word(node, 1, ILLEGAL_VALUE, f"cct {words[1]}: the temperature must be ≥ 1000 K")
         return
     _set_colour(ch, colour.cct_to_xy(t), True)
 
@@ -129,13 +163,15 @@ def cmix(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         pairs.append((w, d.value.xy, d.value.spectral))
     total = sum(float(words[i]) for i in range(1, len(words), 2))
     if total <= 0:
-        ch.at_node(node, R.ILLEGAL_VALUE, f"cmix weights sum to {total:g}; the sum must be > 0")
+        ch.at_node(node, ILLEGAL_VALUE, f"cmix weights sum to {total:g}; the sum must be > 0")
         return
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
-        ch.at_node(node, R.CMIX_STYLE, f"colour {', '.join(f'`{n}`' for n in dup)} appears twice")
+        ch.at_node(
+            node, CMIX_MIXED_KINDS, f"colour {', '.join(f'`{n}`' for n in dup)} appears twice"
+        )
     if len({p[2] for p in pairs}) > 1:
-        ch.at_node(node, R.CMIX_STYLE, "mixes spectral and CIE xy colours")
+        ch.at_node(node, CMIX_MIXED_KINDS, "mixes spectral and CIE xy colours")
     if ok:
         try:
             _set_colour(ch, colour.cmix_xy(pairs), any(p[2] for p in pairs))
@@ -155,30 +191,32 @@ def material_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     if kw == "sides":
         n = int(words[1])
         if n not in (1, 2):
-            ch.at_word(node, 1, R.ILLEGAL_VALUE, f"sides {words[1]}: must be 1 or 2")
+            ch.at_word(node, 1, ILLEGAL_VALUE, f"sides {words[1]}: must be 1 or 2")
             return
         st.sides = n
         return
     a = float(words[1])
     if kw == "ir":
         if a <= FTINY:
-            ch.at_word(node, 1, R.ILLEGAL_VALUE, f"ir {words[1]}: the real part must be > 0")
+            ch.at_word(node, 1, ILLEGAL_VALUE, f"ir {words[1]}: the real part must be > 0")
             return
         st.nr, st.ni = a, float(words[2])
         return
     if kw in _UNIT and not 0 <= a <= 1:
-        ch.at_word(node, 1, R.ILLEGAL_VALUE, f"{kw} {words[1]}: must be within [0, 1]")
+        ch.at_word(node, 1, ILLEGAL_VALUE, f"{kw} {words[1]}: must be within [0, 1]")
         return
     if kw == "ed" and a < 0:
-        ch.at_word(node, 1, R.ILLEGAL_VALUE, f"ed {words[1]}: emittance must be ≥ 0")
+        ch.at_word(node, 1, ILLEGAL_VALUE, f"ed {words[1]}: emittance must be ≥ 0")
         return
     if kw in ("rs", "ts"):
         rough = float(words[2])
         if rough < 0:
-            ch.at_word(node, 2, R.ILLEGAL_VALUE, f"roughness {words[2]} must be ≥ 0")
+            ch.at_word(node, 2, ILLEGAL_VALUE, f"roughness {words[2]} must be ≥ 0")
             return
         if rough > 0.2:
-            ch.at_word(node, 2, R.ROUGHNESS, f"roughness {words[2]} is unusually high (> 0.2)")
+            ch.at_word(
+                node, 2, UNUSUAL_ROUGHNESS, f"roughness {words[2]} is unusually high (> 0.2)"
+            )
         setattr(st, f"{kw}_a", rough)
     # The current colour is copied into the component (by value, as mgflib does).
     ch.ctx.colour.use_current()
@@ -217,10 +255,10 @@ def check_material_use(ch: Host, node: Node) -> None:
     ws = node.word_spans()
     related = (Related(ch.path, ws[0].start, ws[-1].end, "used here"),)
     if total > 1:
-        ch.report(R.REFLECTANCE_SUM, f"{label}: {parts} = {total:g} > 1 (not energy conserving)",
+        ch.report(ENERGY_NOT_CONSERVED, f"{label}: {parts} = {total:g} > 1 (not energy conserving)",
                   s, e, path=path, related=related)  # fmt: skip
     else:
-        ch.report(R.REFLECTANCE_SUM, f"{label}: {parts} = 1; the spec asks for a sum below 1",
+        ch.report(ENERGY_NOT_CONSERVED, f"{label}: {parts} = 1; the spec asks for a sum below 1",
                   s, e, path=path, related=related, severity=Severity.WARNING)  # fmt: skip
 
 
@@ -308,8 +346,12 @@ def _use_medium(ch: Host, node: Node, closed: bool) -> None:
     if not closed:
         kw = node.words[0]
         why = " (open in MGF 2.0 files; closed in .mgfe)" if kw in ("cyl", "cone") else ""
-        ch.at_word(node, 0, R.MEDIUM_OPEN, f"a participating medium is selected but `{kw}` does "
-                   f"not enclose a volume{why}")  # fmt: skip
+        ch.at_word(
+            node,
+            0,
+            MEDIUM_IN_OPEN_SURFACE,
+            f"a participating medium is selected but `{kw}` does not enclose a volume{why}",
+        )
 
 
 _PHF_USES = {"Isotropic": (), "Henyey-Greenstein": ("k",), "Schlick": ("k",),
@@ -332,7 +374,7 @@ def check_phf_params(ch: Host) -> None:
     for k, (_, path, s, e) in p.params.items():
         if k not in uses:
             what = f"{_article(p.type)} {p.type} phase function"
-            ch.report(R.PHF_IGNORED, f"`{k}` is ignored by {what}",
+            ch.report(PHASE_PARAMETER_IGNORED, f"`{k}` is ignored by {what}",
                       s, e, path=path)  # fmt: skip
 
 
@@ -340,7 +382,12 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     kw = words[0]
     if kw == "fullspace":
         if not _medium_active(ch):
-            ch.at_word(node, 0, R.NO_MEDIUM, "`fullspace` with no participating medium selected")
+            ch.at_word(
+                node,
+                0,
+                FULLSPACE_WITHOUT_MEDIUM,
+                "`fullspace` with no participating medium selected",
+            )
         _use_medium(ch, node, True)
         ch.emit(node, kw, [], [], True)
         return
@@ -374,7 +421,7 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         verts = _vertices(ch, node, [1])
         r = float(words[2])
         if _round0(r) == 0:
-            ch.at_word(node, 2, R.DEGENERATE, "a sphere of radius 0")
+            ch.at_word(node, 2, DEGENERATE_PRIMITIVE, "a sphere of radius 0")
             return
         _use_medium(ch, node, closed)
         if verts:
@@ -390,25 +437,32 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             r1, r2 = _round0(float(words[2])), _round0(float(words[4]))
             ri = (2, 4)
         if r1 == 0 and r2 == 0:
-            ch.at_word(node, ri[0], R.DEGENERATE, f"a {kw} with zero radius" if kw == "cyl" else
-                       "both cone radii are zero")  # fmt: skip
+            ch.at_word(
+                node,
+                ri[0],
+                DEGENERATE_PRIMITIVE,
+                f"a {kw} with zero radius" if kw == "cyl" else "both cone radii are zero",
+            )
             return
         if r1 * r2 < 0:
-            ch.at_node(node, R.DEGENERATE, "cone radii of opposite signs (both must be ≥ 0, or "
-                       "both ≤ 0 for inward normals)")  # fmt: skip
+            ch.at_node(
+                node,
+                DEGENERATE_PRIMITIVE,
+                "cone radii of opposite signs (both must be ≥ 0, or both ≤ 0 for inward normals)",
+            )
             return
         if verts is None:
             return
         if _norm(_sub(verts[0].point, verts[1].point)) <= FTINY:
             ch.at_node(
                 node,
-                R.DEGENERATE,
+                DEGENERATE_PRIMITIVE,
                 f"the two ends of the {kw} coincide"
                 + ("; use `ring` for a flat annulus" if kw == "cone" else ""),
             )
             return
         if kw == "cone" and r1 == r2:
-            ch.at_node(node, R.EQUAL_RADII, "equal radii: write `cyl "
+            ch.at_node(node, CONE_EQUAL_RADII, "equal radii: write `cyl "
                        f"{words[1]} {words[2]} {words[3]}`")  # fmt: skip
         _use_medium(ch, node, closed)
         ch.emit(node, kw, verts, [r1, r2], closed)
@@ -417,15 +471,18 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         verts = _vertices(ch, node, list(range(1, len(words) - 1)))
         length = float(words[-1])
         if abs(length) <= FTINY:
-            ch.at_word(node, len(words) - 1, R.DEGENERATE, "prism length is zero")
+            ch.at_word(node, len(words) - 1, DEGENERATE_PRIMITIVE, "prism length is zero")
             return
         _use_medium(ch, node, closed)
         if verts is None:
             return
         n = _area_normal([v.point for v in verts])
         if _norm(n) <= FTINY * FTINY:
-            ch.at_node(node, R.DEGENERATE, "the prism base has no area (collinear, repeated or "
-                       "self-cancelling vertices)")  # fmt: skip
+            ch.at_node(
+                node,
+                DEGENERATE_PRIMITIVE,
+                "the prism base has no area (collinear, repeated or self-cancelling vertices)",
+            )
             return
         ch.emit(node, kw, verts, [length], closed)
         return
@@ -433,20 +490,27 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         verts = _vertices(ch, node, [1])
         rmin, rmax = _round0(float(words[2])), float(words[3])
         if verts is not None and verts[0].normal is None:
-            ch.at_word(node, 1, R.MISSING_NORMAL, f"centre vertex `{words[1]}` of the {kw} has no "
+            ch.at_word(node, 1, MISSING_NORMAL, f"centre vertex `{words[1]}` of the {kw} has no "
                        "normal")  # fmt: skip
             return
         if kw == "ring":
             if rmin < 0 or rmax <= rmin:
-                ch.at_node(node, R.DEGENERATE, f"ring radii {words[2]} {words[3]}: need 0 ≤ rmin "
-                           "< rmax")  # fmt: skip
+                ch.at_node(
+                    node,
+                    DEGENERATE_PRIMITIVE,
+                    f"ring radii {words[2]} {words[3]}: need 0 ≤ rmin < rmax",
+                )
                 return
             _use_medium(ch, node, closed)
         else:
             s = math.copysign(1.0, rmin) if rmin != 0 else math.copysign(1.0, rmax)
             if rmin == 0 and rmax == 0 or s * (rmax - rmin) <= 0:
-                ch.at_node(node, R.DEGENERATE, f"torus radii {words[2]} {words[3]}: need 0 ≤ rmin "
-                           "< rmax (outward) or rmax < rmin ≤ 0 (inward)")  # fmt: skip
+                ch.at_node(
+                    node,
+                    DEGENERATE_PRIMITIVE,
+                    f"torus radii {words[2]} {words[3]}: need 0 ≤ rmin "
+                    "< rmax (outward) or rmax < rmin ≤ 0 (inward)",
+                )
                 return
             _use_medium(ch, node, closed)
         if verts:
@@ -460,8 +524,11 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         lo, hi = verts[0].point, verts[1].point
         bad = [a for a, x, y in zip("xyz", lo, hi, strict=True) if not x < y]
         if bad:
-            ch.at_node(node, R.RECTPRISM, f"pmin `{words[1]}` is not below pmax `{words[2]}` in "
-                       + ", ".join(bad))  # fmt: skip
+            ch.at_node(
+                node,
+                RECTPRISM_CORNERS,
+                f"pmin `{words[1]}` is not below pmax `{words[2]}` in " + ", ".join(bad),
+            )
             return
         ch.emit(node, kw, verts, [], closed)
 
@@ -477,12 +544,12 @@ def _face_checks(ch: Host, node: Node, verts: list[Vertex], holes: list[int]) ->
         prev = contour[-1].name
         for v in contour:
             if v.name == prev:
-                ch.at_node(node, R.FACE_REPEATS, f"vertex `{prev}` repeats next to itself")
+                ch.at_node(node, DEGENERATE_FACE, f"vertex `{prev}` repeats next to itself")
                 return False
             prev = v.name
         # With no adjacent repeats a triangle has three distinct vertices; longer ones may not.
         if b - a > 3 and len({v.name for v in contour}) < 3:
-            ch.at_node(node, R.FACE_REPEATS, "a face needs at least three distinct vertices")
+            ch.at_node(node, DEGENERATE_FACE, "a face needs at least three distinct vertices")
             return False
     outline = verts[: holes[0]] if holes else verts
     # One pass: Newell's normal of the outline (its length is twice the area) and the box.
@@ -503,7 +570,7 @@ def _face_checks(ch: Host, node: Node, verts: list[Vertex], holes: list[int]) ->
     size = max(hix - lox, hiy - loy, hiz - loz)
     ln = math.sqrt(nx * nx + ny * ny + nz * nz)
     if size == 0 or ln <= 1e-12 * size * size:
-        ch.at_node(node, R.FACE_REPEATS, "the face has zero area (its vertices are collinear)")
+        ch.at_node(node, DEGENERATE_FACE, "the face has zero area (its vertices are collinear)")
         return False
     if len(verts) > 3:
         ox, oy, oz = outline[0].point
@@ -515,8 +582,12 @@ def _face_checks(ch: Host, node: Node, verts: list[Vertex], holes: list[int]) ->
                 dev = d
         dev /= ln
         if dev > 1e-3 * size:
-            ch.at_node(node, R.NON_PLANAR, f"the face is not planar: a vertex is {dev:.3g} off its "
-                       f"plane ({dev / size:.1%} of its size)")  # fmt: skip
+            ch.at_node(
+                node,
+                NON_PLANAR_FACE,
+                f"the face is not planar: a vertex is {dev:.3g} off its "
+                f"plane ({dev / size:.1%} of its size)",
+            )
     return True
 
 
@@ -535,8 +606,13 @@ def check_ies(ch: Host, node: Node, target: str) -> None:
         if errors:
             first = errors[0]
             more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-            ch.at_word(node, 1, R.BAD_IES, f"{node.words[1]}:{first.line}: {first.message}{more}",
-                       related=(Related(target, 0, 0, "the IES file"),))  # fmt: skip
+            ch.at_word(
+                node,
+                1,
+                INVALID_IES_FILE,
+                f"{node.words[1]}:{first.line}: {first.message}{more}",
+                related=(Related(target, 0, 0, "the IES file"),),
+            )
 
 
 def _grid(ch: Host, node: Node, kind: str) -> str | None:
@@ -553,7 +629,7 @@ def _grid(ch: Host, node: Node, kind: str) -> str | None:
         errors = [p for p in result if p.severity == "error"]
         if errors:
             first = errors[0]
-            ch.at_word(node, 1, R.BAD_GRID, f"{node.words[1]}:{first.line}: {first.message}",
+            ch.at_word(node, 1, INVALID_GRID_FILE, f"{node.words[1]}:{first.line}: {first.message}",
                        related=(Related(target, 0, 0, "the grid file"),))  # fmt: skip
     return target
 
@@ -589,7 +665,7 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
                 ch.at_word(
                     node,
                     1,
-                    R.PHF_RANGE,
+                    PHASE_PARAMETER_RANGE,
                     f"{kw} {words[1]}: "
                     + ("must be within [0, 1]" if kw == "r" else "|" + kw + "| must be < 1"),
                 )
@@ -609,7 +685,7 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             ch.at_word(
                 node,
                 1,
-                R.MEDIUM_RANGE,
+                MEDIUM_VALUE_RANGE,
                 f"{kw} {words[1]}: "
                 + ("must be within [0, 1]" if kw == "albedo" else "must be ≥ 0"),
             )
@@ -624,7 +700,9 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         if kw == "view":
             bad = [w for w, x in zip(words[1:], nums, strict=True) if not 0 < x < 180]
             if bad:
-                ch.at_node(node, R.CAMERA, f"aperture {', '.join(bad)}: must be within (0°, 180°)")
+                ch.at_node(
+                    node, INVALID_CAMERA, f"aperture {', '.join(bad)}: must be within (0°, 180°)"
+                )
         name = ctx.cam.name or ""
         ctx.cameras[name] = cam
         if cam.eye and cam.center and kw in ("eye", "center", "up"):
@@ -632,14 +710,14 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         return
     ns = ctx.pcurve if space == "pcurve" else ctx.curve
     if ns.name is None and ctx.curve_focus != space:
-        ch.at_word(node, 0, R.UNNAMED_CONTEXT_CHANGE, f"`{kw}` sets a field of the unnamed "
+        ch.at_word(node, 0, FIELD_WITHOUT_CONTEXT, f"`{kw}` sets a field of the unnamed "
                    f"{space}: no {space} is current")  # fmt: skip
     if kw in ("in", "out"):
         setattr(ctx.pcurve.writable(), "pre" if kw == "in" else "post", words[1])
     elif kw == "deg":
         d = int(words[1])
         if d < 1:
-            ch.at_word(node, 1, R.NURBS_DEGREE, f"degree {words[1]}: must be ≥ 1")
+            ch.at_word(node, 1, NURBS_DEGREE, f"degree {words[1]}: must be ≥ 1")
             return
         curve = ctx.curve.writable()
         curve.deg = d
@@ -649,7 +727,7 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         knots = [float(w) for w in words[1:]]
         for i, (a, b) in enumerate(zip(knots, knots[1:], strict=False)):
             if b < a:
-                ch.at_word(node, i + 2, R.NURBS_KNOTS, f"knot {words[i + 2]} is below the one "
+                ch.at_word(node, i + 2, NURBS_KNOTS, f"knot {words[i + 2]} is below the one "
                            f"before it ({words[i + 1]}): knots must not decrease")  # fmt: skip
                 return
         curve = ctx.curve.writable()
@@ -662,20 +740,20 @@ def _check_camera(ch: Host, node: Node, cam: CamVal) -> None:
     assert cam.center is not None and cam.eye is not None
     d = _sub(cam.center, cam.eye)
     if _norm(d) <= FTINY:
-        ch.at_node(node, R.CAMERA, "the eye and the centre of interest coincide")
+        ch.at_node(node, INVALID_CAMERA, "the eye and the centre of interest coincide")
         return
     if cam.up is not None:
         if _norm(cam.up) <= FTINY:
-            ch.at_node(node, R.CAMERA, "the up vector is zero")
+            ch.at_node(node, INVALID_CAMERA, "the up vector is zero")
         elif _norm(_cross(d, cam.up)) <= 1e-9 * _norm(d) * _norm(cam.up):
-            ch.at_node(node, R.CAMERA, "the up vector is parallel to the view direction")
+            ch.at_node(node, INVALID_CAMERA, "the up vector is parallel to the view direction")
 
 
 def _check_motion_path(ch: Host, node: Node, val: CurveVal, name: str) -> None:
     """A channel's motion path must be a curve that can be evaluated."""
     missing = [f for f, v in (("deg", val.deg), ("knt", val.knots), ("cvs", val.cvs)) if not v]
     if missing:
-        ch.at_word(node, 3, R.NURBS_DEGREE, f"curve `{name}` has no "
+        ch.at_word(node, 3, NURBS_DEGREE, f"curve `{name}` has no "
                    f"{', '.join(f'`{m}`' for m in missing)}: the motion path cannot be "
                    "evaluated")  # fmt: skip
 
@@ -685,7 +763,7 @@ def _check_nurbs(ch: Host, val: CurveVal) -> None:
         return
     if len(val.cvs) < val.deg + 1:
         path, s, e = val.where.get("cvs") or val.where["deg"]
-        ch.report(R.NURBS_DEGREE, f"{len(val.cvs)} control point{'s' * (len(val.cvs) != 1)} "
+        ch.report(NURBS_DEGREE, f"{len(val.cvs)} control point{'s' * (len(val.cvs) != 1)} "
                   f"for degree {val.deg}: a NURBS curve of degree d needs at least d + 1",
                   s, e, path=path)  # fmt: skip
         return
@@ -694,7 +772,7 @@ def _check_nurbs(ch: Host, val: CurveVal) -> None:
     need = len(val.cvs) + val.deg + 1
     if len(val.knots) != need:
         path, s, e = val.where.get("knt") or val.where["deg"]
-        ch.report(R.NURBS_KNOTS, f"{len(val.knots)} knots, but {len(val.cvs)} control points of "
+        ch.report(NURBS_KNOTS, f"{len(val.knots)} knots, but {len(val.cvs)} control points of "
                   f"degree {val.deg} need {need}", s, e, path=path)  # fmt: skip
 
 
@@ -702,7 +780,7 @@ def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     ctx = ch.ctx
     focus = ctx.curve_focus
     if not focus:
-        ch.at_word(node, 0, R.UNNAMED_CONTEXT_CHANGE, "`cvs` outside a curve or pcurve")
+        ch.at_word(node, 0, FIELD_WITHOUT_CONTEXT, "`cvs` outside a curve or pcurve")
         return
     want, other = ("pv", "cv") if focus == "pcurve" else ("cv", "pv")
     points, others = (ctx.pv, ctx.cv) if want == "pv" else (ctx.cv, ctx.pv)
@@ -714,7 +792,7 @@ def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         if d is None:
             complete = False
             if name in others.defs:
-                ch.at_word(node, i, R.CVS_KIND, f"`{name}` is a {other}; a {focus} lists "
+                ch.at_word(node, i, CVS_WRONG_KIND, f"`{name}` is a {other}; a {focus} lists "
                            f"{want} points")  # fmt: skip
             else:
                 ch.lookup(want, name, node, i)
@@ -727,8 +805,13 @@ def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
                 xs.append((x, i))
     for (a, _), (b, i) in zip(xs, xs[1:], strict=False):
         if not b > a:
-            ch.at_word(node, i, R.PCURVE_KEYS, f"keyframe `{words[i]}` at x = {b:g} does not come "
-                       f"after the previous one (x = {a:g})")  # fmt: skip
+            ch.at_word(
+                node,
+                i,
+                KEYFRAMES_NOT_INCREASING,
+                f"keyframe `{words[i]}` at x = {b:g} does not come "
+                f"after the previous one (x = {a:g})",
+            )
             break
     if focus == "curve":
         curve = ctx.curve.writable()
@@ -751,7 +834,7 @@ def point_entity(ch: Host, node: Node, words: tuple[str, ...], space: str) -> No
         target = ns.writable()
     elif len(words) > 4:
         if words[1].startswith("_"):
-            ch.at_word(node, 1, R.RESERVED_NAME, f"`{words[1]}`: names starting with `_` are "
+            ch.at_word(node, 1, RESERVED_NAME, f"`{words[1]}`: names starting with `_` are "
                        "reserved")  # fmt: skip
         target = ch.define(space, words[1], ns.fresh(), node).value
         values = words[3:]
@@ -762,7 +845,7 @@ def point_entity(ch: Host, node: Node, words: tuple[str, ...], space: str) -> No
                  zip(values, roles[len(words) - len(values):], strict=True))  # fmt: skip
     w = vals[3] if space == "cv" else 1.0
     if isinstance(w, float) and w <= 0:
-        ch.at_word(node, len(words) - 1, R.CV_WEIGHT, f"weight {values[3]}: must be > 0")
+        ch.at_word(node, len(words) - 1, NURBS_WEIGHT, f"weight {values[3]}: must be > 0")
     target.values = vals
 
 
@@ -781,7 +864,7 @@ def texture(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     ch.file_ref(node, first, "texture")
     for i in (first + 1, first + 2):
         if float(words[i]) <= 0:
-            ch.at_word(node, i, R.ILLEGAL_VALUE, f"texture size {words[i]}: must be > 0")
+            ch.at_word(node, i, ILLEGAL_VALUE, f"texture size {words[i]}: must be > 0")
     ns.writable().values = tuple(words[first:])
 
 
@@ -801,11 +884,11 @@ def channel(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     for i in rest:
         word = words[i]
         if word in ("[X]", "[Y]", "[Z]"):
-            ch.at_word(node, i, R.CHANNEL_SHAPE, f"coordinate {word} without a motion-path "
+            ch.at_word(node, i, CHANNEL_FORM, f"coordinate {word} without a motion-path "
                        "curve before it")  # fmt: skip
             continue
         if _COORD.match(word):
-            ch.at_word(node, i, R.CHANNEL_SHAPE, f"coordinate {word}: a motion path's "
+            ch.at_word(node, i, CHANNEL_FORM, f"coordinate {word}: a motion path's "
                        "coordinate is [X], [Y] or [Z]")  # fmt: skip
             continue
         if word not in ctx.pcurve.defs and word in ctx.curve.defs:
@@ -824,9 +907,9 @@ def channel(ch: Host, node: Node, words: tuple[str, ...]) -> None:
                     f"`{word}` is a curve (a motion path), not a pcurve: a motion path comes "
                     "right after the channel type, followed by its coordinate"
                 )
-            ch.at_word(node, i, R.CHANNEL_SHAPE, msg)
+            ch.at_word(node, i, CHANNEL_FORM, msg)
             continue
         ch.lookup("pcurve", word, node, i)
     if not rest:
-        ch.at_node(node, R.CHANNEL_SHAPE, "the channel names no keyframe curve (pcurve)")
+        ch.at_node(node, CHANNEL_FORM, "the channel names no keyframe curve (pcurve)")
     ch.ctx.channels.append(Channel(ch.path, ws[1].start, ws[1].end, words, roles, ch.chain))

@@ -13,7 +13,7 @@ import difflib
 import re
 from itertools import accumulate, repeat
 
-from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix, Rule, Severity
+from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix, Rule
 from mgfe_lsp.entities import (
     ENTITIES,
     KEYWORDS,
@@ -25,6 +25,29 @@ from mgfe_lsp.entities import (
     is_int,
     is_name,
     is_number,
+)
+from mgfe_lsp.rules.portability import (
+    BYTE_ORDER_MARK,
+    CR_LINE_ENDINGS,
+    CRLF_CONTINUATION,
+    LINE_TOO_LONG_FOR_MGFLIB,
+    TOO_MANY_WORDS_FOR_MGFLIB,
+)
+from mgfe_lsp.rules.syntax import (
+    BACKSLASH_NOT_CONTINUATION,
+    COMMENT_WITHOUT_BLANK,
+    CONTINUATION_AT_END_OF_FILE,
+    CONTINUED_COMMENT,
+    INVALID_NAME,
+    MGFE_ENTITY_IN_MGF,
+    MISSING_KEYWORD,
+    NUL_BYTE,
+    UNDECODABLE_BYTES,
+    UNKNOWN_ENTITY,
+    UNMATCHED_BLOCK_COMMENT_END,
+    UNTERMINATED_BLOCK_COMMENT,
+    WRONG_ARGUMENT_COUNT,
+    WRONG_ARGUMENT_TYPE,
 )
 from mgfe_lsp.syntax.grammar import Grammar, Shape, default_grammar
 from mgfe_lsp.syntax.tree import (
@@ -40,166 +63,6 @@ from mgfe_lsp.util import gc_paused
 
 # ------------------------------------------------------------------ rules (syntax family)
 
-UNKNOWN_ENTITY = Rule(
-    "MG101", "unknown-entity", Severity.WARNING,
-    "A line starts with a word that is not an MGF or MGFE keyword.",
-    """
-    Keywords are case-sensitive (`F` is not `f`). mgflib warns once about the first unknown
-    entity and ignores the line, so whatever it meant to define is silently lost. The message
-    suggests the closest keyword. A warning, not an error: the MGF spec has readers skip
-    entities they do not know (for forward compatibility), and mgf2rad converts such files;
-    set `MG101 = "error"` under `[severity]` for the strict reading.
-    """,
-    bad="F a b c\n", good="f a b c\n", mgflib="warns about the first one, then ignores it",
-)  # fmt: skip
-COMMENT_WITHOUT_BLANK = Rule(
-    "MG102", "comment-without-blank", Severity.WARNING,
-    "`#` is directly followed by text, so the line is not a comment.",
-    "A comment is the entity `#`, which must be followed by a blank or the line end; `#text` "
-    "is an unknown entity called `#text`. The fix inserts the blank.",
-    bad="#red wall\n", good="# red wall\n", mgflib="warns `Unknown entity`",
-)  # fmt: skip
-MISSING_KEYWORD = Rule(
-    "MG103", "missing-keyword", Severity.WARNING,
-    "A line of numbers has no keyword (for example `0 0 0` where `p 0 0 0` was meant).",
-    "Inside a vertex definition three numbers are almost certainly a position; the fix adds "
-    "`p` when the line directly follows `v name =`. mgflib skips the line as an unknown "
-    "entity (the vertex keeps its default position), so readers accept the file: a warning.",
-    bad="v a =\n  0 0 0\n", good="v a =\n  p 0 0 0\n",
-)  # fmt: skip
-ARGUMENT_COUNT = Rule(
-    "MG104", "wrong-argument-count", Severity.ERROR,
-    "An entity has too few or too many arguments.",
-    "Each entity takes the arguments its usage line shows; the message names the missing "
-    "argument or the first extra word.",
-    bad="p 1 2\n", good="p 1 2 0\n", mgflib="EARGC (Wrong number of arguments)",
-)  # fmt: skip
-ARGUMENT_TYPE = Rule(
-    "MG105", "wrong-argument-type", Severity.ERROR,
-    "An argument has the wrong form: a non-number where a number is expected, an unknown "
-    "transform flag, a bad keyword value.",
-    "Numbers follow mgflib's `isflt`: an optional sign, digits with an optional point, an "
-    "optional exponent. `1e`, `0x10`, `inf`, `nan` and `1,5` are not numbers. Transform flags "
-    "must be spelled exactly (`-t`, not `-tx`).",
-    bad="p 1e 0 0\nxf -tx 1 2 3\n", good="p 1e0 0 0\nxf -t 1 2 3\n",
-    mgflib="ETYPE (Wrong argument type)",
-)  # fmt: skip
-INVALID_NAME = Rule(
-    "MG106", "invalid-name", Severity.ERROR,
-    "A new context or object name is not a valid MGF name.",
-    "Names are any number of leading underscores, then an ASCII letter, then visible ASCII "
-    "characters (mgflib's `isname`): `1abc`, `_1` and non-ASCII names are illegal.",
-    bad="v 1abc =\n", good="v abc1 =\n", mgflib="EILL (Illegal argument value)",
-)  # fmt: skip
-UNTERMINATED_BLOCK = Rule(
-    "MG107", "unterminated-block-comment", Severity.WARNING,
-    "A block comment `{` is never closed by a line starting with `}`.",
-    "Everything up to the end of the file is inside the comment, which is rarely intended; "
-    "an MGFE reader accepts it (and an MGF reader skips `{` as an unknown entity).",
-    bad="{ old lamp\nsph c 1\n", good="{ old lamp\n}\nsph c 1\n",
-)  # fmt: skip
-UNMATCHED_BLOCK_END = Rule(
-    "MG108", "unmatched-block-comment-end", Severity.WARNING,
-    "A line starts with `}` but no block comment is open.",
-    bad="}\n", good="{ note\n}\n",
-    explanation=(
-        'Block comments (MGFE) open with a line starting `{` and close with a line starting'
-        ' `}`; a `}` with nothing open is most likely a leftover of an edit.'
-    ),
-)  # fmt: skip
-MGFE_IN_MGF = Rule(
-    "MG109", "mgfe-entity-in-mgf", Severity.WARNING,
-    "An MGFE-only entity appears in a plain MGF 2.0 file.",
-    "MGF readers such as mgflib and Radiance's mgf2rad do not know MGFE entities: they warn "
-    "and skip the line, so the scene they read lacks it. Rename the file to `.mgfe`, or set "
-    "the dialect in the configuration.",
-    bad="# scene.mgf\nrectprism a b\n", good="# scene.mgfe\nrectprism a b\n",
-    mgflib="Unknown entity",
-)  # fmt: skip
-BACKSLASH_BLANK = Rule(
-    "MG110", "backslash-not-continuation", Severity.WARNING,
-    "A backslash at the end of a line is followed by blanks, so it does not continue the line.",
-    "Only a backslash directly before the line end continues a line; otherwise the backslash "
-    "is a word of its own (a vertex called `\\`, say).",
-    bad="f a b c \\ \n  d\n", good="f a b c \\\n  d\n",
-)  # fmt: skip
-CONTINUATION_AT_EOF = Rule(
-    "MG111", "continuation-at-end-of-file", Severity.WARNING,
-    "The last line ends with a continuation backslash but nothing follows.",
-    bad="f a b c \\\n", good="f a b c\n",
-    explanation=(
-        'A backslash continues a line into the next one; on the last line there is no next '
-        'one, so it is dropped (mgflib does the same) and most likely left over from an '
-        'edit.'
-    ),
-)  # fmt: skip
-NUL_BYTE = Rule(
-    "MG112", "nul-byte", Severity.ERROR,
-    "The file contains a NUL byte.",
-    "mgflib stops reading the physical line at a NUL and loses the rest of it.",
-    bad='# f a b<NUL> c  (a NUL byte after `b`)\n',
-    good='f a b c\n',
-)  # fmt: skip
-UNDECODABLE = Rule(
-    "MG113", "undecodable-bytes", Severity.WARNING,
-    "The file is not valid UTF-8 (or ASCII) here; the bytes are kept as they are.",
-    "MGF is ASCII; names must be visible ASCII. mgfe keeps such bytes unchanged. In a comment "
-    "(a Latin-1 accent in a DOS-era scene) readers do not care, so this is a warning; in a "
-    "name the name itself is reported as illegal (MG106).",
-    bad='# the bytes caf\\xe9 (Latin-1, not UTF-8) in a name or comment\n',
-    good='# cafe (ASCII)\n',
-)  # fmt: skip
-LINE_TOO_LONG = Rule(
-    "MG701", "line-too-long-for-mgflib", Severity.WARNING,
-    "A logical line has 4095 bytes or more, which mgflib rejects (`Input line too long`).",
-    "mgflib (Radiance, MGF97) reads lines into a 4096-byte buffer; continuations count too. "
-    "Split long faces or spectra across several entities. LBNL's build allows 64000 bytes.",
-    mgflib="ELINE",
-    bad='# a face with 1200 vertices on one line\n',
-    good='# split it into several faces, or continue the line with `\\`\n',
-)  # fmt: skip
-TOO_MANY_WORDS = Rule(
-    "MG702", "too-many-words-for-mgflib", Severity.WARNING,
-    "An entity has more than 1023 words, which mgflib rejects.",
-    mgflib="EARGC",
-    explanation=(
-        'mgflib stores at most 1023 words per entity (R21, MGF97; LBNL allows 15999), '
-        'counting continued lines; split long faces or spectra.'
-    ),
-    bad='# f v1 v2 ... v1100\n',
-    good='# two faces of 550 vertices each\n',
-)  # fmt: skip
-CRLF_CONTINUATION = Rule(
-    "MG703", "crlf-continuation", Severity.WARNING,
-    "A continuation backslash is followed by CRLF: mgfe joins the lines, mgflib does not.",
-    "mgflib checks only that the byte before LF is a backslash; in CRLF files it is CR, so the "
-    "backslash becomes a word and the next line a new entity. Save the file with LF endings.",
-    mgflib="does not continue the line",
-    bad='# f a b \\<CR><LF>  c<CR><LF>  (saved with CRLF line endings)\n',
-    good='# the same file saved with LF line endings\n',
-)  # fmt: skip
-CR_LINE_ENDINGS = Rule(
-    "MG704", "cr-line-endings", Severity.WARNING,
-    "The file uses bare CR line endings, which mgflib reads as one single line.",
-    "The MGF spec allows CR, but mgflib's `fgets` only ends lines at LF. Convert to LF.",
-    bad='# v a =<CR>p 0 0 0<CR>  (old Mac line endings)\n',
-    good='v a =\np 0 0 0\n',
-)  # fmt: skip
-CONTINUED_COMMENT = Rule(
-    "MG114", "continued-comment", Severity.WARNING,
-    "A comment ends with a backslash, so the next line is part of the comment too.",
-    "A backslash continues every logical line, comments included: the entity on the next line "
-    "is silently commented out.", bad="# lamp \\\nsph c 1\n", good="# lamp\nsph c 1\n",
-    mgflib="comments the next line out too",
-)  # fmt: skip
-BYTE_ORDER_MARK = Rule(
-    "MG705", "byte-order-mark", Severity.WARNING,
-    "The file starts with a UTF-8 byte order mark.",
-    "mgflib glues the BOM to the first keyword, which becomes an unknown entity, so the first "
-    "definition is silently lost. mgfe ignores the BOM; remove it for other readers.",
-    bad='\ufeffv a =\n  p 0 0 0\n',
-    good='v a =\n  p 0 0 0\n',
-)  # fmt: skip
 
 # ------------------------------------------------------------------ lexing helpers
 
@@ -438,7 +301,7 @@ class Parser:
             ws = block.word_spans()
             diags.append(
                 Diagnostic(
-                    UNTERMINATED_BLOCK,
+                    UNTERMINATED_BLOCK_COMMENT,
                     "block comment `{` is never closed: the rest of the file is commented out",
                     ws[0].start, ws[0].end, path,
                 )
@@ -449,7 +312,7 @@ class Parser:
             bs = last.content_end() - 1
             diags.append(
                 Diagnostic(
-                    CONTINUATION_AT_EOF, "continuation backslash on the last line",
+                    CONTINUATION_AT_END_OF_FILE, "continuation backslash on the last line",
                     bs, bs + 1, path, fix=Fix("remove the backslash", (Edit(bs, bs + 1, ""),)),
                 )
             ) if ws else None  # fmt: skip
@@ -471,7 +334,7 @@ class Parser:
         kw = split_words(logical)[0]
         s = off + len(logical) - len(logical.lstrip(" \t\f\v"))
         return Diagnostic(
-            MGFE_IN_MGF,
+            MGFE_ENTITY_IN_MGF,
             f"`{kw}` is an MGFE entity; MGF 2.0 readers do not know it (use a .mgfe file)",
             s, s + len(kw), path,
         )  # fmt: skip
@@ -522,8 +385,16 @@ class Parser:
             nbytes = len(logical.encode("utf-8", "surrogateescape"))
             if nbytes >= MGFLIB_MAX_LINE_BYTES:
                 end = len(logical.rstrip("\r\n"))
-                local.append((LINE_TOO_LONG, f"logical line of {nbytes} bytes (mgflib's limit "
-                              f"is {MGFLIB_MAX_LINE_BYTES - 1})", 0, end, None))  # fmt: skip
+                local.append(
+                    (
+                        LINE_TOO_LONG_FOR_MGFLIB,
+                        f"logical line of {nbytes} bytes (mgflib's limit "
+                        f"is {MGFLIB_MAX_LINE_BYTES - 1})",
+                        0,
+                        end,
+                        None,
+                    )
+                )
         if nphys > 1 and "\\\r\n" in logical:
             k = logical.index("\\\r\n")
             local.append((CRLF_CONTINUATION, "continuation before CRLF: mgflib does not join "
@@ -531,9 +402,16 @@ class Parser:
         if words and words[-1] == "\\" and _BLANK_BACKSLASH.search(logical):
             k = logical.rstrip("\r\n").rstrip(" \t\f\v").rindex("\\")
             tail = len(logical.rstrip("\r\n"))
-            local.append((BACKSLASH_BLANK, "blanks after the backslash: it does not continue "
-                          "the line and is read as a word", k, tail,
-                          (Edit(k + 1, tail, ""),)))  # fmt: skip
+            local.append(
+                (
+                    BACKSLASH_NOT_CONTINUATION,
+                    "blanks after the backslash: it does not continue "
+                    "the line and is read as a word",
+                    k,
+                    tail,
+                    (Edit(k + 1, tail, ""),),
+                )
+            )
         if not words:
             return (Kind.BLANK, (), None, tuple(local))
         kw = words[0]
@@ -547,11 +425,13 @@ class Parser:
         if kw in (_BLOCK_OPEN, _BLOCK_CLOSE):
             if kw == _BLOCK_CLOSE:
                 s = len(logical) - len(logical.lstrip(" \t\f\v"))
-                local.append((UNMATCHED_BLOCK_END, "`}` closes no block comment", s, s + 1, None))
+                local.append(
+                    (UNMATCHED_BLOCK_COMMENT_END, "`}` closes no block comment", s, s + 1, None)
+                )
             return (Kind.COMMENT, tuple(words), None, tuple(local))
         if len(words) > MGFLIB_MAX_WORDS:
             end = len(logical.rstrip("\r\n"))
-            local.append((TOO_MANY_WORDS, f"{len(words)} words (mgflib's limit is "
+            local.append((TOO_MANY_WORDS_FOR_MGFLIB, f"{len(words)} words (mgflib's limit is "
                           f"{MGFLIB_MAX_WORDS})", 0, end, None))  # fmt: skip
         shape = self.grammar.shape(words, None if odd else body)
         if shape.ok:
@@ -566,7 +446,7 @@ class Parser:
                           nul + 1, None))  # fmt: skip
         m = re.search("[\ud800-\udfff]+", logical)
         if m:
-            local.append((UNDECODABLE, f"{len(m.group())} byte(s) that are not UTF-8",
+            local.append((UNDECODABLE_BYTES, f"{len(m.group())} byte(s) that are not UTF-8",
                           m.start(), m.end(), None))  # fmt: skip
 
     def _syntax_error(self, logical: str, words: list[str], shape: Shape) -> _Local:
@@ -586,7 +466,7 @@ class Parser:
             what = _one_of(g, expected)
             arg = _arg_name(kw, k)
             what = f"{arg} ({what})" if arg else what
-            return (ARGUMENT_COUNT, f"`{kw}` is missing {what}; {usage}", ws[-1].start,
+            return (WRONG_ARGUMENT_COUNT, f"`{kw}` is missing {what}; {usage}", ws[-1].start,
                     ws[-1].end, None)  # fmt: skip
         word = ws[k]
         if not expected:
@@ -595,11 +475,16 @@ class Parser:
             misfit = _misfit(g, kw, [w.text for w in ws])
             if misfit is not None:
                 i, what, arg = misfit
-                return (ARGUMENT_TYPE, f"expected {what} for {arg}, found `{ws[i].text}`; "
+                return (WRONG_ARGUMENT_TYPE, f"expected {what} for {arg}, found `{ws[i].text}`; "
                         f"{usage}", ws[i].start, ws[i].end, None)  # fmt: skip
             hint = " (MGF has no end-of-line comments)" if word.text.startswith("#") else ""
-            return (ARGUMENT_COUNT, f"too many arguments: unexpected `{word.text}`{hint}; {usage}",
-                    word.start, ws[-1].end, None)  # fmt: skip
+            return (
+                WRONG_ARGUMENT_COUNT,
+                f"too many arguments: unexpected `{word.text}`{hint}; {usage}",
+                word.start,
+                ws[-1].end,
+                None,
+            )
         if (
             "NAME" in expected
             and not is_name(word.text)
@@ -618,8 +503,13 @@ class Parser:
         arg = _arg_name(kw, k)
         found = f"found `{word.text}`"
         label = f" for {arg}" if arg else ""
-        return (ARGUMENT_TYPE, f"expected {_one_of(g, expected)}{label}, {found}{extra}; {usage}",
-                word.start, word.end, None)  # fmt: skip
+        return (
+            WRONG_ARGUMENT_TYPE,
+            f"expected {_one_of(g, expected)}{label}, {found}{extra}; {usage}",
+            word.start,
+            word.end,
+            None,
+        )
 
 
 def _logical_lines(text: str, lines: list[str]) -> tuple[list[str], list[int] | repeat[int]]:
@@ -727,7 +617,7 @@ def _unknown_entity(word: Word) -> _Local:
 def _fix_title(rule: Rule) -> str:
     return {
         COMMENT_WITHOUT_BLANK: "insert a blank after `#`",
-        BACKSLASH_BLANK: "remove the blanks after the backslash",
+        BACKSLASH_NOT_CONTINUATION: "remove the blanks after the backslash",
     }.get(rule, f"fix {rule.name}")
 
 

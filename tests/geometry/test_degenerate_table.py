@@ -42,7 +42,7 @@ def solid_mesh(p, tol=None):
 
 
 def test_sphere_zero_radius_is_an_error():
-    assert codes(check(sph(0.0))) == ["MG602"]
+    assert codes(check(sph(0.0))) == ["MG317"]
     assert len(mesh_scene([sph(0.0)]).faces) == 0
 
 
@@ -65,7 +65,7 @@ def test_sphere_radius_1e300_warns_but_meshes():
     "p", [cyl(1.0, (1, 2, 3), (1, 2, 3)), cone(1.0, 0.5, (0, 0, 0), (0, 0, 0))]
 )
 def test_zero_length_cyl_or_cone_is_an_error(p):
-    assert codes(check(p)) == ["MG604"]
+    assert codes(check(p)) == ["MG317"]
 
 
 @pytest.mark.parametrize("closed", [True, False])
@@ -88,21 +88,21 @@ def test_cone_apex_with_negative_radius_is_inward():
 
 
 def test_cone_mixed_signs_is_an_error():
-    assert codes(check(cone(1.0, -1.0))) == ["MG605"]
+    assert codes(check(cone(1.0, -1.0))) == ["MG317"]
 
 
 def test_cone_both_radii_zero_is_an_error():
-    assert codes(check(cone(0.0, 0.0))) == ["MG602"]
+    assert codes(check(cone(0.0, 0.0))) == ["MG317"]
 
 
 @pytest.mark.parametrize(("rmin", "rmax"), [(2.0, 1.0), (1.0, 1.0), (-2.0, -1.0)])
 def test_torus_rmin_not_below_rmax_is_an_error(rmin, rmax):
-    assert codes(check(torus(rmin, rmax))) == ["MG606"]
+    assert codes(check(torus(rmin, rmax))) == ["MG317"]
 
 
 def test_spindle_torus_cannot_be_written():
     diags = check(torus(-1.0, 2.0))
-    assert codes(diags) == ["MG606"]
+    assert codes(diags) == ["MG317"]
     assert "opposite signs" in diags[0].message
 
 
@@ -134,11 +134,11 @@ def test_ring_disc_is_a_surface_not_a_solid():
 
 @pytest.mark.parametrize(("rmin", "rmax"), [(1.0, 1.0), (2.0, 1.0), (-1.0, 1.0), (0.0, 0.0)])
 def test_ring_bad_radii_are_errors(rmin, rmax):
-    assert codes(check(ring(rmin, rmax))) == ["MG608"]
+    assert codes(check(ring(rmin, rmax))) == ["MG317"]
 
 
 def test_ring_without_normal_is_an_error():
-    assert codes(check(ring(0.0, 1.0, n=(0, 0, 0)))) == ["MG607"]
+    assert codes(check(ring(0.0, 1.0, n=(0, 0, 0)))) == ["MG318"]
 
 
 def test_prism_non_planar_base_warns_and_is_still_closed():
@@ -177,7 +177,7 @@ def test_prism_repeated_consecutive_vertex_is_dropped():
 
 
 def test_prism_zero_length_is_an_error():
-    assert codes(check(prism(SQUARE, 0.0))) == ["MG602"]
+    assert codes(check(prism(SQUARE, 0.0))) == ["MG317"]
 
 
 def test_prism_length_1e12_warns_and_stays_closed():

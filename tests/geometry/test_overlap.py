@@ -24,13 +24,11 @@ REAL = CORPUS / "real"
 
 #: checker code -> geometry codes that describe the same problem.
 OVERLAP: dict[str, frozenset[str]] = {
-    # zero radius/length, opposite-sign radii, coincident ends, ring and torus radii, prism
-    # with zero length or base area, sizes mgflib rounds to zero (FTINY)
-    "MG317": frozenset({"MG602", "MG604", "MG605", "MG606", "MG608", "MG609", "MG613"}),
-    "MG318": frozenset({"MG607"}),  # missing ring/torus normal
+    # prism base of zero area, sizes mgflib rounds to zero (FTINY); the other degenerate
+    # primitives are reported under MG317 itself by both (see `mgfe_lsp.rules.RETIRED`)
+    "MG317": frozenset({"MG609", "MG613"}),
     "MG320": frozenset({"MG609", "MG612"}),  # < 3 distinct vertices, repeats, zero area
     "MG321": frozenset({"MG611"}),  # non-planar face
-    "MG513": frozenset({"MG618", "MG602"}),  # rectprism corners out of order or equal
 }
 GEOMETRY = geometry_codes()
 
@@ -52,7 +50,7 @@ def duplicates(result: CheckResult, geo: list[Diagnostic]) -> list[tuple[str, st
     found = []
     for g in geo:
         for c in result.diagnostics:
-            if g.code in OVERLAP.get(c.code, ()) and _overlaps(c, g):
+            if (g.code == c.code or g.code in OVERLAP.get(c.code, ())) and _overlaps(c, g):
                 found.append((c.code, g.code, g.start))
     for i, a in enumerate(geo):
         for b in geo[i + 1 :]:
@@ -129,7 +127,7 @@ def test_each_overlap_row_reports_once(name: str):
     geo = check_primitives(result.primitives, cache=ConfirmCache())
     assert code in {d.code for d in result.diagnostics}
     assert duplicates(result, geo) == []
-    assert not {d.code for d in geo} & OVERLAP[code]
+    assert not {d.code for d in geo} & (OVERLAP.get(code, frozenset()) | {code})
 
 
 def test_rectprism_corners_report_once():

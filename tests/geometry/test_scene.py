@@ -183,7 +183,7 @@ def test_materials_and_owners_per_face():
         mine = m.primitive == i
         assert mine.any()
         assert [m.materials[k] for k in np.unique(M[mine])] == [p.material]
-    assert codes(m.diagnostics) == ["MG602"]
+    assert codes(m.diagnostics) == ["MG317"]
     assert F.max() < len(V)
 
 
@@ -211,7 +211,7 @@ def test_nonuniform_scale_uses_the_largest_stretch():
 
 def test_rules_are_declared_in_the_geometry_family():
     ours = {c: r for c, r in RULES.items() if c.startswith("MG6")}
-    assert len(ours) >= 20
+    assert len(ours) >= 18  # seven more were merged into the checker's rules (RETIRED)
     for code, rule in ours.items():
         assert re.fullmatch(r"MG6\d\d", code)
         assert re.fullmatch(r"[a-z0-9]+(-[a-z0-9]+)*", rule.name)

@@ -47,15 +47,12 @@ NEEDS_CONTEXT = {
 #: Geometry rules whose examples the checker reports first, under its own code, for the same
 #: problem (helper table of docs/geometry.md): the lint reports the input once, which is right.
 OVERLAP = {
-    "MG603": "MG301", "MG605": "MG317", "MG606": "MG317", "MG608": "MG317", "MG610": "MG317",
+    "MG603": "MG301", "MG610": "MG317",
     "MG611": "MG320", "MG612": "MG320", "MG613": "MG317", "MG615": "MG317",
 }  # fmt: skip
 #: Examples that do not fire their own rule today although they are self-contained (xfail; each
 #: is reported to the rule's owner, and the test fails once it fires: then remove it here).
 KNOWN_MISMATCHES = {
-    "MG602": "the checker reports `sph c 0` as MG317 and the geometry check stays silent",
-    "MG604": "the checker reports coincident cylinder ends as MG317",
-    "MG607": "the checker reports `ring c 0 1` as MG318",
     "MG609": "in a lint the checker reports the collinear face first (MG320); geometry's MG609 "
     "is for primitives built through the API",
     "MG614": "the checker reports the tiny sphere as MG317",

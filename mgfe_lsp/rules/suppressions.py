@@ -1,4 +1,7 @@
-"""Rules the linter itself declares (MG8xx): problems with suppression comments."""
+"""MG8xx suppressions: the linter's own `# mgfe: ignore[...]` comments.
+
+Each rule is declared once, here; its constant is named after the rule.
+"""
 
 from __future__ import annotations
 
@@ -19,7 +22,7 @@ UNUSED_SUPPRESSION = Rule(
     good="v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 0 1 0\nf a b c\n",
     tags=("unnecessary",),
 )  # fmt: skip
-UNKNOWN_SUPPRESSION = Rule(
+UNKNOWN_SUPPRESSION_CODE = Rule(
     "MG802", "unknown-suppression-code", Severity.WARNING,
     "A suppression comment names a code that no rule has.",
     """
@@ -38,5 +41,3 @@ MALFORMED_SUPPRESSION = Rule(
     """,
     bad="# mgfe: ignore MG201\nf a b c\n", good="# mgfe: ignore[MG201]\nf a b c\n",
 )  # fmt: skip
-
-LINT_RULES = (UNUSED_SUPPRESSION, UNKNOWN_SUPPRESSION, MALFORMED_SUPPRESSION)

@@ -1,0 +1,99 @@
+"""MG4xx includes and files: what `i`, `ies`, texture and grid paths point at.
+
+Each rule is declared once, here; its constant is named after the rule.
+"""
+
+from __future__ import annotations
+
+from mgfe_lsp.diagnostics import Rule, Severity
+
+E, W, I, H = Severity.ERROR, Severity.WARNING, Severity.INFO, Severity.HINT  # noqa: E741
+
+FILE_NOT_FOUND = Rule(
+    "MG401", "file-not-found", E, "An included or referenced file does not exist.",
+    "Paths are relative to the directory of the file that names them.",
+    mgflib="ENOFILE",
+    bad='i lamps/desk.mgf\n',
+    good='# after creating lamps/desk.mgf\ni lamps/desk.mgf\n',
+)  # fmt: skip
+ABSOLUTE_INCLUDE_PATH = Rule(
+    "MG402", "absolute-include-path", E, "An include or file path is absolute.",
+    "The MGF spec forbids absolute paths; Radiance's mgflib accepts them, MGF97 mangles them.",
+    bad="i /home/me/lamp.mgf\n", good="i lib/lamp.mgf\n", mgflib="accepts",
+)  # fmt: skip
+UNBALANCED_INCLUDE = Rule(
+    "MG403", "unbalanced-include", E, "An included file leaves `xf` or `o` unbalanced.",
+    "mgflib loops for ever on such an include (without a transform), or garbles the stack.",
+    mgflib="hangs",
+    bad='# main.mgf\ni part.mgf\n# part.mgf\nxf -t 1 0 0\n',
+    good='# part.mgf\nxf -t 1 0 0\nxf\n',
+)  # fmt: skip
+INCLUDE_CYCLE = Rule(
+    "MG404", "include-cycle", E, "A file includes itself, directly or through other files.",
+    "mgflib recurses until it crashes.", mgflib="segmentation fault",
+    bad='# a.mgf\ni b.mgf\n# b.mgf\ni a.mgf\n',
+    good='# a.mgf\ni b.mgf\n# b.mgf\n# (no include back)\n',
+)  # fmt: skip
+INCLUDE_TOO_DEEP = Rule(
+    "MG405", "include-too-deep", E, "Includes nest deeper than 32 files, or one file reaches "
+    "more than 2000 includes.",
+    explanation=(
+        'mgfe follows includes at most 32 files deep; deeper chains are almost always a '
+        'cycle through many files.'
+    ),
+    bad='# f0.mgf includes f1.mgf, which includes f2.mgf, ... f40.mgf\n',
+    good='# keep include chains short\n',
+)  # fmt: skip
+NON_PORTABLE_PATH = Rule(
+    "MG406", "non-portable-path", H, "A path is not portable: backslashes, a drive letter, upper "
+    "case, blanks, or names longer than ISO-9660 8.3.",
+    "The spec asks for `/` separators, lower case and 8.3 names (directories of at most 8 "
+    "characters); mgflib paths are limited to 95 characters. MGFE's own four-letter suffix "
+    "(`car.mgfe`) is allowed: the 8.3 rule is MGF's and cannot apply to it.",
+    bad="i Lib\\LongLampName.MGF\n", good="i lib/lamp.mgf\n",
+)  # fmt: skip
+INVALID_IES_FILE = Rule(
+    "MG407", "invalid-ies-file", E, "An `ies` file is not a well-formed IES LM-63 file.",
+    "Checked: the header, keyword lines, TILT, the counts line and that the angle and candela "
+    "counts match.",
+    bad='ies lamp.ies\n# lamp.ies: TILT=NONE, then a truncated counts line\n',
+    good='ies lamp.ies -m 1\n# lamp.ies: a complete LM-63 file\n',
+)  # fmt: skip
+INCLUDE_DIRECTORY = Rule(
+    "MG408", "include-directory", E, "An include names a directory, not a file.",
+    "mgflib reads a directory as an empty file and says nothing.", mgflib="accepts (empty)",
+    bad='i lamps\n',
+    good='i lamps/desk.mgf\n',
+)  # fmt: skip
+INVALID_GRID_FILE = Rule(
+    "MG409", "invalid-grid-file", E, "A `ktgridfile` or `albedogridfile` is not a valid grid.",
+    "The grid format is documented in docs/gridfile.md: `nx ny nz`, then nx·ny·nz "
+    "non-negative numbers (x fastest); albedo values within [0,1].",
+    bad='mpm fog =\n  ktgridfile fog.grd\n# fog.grd: `2 2 2` then only 7 values\n',
+    good='mpm fog =\n  ktgridfile fog.grd\n# fog.grd: `2 2 2` then 8 values\n',
+)  # fmt: skip
+PATH_OUTSIDE_WORKSPACE = Rule(
+    "MG410", "path-outside-workspace", E, "An included or referenced file lies outside the "
+    "workspace root (after resolving symlinks), so it is not read.",
+    "A scene may only name files inside its workspace: the configured root, else the nearest "
+    "folder holding an mgfe configuration or a version-control root, else the folder of the "
+    "file being checked. `../` that climbs out of it, or a symlink that points out of it, is "
+    "refused, so a scene cannot make the linter read (and quote) files such as `/etc/passwd`. "
+    "`allow-outside-workspace = true` in the configuration, `--allow-outside-workspace` or the "
+    "server setting `allowOutsideWorkspace` lifts this.",
+    bad="i ../../../../etc/passwd\n", good="i lib/lamp.mgf\n",
+)  # fmt: skip
+UNREADABLE_FILE = Rule(
+    "MG411", "unreadable-file", E, "An included or referenced path is not a regular file that "
+    "can be read: a device, a FIFO, a socket, or a file without read permission.",
+    "Only regular files are read: `/dev/zero` would fill memory and a FIFO would wait for a "
+    "writer for ever. mgflib reads whatever it is given.",
+    bad="ies lamp.ies\n# lamp.ies: a named pipe (FIFO)\n", good="ies lamp.ies\n",
+)  # fmt: skip
+FILE_TOO_LARGE = Rule(
+    "MG412", "file-too-large", E, "A scene, include, IES, grid or texture file is larger than "
+    "mgfe reads (64 MiB).",
+    "The cap is applied before anything reads the file in full, so an enormous file cannot "
+    "exhaust memory.",
+    bad="i huge.mgf\n# huge.mgf: 100 MB\n", good="# split the scene into includes\n",
+)  # fmt: skip

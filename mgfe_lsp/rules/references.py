@@ -1,0 +1,112 @@
+"""MG2xx names and contexts: definitions, references and the `o`/`xf` stack.
+
+Each rule is declared once, here; its constant is named after the rule.
+"""
+
+from __future__ import annotations
+
+from mgfe_lsp.diagnostics import Rule, Severity
+
+E, W, I, H = Severity.ERROR, Severity.WARNING, Severity.INFO, Severity.HINT  # noqa: E741
+
+UNDEFINED_VERTEX = Rule(
+    "MG201", "undefined-vertex", E, "A geometric entity or template names a vertex never defined.",
+    "Vertices are looked up when they are used; define them with `v name =` before.",
+    bad="f a b c\n", good="v a =\n  p 0 0 0\n...\nf a b c\n", mgflib="EUNDEF",
+)  # fmt: skip
+UNDEFINED_COLOUR = Rule(
+    "MG202", "undefined-colour", E, "A colour is reselected, used as a template or mixed before "
+    "it is defined.", bad="cmix 1 red 1 blue\n", good="c red =\n  cxy .64 .33\n",
+    mgflib="EUNDEF",
+    explanation=(
+        'Colours are looked up when they are reselected (`c name`), copied (`c x = name`) '
+        'or mixed (`cmix`); define them first with `c name =`.'
+    ),
+)  # fmt: skip
+UNDEFINED_MATERIAL = Rule(
+    "MG203", "undefined-material", E, "A material is reselected or used as a template before it "
+    "is defined.", bad="m glass\n", good="m glass =\n  ts .9 0\n", mgflib="EUNDEF",
+    explanation=(
+        '`m name` reselects a material that must already exist; `m name =` creates it. A '
+        'missing `=` is the usual cause.'
+    ),
+)  # fmt: skip
+UNDEFINED_NAME = Rule(
+    "MG204", "undefined-name", E, "An MGFE name (phase function, medium, camera, curve, pcurve, "
+    "cv, pv, texture) is used before it is defined.",
+    bad="phf cloudy\n", good="phf cloudy =\n  type Isotropic\n",
+    explanation=(
+        "Every MGFE named context follows MGF's four forms: `phf name =` defines, `phf "
+        'name` reselects an existing one.'
+    ),
+)  # fmt: skip
+UNMATCHED_CONTEXT_CLOSE = Rule(
+    "MG205", "unmatched-context-close", E, "A bare `xf` or `o` closes a context that is not open.",
+    bad="o\n", good="o lamp\n...\no\n", mgflib="ECNTXT (Unmatched context close)",
+    explanation=(
+        'A bare `xf` or `o` pops the innermost transform or object; with nothing open '
+        'mgflib stops with `Unmatched context close`.'
+    ),
+)  # fmt: skip
+UNCLOSED_CONTEXT = Rule(
+    "MG206", "unclosed-context", W, "An `xf` or `o` context is still open at the end of its file.",
+    "The spec asks every file to balance its own contexts; mgflib does not check the top-level "
+    "file, but an unbalanced included file can make it loop for ever (see MG403).",
+    bad="xf -t 1 0 0\nsph c 1\n", good="xf -t 1 0 0\nsph c 1\nxf\n", mgflib="accepts",
+)  # fmt: skip
+OVERLAPPING_CONTEXTS = Rule(
+    "MG207", "overlapping-contexts", W, "An `o` and an `xf` context overlap instead of nesting.",
+    "mgflib pushes array instance names on the object stack, so an overlap inside an array "
+    "pops the wrong name and garbles every later object path (an error there).",
+    bad="xf -a 2 -t 1 0 0\no part\nxf\no\n", good="o part\nxf -a 2 -t 1 0 0\nxf\no\n",
+)  # fmt: skip
+SELF_TEMPLATE = Rule(
+    "MG208", "self-template", E, "`m a = a` (or `v`, `c`, ...) names itself as its template.",
+    "When `a` is undefined, Radiance's mgflib copies an uninitialised record and LBNL's rejects "
+    "it; when `a` exists it is a no-op (reported as info).",
+    bad="m a = a\n", good="m a =\n", mgflib="accepted (uninitialised) / EUNDEF (LBNL)",
+)  # fmt: skip
+RESERVED_NAME = Rule(
+    "MG209", "reserved-name", W, "A name starts with `_`, which is reserved for the parser.",
+    "mgflib generates vertices `_cv1`, `_rv3`, `_pv1`, ... while expanding cones, rings and "
+    "prisms, and silently overwrites user vertices of those names.",
+    bad="v _cv1 =\n", good="v cv1 =\n", mgflib="accepts (and overwrites)",
+)  # fmt: skip
+REDEFINITION = Rule(
+    "MG210", "redefinition", I, "A named context is defined again (`m a =` when `a` exists).",
+    "Legal, and common in real files: the context is reset and redefined; copies made earlier "
+    "and geometry already emitted keep the old values. Only a redefinition that changes the "
+    "values is reported: a part file repeating the same material block is not.",
+    bad='m glass =\n  ts .9 0\nm glass =\n  ts .8 0\n',
+    good='m glass =\n  ts .9 0\nm glass2 =\n  ts .8 0\n',
+)  # fmt: skip
+UNUSED_DEFINITION = Rule(
+    "MG211", "unused-definition", H, "A named vertex, colour, material, phase function, medium, "
+    "curve, pcurve, cv or pv is defined but never used.",
+    "Reported for definitions in the file being checked, not in files it includes (libraries "
+    "define more than one scene uses).", tags=("unnecessary",),
+    bad='c red =\n  cxy .64 .33\n',
+    good=(
+        'c red =\n  cxy .64 .33\nm paint =\n'
+        '  c red\n  rd .5\nv a =\n  p 0 0 0\n'
+        'v b =\n  p 1 0 0\nv c =\n  p 0 1 0\n'
+        'f a b c\n'
+    ),
+)  # fmt: skip
+FIELD_WITHOUT_CONTEXT = Rule(
+    "MG212", "field-without-context", W, "A field entity (`cvs`, `deg`, `knt`, `in`, `out`) "
+    "appears where no curve or pcurve is current.",
+    bad="deg 3\n", good="curve path =\n  deg 3\n",
+    explanation=(
+        '`cvs`, `deg`, `knt`, `in` and `out` set fields of the current curve or pcurve; '
+        'with none selected they change an unnamed one nothing can refer to.'
+    ),
+)  # fmt: skip
+UNNAMED_VERTEX_EDIT = Rule(
+    "MG213", "unnamed-vertex-edit", H, "`p` or `n` changes the unnamed vertex, which no entity can "
+    "ever reference.", bad="v\np 0 0 0\n", good="v a =\n  p 0 0 0\n", tags=("unnecessary",),
+    explanation=(
+        'Geometry names its vertices, so the unnamed vertex (selected by a bare `v`) can '
+        'never be used: changing it has no effect.'
+    ),
+)  # fmt: skip
