@@ -15,7 +15,7 @@ PKG = ROOT / "mgfe_lsp"
 
 #: Pipeline order. A module may import its own layer and the layers below it.
 LAYERS = {
-    "diagnostics": 0, "entities": 0, "util": 0, "workspace": 1,
+    "diagnostics": 0, "entities": 0, "util": 0, "rules": 0, "workspace": 1,
     "syntax": 1, "semantics": 2, "geometry": 3, "render": 4,
     "lint": 5, "fmt": 5, "api": 5, "server": 6,
 }  # fmt: skip
@@ -26,10 +26,11 @@ FRONT_ENDS = {"lint", "fmt", "api"}
 SHARED = {("fmt", "mgfe_lsp.lint.config"), ("fmt", "mgfe_lsp.lint.runner")}
 
 
-#: Dynamic imports whose target is computed, each with the modules it can reach (checked to
-#: be what the code imports: a new computed import must be listed here with its targets).
+#: Modules that import a computed module name, with what they reach (a new computed import
+#: fails the test until it is listed here; `test_computed_imports_stay_in_their_layer` checks
+#: the targets).
 COMPUTED_IMPORTS = {
-    "mgfe_lsp.lint.catalogue": "the rule-declaring modules of the rules package",
+    "mgfe_lsp.rules": "its family modules, `mgfe_lsp.rules.<FAMILIES>`",
 }
 
 
@@ -178,6 +179,15 @@ def test_no_import_cycles() -> None:
         if v not in index:
             visit(v)
     assert not cycles, "import cycles: " + "; ".join(" <-> ".join(c) for c in cycles)
+
+
+def test_computed_imports_stay_in_their_layer() -> None:
+    from mgfe_lsp import rules
+
+    for family in rules.FAMILIES:
+        assert _is_module(f"mgfe_lsp.rules.{family}")
+        imported = _imports(PKG / "rules" / f"{family}.py")
+        assert all(LAYERS[_layer_of(m)] <= LAYERS["rules"] for m in imported), family
 
 
 def test_every_package_folder_has_a_layer() -> None:
