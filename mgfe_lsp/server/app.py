@@ -22,12 +22,12 @@ from pathlib import PurePosixPath
 from typing import Any, TypeVar
 
 from lsprotocol import types
-from pygls.lsp.server import LanguageServer
 
 from mgfe_lsp.fmt.config import ConfigCache
 from mgfe_lsp.semantics.resume import Cancelled
-from mgfe_lsp.server import diagnostics as diag
 from mgfe_lsp.server import features, formatting, symbols
+from mgfe_lsp.server import publish as diag
+from mgfe_lsp.server.base import ServerBase
 from mgfe_lsp.server.documents import Analysis, Document, DocumentStore, uri_to_path
 from mgfe_lsp.util import package_version
 from mgfe_lsp.workspace.config import CONFIG_NAMES
@@ -36,11 +36,11 @@ log = logging.getLogger("mgfe_lsp.server")
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-class MgfeServer(LanguageServer):
+class MgfeServer(ServerBase):
     def __init__(self) -> None:
         super().__init__("mgfe-lsp", package_version())
         self.store = DocumentStore()
-        self.checker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mgfe-check")
+        self.check_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mgfe-check")
         self.rules_url = diag.default_rules_url()
         self.format_configs = ConfigCache()
         #: Push diagnostics unless the client pulls them (both would show every one twice).
@@ -62,7 +62,7 @@ class MgfeServer(LanguageServer):
         loop = asyncio.get_running_loop()
         while True:
             try:
-                return await loop.run_in_executor(self.checker, self.store.analyze)
+                return await loop.run_in_executor(self.check_pool, self.store.analyze)
             except Cancelled:
                 await asyncio.sleep(0)  # an edit arrived meanwhile: check that one
 
@@ -109,7 +109,7 @@ class MgfeServer(LanguageServer):
         loop = asyncio.get_running_loop()
         try:
             try:
-                analysis = await loop.run_in_executor(self.checker, self.store.analyze)
+                analysis = await loop.run_in_executor(self.check_pool, self.store.analyze)
             except Cancelled:
                 return  # a newer edit superseded it; the scheduler checks that one next
             if analysis.generation != self.store.generation:
@@ -326,7 +326,7 @@ async def _format(ls: MgfeServer, uri: str, rng: types.Range | None) -> Any:
     run = functools.partial(
         formatting.text_edits, doc.text, doc.path, ls.store.encoding, rng, ls.format_configs
     )
-    edits, why = await loop.run_in_executor(ls.checker, run)
+    edits, why = await loop.run_in_executor(ls.check_pool, run)
     if edits is None and why != "already formatted":
         ls.log_info(f"{PurePosixPath(doc.path).name}: {why}")
     return edits

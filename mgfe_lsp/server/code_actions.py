@@ -9,8 +9,8 @@ from __future__ import annotations
 from lsprotocol import types
 
 from mgfe_lsp.diagnostics import Diagnostic
-from mgfe_lsp.server.diagnostics import to_lsp
 from mgfe_lsp.server.documents import Analysis
+from mgfe_lsp.server.publish import to_lsp
 from mgfe_lsp.syntax.tree import Kind
 
 FIX_ALL = "source.fixAll.mgfe"

@@ -36,11 +36,8 @@ from mgfe_lsp.server import (
     workspace_diagnostics,
     workspace_symbols,
 )
+from mgfe_lsp.server.base import ServerBase as MgfeServer
 from mgfe_lsp.server.documents import Analysis, Document
-
-#: `app.MgfeServer` in handlers: not imported (`app` imports this module, and an import cycle,
-#: even for type checking only, is what the layer test forbids); registration uses pygls' type.
-MgfeServer = Any
 
 F = TypeVar("F", bound=Callable[..., Any])
 

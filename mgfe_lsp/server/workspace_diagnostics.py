@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from lsprotocol import types
 
-from mgfe_lsp.server import diagnostics as diag
+from mgfe_lsp.server import publish as diag
 from mgfe_lsp.server.documents import Analysis, path_to_uri
 
 

@@ -1,0 +1,26 @@
+"""What the feature modules may use of the server (`app.MgfeServer` is the one subclass).
+
+The feature modules cannot import `app` (it imports them, and runs as `__main__`), so they are
+typed against this base class instead.
+"""
+
+from __future__ import annotations
+
+from pygls.lsp.server import LanguageServer
+
+from mgfe_lsp.server.documents import Analysis, DocumentStore
+from mgfe_lsp.server.publish import Scheduler, ServerSettings
+
+
+class ServerBase(LanguageServer):
+    store: DocumentStore
+    rules_url: str
+    #: uri -> result id of the diagnostics last pushed.
+    published: dict[str, str]
+    settings: ServerSettings
+    #: Re-publishes diagnostics after a change (the scheduler).
+    debouncer: Scheduler
+
+    async def analysis(self) -> Analysis:
+        """The analysis of the current generation (computed off the event loop)."""
+        raise NotImplementedError
