@@ -10,6 +10,7 @@ from __future__ import annotations
 import enum
 import textwrap
 from dataclasses import dataclass, field
+from typing import Any
 
 
 class Severity(enum.IntEnum):
@@ -118,7 +119,7 @@ class Diagnostic:
     fix: Fix | None = None
     #: Include chain, outermost first: (includer path, offset of its `i` line).
     chain: tuple[tuple[str, int], ...] = ()
-    extra: dict = field(default_factory=dict)
+    extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def code(self) -> str:
@@ -128,5 +129,5 @@ class Diagnostic:
     def effective_severity(self) -> Severity:
         return self.severity if self.severity is not None else self.rule.severity
 
-    def sort_key(self) -> tuple:
+    def sort_key(self) -> tuple[str, int, int, str, str]:
         return (self.path, self.start, self.end, self.rule.code, self.message)

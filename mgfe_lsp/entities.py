@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 Dialect = Literal["mgf", "mgfe"]
 Repeat = Literal["1", "?", "+", "*"]
@@ -89,7 +89,7 @@ def _ctx_forms(space: str) -> tuple[tuple[Arg, ...], ...]:
     return ((), (ident,), (ident, eq), (ident, eq, tmpl))
 
 
-def _ctx(keyword: str, dialect: Dialect, space: str, summary: str, **kw) -> Entity:
+def _ctx(keyword: str, dialect: Dialect, space: str, summary: str, **kw: Any) -> Entity:
     return Entity(
         keyword,
         dialect,
@@ -111,7 +111,7 @@ def _field(
     *,
     of: str,
     space: str,
-    **kw,
+    **kw: Any,
 ) -> Entity:
     """A field entity of the named context `of` (it writes `space`; `of` is its parent)."""
     return Entity(keyword, dialect, category, summary, forms, writes=(space,), parent=of,

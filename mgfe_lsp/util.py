@@ -11,7 +11,7 @@ from functools import cache
 from pathlib import Path
 
 
-def norm(path: str | os.PathLike) -> str:
+def norm(path: str | os.PathLike[str]) -> str:
     """The key a file is known by: absolute, normalised, with `/` separators."""
     return Path(os.path.abspath(path)).as_posix()
 

@@ -75,7 +75,8 @@ def fmt_off_nodes(nodes: list[Node]) -> set[int]:
 
 
 def strip_comment_lead(text: str) -> str:
-    return text[_LEAD.match(text).end() :]
+    m = _LEAD.match(text)
+    return text[m.end() :] if m else text
 
 
 @dataclass(slots=True)

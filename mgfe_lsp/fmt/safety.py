@@ -51,9 +51,13 @@ def comment_key(text: str) -> tuple[str, ...]:
     return tuple(lines)
 
 
-def stream(nodes: list[Node]) -> list[tuple]:
+#: (kind, words) of an entity, (kind, normalised text) of a comment.
+Meaning = tuple[Kind, tuple[str, ...] | str]
+
+
+def stream(nodes: list[Node]) -> list[Meaning]:
     """What a file means, in order: entities (kind and words), comments and block comments."""
-    out: list[tuple] = []
+    out: list[Meaning] = []
     for n in nodes:
         k = n.kind
         if k is Kind.ENTITY or k is Kind.ERROR:
@@ -86,7 +90,7 @@ def assert_equivalent(before: ParseResult, after: ParseResult, *, numbers: bool)
         if x == y:
             continue
         if numbers and x[0] is y[0] and x[0] is not Kind.COMMENT and x[0] is not Kind.BLOCK_COMMENT:
-            if _same_words(x[1], y[1]):
+            if isinstance(x[1], tuple) and isinstance(y[1], tuple) and _same_words(x[1], y[1]):
                 continue
         raise UnsafeFormatError(i, x, y)
     if len(a) != len(b):

@@ -15,6 +15,7 @@ import sys
 import traceback
 from collections import defaultdict
 from collections.abc import Sequence
+from typing import Any, NoReturn, TextIO
 
 from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.lint import report
@@ -26,6 +27,7 @@ from mgfe_lsp.lint.config import (
     Resolver,
     check_selector,
 )
+from mgfe_lsp.lint.engine import FindingFix
 from mgfe_lsp.lint.fixes import (
     MAX_ROUNDS,
     applicable,
@@ -34,8 +36,8 @@ from mgfe_lsp.lint.fixes import (
     unified_diff,
     write_atomic,
 )
-from mgfe_lsp.lint.runner import Inputs, RunOptions, RunResult, collect, package_version, run
-from mgfe_lsp.util import norm
+from mgfe_lsp.lint.runner import Inputs, RunOptions, RunResult, collect, run
+from mgfe_lsp.util import norm, package_version, printable
 
 OK, FINDINGS, ERROR = 0, 1, 2
 BROKEN_PIPE = 128 + 13  # what a shell reports for a process killed by SIGPIPE
@@ -46,19 +48,20 @@ class _UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         raise _UsageError(message)
 
 
 class _Version(argparse.Action):
     """`--version`, looked up only when asked for (the metadata lookup costs an import)."""
 
-    def __init__(self, option_strings: list[str], dest: str = argparse.SUPPRESS, **kw) -> None:
+    def __init__(self, option_strings: list[str], dest: str = argparse.SUPPRESS, **kw: Any) -> None:
         super().__init__(
             option_strings, dest, nargs=0, help="show program's version number and exit", **kw
         )
 
-    def __call__(self, parser, namespace, values, option_string=None) -> None:  # type: ignore[override]
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: object, option_string: str | None = None) -> None:  # fmt: skip
         print(f"mgfe-lint {package_version()}")
         parser.exit()
 
@@ -255,7 +258,7 @@ def _main(argv: list[str]) -> int:
               file=sys.stderr)  # fmt: skip
     empty = _without_scenes(paths, inputs)
     for path in empty:
-        print(f"mgfe-lint: error: {report.printable(path)}: no scene file (*.mgf, *.mgfe) found",
+        print(f"mgfe-lint: error: {printable(path)}: no scene file (*.mgf, *.mgfe) found",
               file=sys.stderr)  # fmt: skip
     if empty:
         return ERROR
@@ -323,7 +326,7 @@ def _exit_code(result: RunResult, fail_on: Severity, args: argparse.Namespace) -
 
 def _cache_dir(args: argparse.Namespace, resolver: Resolver, cwd: str) -> str:
     if args.cache_dir:
-        return os.path.abspath(args.cache_dir)
+        return os.path.abspath(str(args.cache_dir))
     settings = resolver.file_settings(cwd)
     base = os.path.dirname(settings.source) if settings.source else cwd
     return os.path.join(os.path.abspath(base), ".mgfe_cache")
@@ -337,9 +340,9 @@ def _fix_loop(
     originals: dict[str, str] = {}
     fixed = 0
     for _ in range(MAX_ROUNDS):
-        by_file = defaultdict(list)
+        by_file: defaultdict[str, list[FindingFix]] = defaultdict(list)
         for f in result.findings:
-            if applicable(f, unsafe):
+            if applicable(f, unsafe) and f.fix is not None:
                 by_file[f.path].append(f.fix)
         changed = False
         for path, fixes in sorted(by_file.items()):
@@ -368,7 +371,7 @@ def _fix_loop(
     return result, fixed, changes
 
 
-def _emit(text: str, output_file: str | None, stream=None) -> None:
+def _emit(text: str, output_file: str | None, stream: TextIO | None = None) -> None:
     if output_file:
         with open(output_file, "w", encoding="utf-8", newline="") as f:
             f.write(text)
@@ -379,7 +382,7 @@ def _emit(text: str, output_file: str | None, stream=None) -> None:
 
 
 def _print_report(result: RunResult, args: argparse.Namespace, cwd: str, fixed: int,
-                  stream=None) -> None:  # fmt: skip
+                  stream: TextIO | None = None) -> None:  # fmt: skip
     findings = result.findings
     fmt = args.format
     to_tty = args.output_file is None and (stream or sys.stdout).isatty()

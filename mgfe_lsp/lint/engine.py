@@ -47,12 +47,14 @@ _geometry: Any = _UNSET
 def _geometry_module() -> ModuleType | None:
     global _geometry
     if _geometry is _UNSET:
-        try:  # geometry is written by another team and may be absent or incomplete
-            from mgfe_lsp import geometry
+        module: ModuleType | None
+        try:  # geometry has heavy dependencies and may be absent or incomplete
+            from mgfe_lsp import geometry as module
         except ImportError:  # pragma: no cover - depends on the installation
-            geometry = None
-        _geometry = geometry if hasattr(geometry, "check_primitives") else None
-    return _geometry
+            module = None
+        _geometry = module if hasattr(module, "check_primitives") else None
+    found: ModuleType | None = _geometry
+    return found
 
 
 def geometry_available() -> bool:
@@ -102,7 +104,7 @@ class Finding:
     def level(self) -> Severity:
         return Severity(self.severity)
 
-    def sort_key(self) -> tuple:
+    def sort_key(self) -> tuple[str, int, int, str, str]:
         return (self.path, self.start, self.end, self.code, self.message)
 
     def to_dict(self) -> dict[str, Any]:
@@ -137,7 +139,7 @@ def check_files(inputs: list[str], **kw: Any) -> CheckResult:
 
 
 @cache
-def _lint_loader_class() -> type[Loader]:
+def _lint_loader_class() -> Any:  # a Loader subclass, defined on first use (lazy imports)
     """LintLoader, defined on first use: its base class imports the parser."""
     from mgfe_lsp.syntax.parser import Parser
     from mgfe_lsp.workspace.loader import Loader
@@ -162,7 +164,9 @@ def _lint_loader_class() -> type[Loader]:
             #: the resolved path, never their content, which is never read.
             self.refused_deps: dict[str, str] = {}
 
-        def refusal(self, path: str, scope: files.Scope | None, word: str | None = None):  # type: ignore[no-untyped-def]
+        def refusal(
+            self, path: str, scope: files.Scope | None, word: str | None = None
+        ) -> files.Refusal | None:
             why = super().refusal(path, scope, word)
             if why is None or why.kind in (files.MISSING, files.DIRECTORY):
                 self.touched.add(path)
@@ -182,7 +186,7 @@ def _lint_loader_class() -> type[Loader]:
             self.touched.add(path)
             return super().read_text(path)
 
-        def parse(self, path: str):  # type: ignore[override]
+        def parse(self, path: str) -> ParseResult | None:
             self.touched.add(path)
             self.dialect = self.dialect_of(path)
             return super().parse(path)
@@ -285,6 +289,7 @@ def lint_component(
     run_geometry = geo_module is not None
     if run_geometry and result.primitives:
         chains = None  # walking every entity for the chains only pays when a finding needs it
+        assert geo_module is not None
         for d in geo_module.check_primitives(result.primitives):
             if not d.chain:
                 if chains is None:
@@ -298,7 +303,7 @@ def lint_component(
     findings = [_finding(d, sev, pos) for d, sev in kept]
     findings.sort(key=Finding.sort_key)
     deps = {p: content_hash(p, overlays) for p in sorted(loader.touched | set(result.parses))}
-    deps.update(loader.refused_deps)  # type: ignore[attr-defined]
+    deps.update(loader.refused_deps)
     return ComponentResult(findings, deps, sorted(result.parses))
 
 

@@ -404,7 +404,7 @@ def sarif_report(findings: list[Finding], cwd: str, tool_version: str) -> dict[s
             "message": {"text": printable(f.message)},
             "locations": [_physical(f.path, _region(f.line, f.col, f.end_line, f.end_col), cwd)],
         }
-        related = []
+        related: list[dict[str, Any]] = []
         for r in f.related:
             loc = _physical(r.path, _region(r.line, r.col, r.end_line, r.end_col), cwd)
             text = printable(r.message or "see")

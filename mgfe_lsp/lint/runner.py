@@ -302,7 +302,7 @@ def run(inputs: Inputs, resolver: Resolver, opts: RunOptions) -> RunResult:
     if cache is not None:
         for i in todo:
             cache.put(keys[i], results[i], fp)
-    findings: dict[tuple, Finding] = {}
+    findings: dict[tuple[str, int, int, str, str], Finding] = {}
     files: set[str] = set()
     for res in results.values():
         files.update(res.files)

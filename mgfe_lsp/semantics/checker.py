@@ -54,12 +54,10 @@ from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.contexts import (
     CamVal,
     Contexts,
-    Definition,
     Frame,
-    Namespace,
+    Space,
     Value,
     VertexDef,
-    VertexSpace,
     VertexVal,
     World,
 )
@@ -117,7 +115,7 @@ class CheckResult:
     fragments: set[str]
     roots: list[str]
     #: Definitions by space and name (the last definition of each name wins).
-    definitions: dict[str, dict[str, Definition]]
+    definitions: dict[str, dict[str, Any]]
     object_names: set[str]
     cameras: dict[str, CamVal]
 
@@ -236,12 +234,12 @@ class Checker:
             )  # fmt: skip
         )
 
-    def at_word(self, node: Node, index: int, rule: Rule, message: str, **kw) -> None:
+    def at_word(self, node: Node, index: int, rule: Rule, message: str, **kw: Any) -> None:
         ws = node.word_spans()
         w = ws[min(index, len(ws) - 1)]
         self.report(rule, message, w.start, w.end, **kw)
 
-    def at_node(self, node: Node, rule: Rule, message: str, **kw) -> None:
+    def at_node(self, node: Node, rule: Rule, message: str, **kw: Any) -> None:
         ws = node.word_spans()
         self.report(rule, message, ws[0].start, ws[-1].end, **kw)
 
@@ -309,7 +307,7 @@ class Checker:
                 d = self.define(ns.space, words[1], ns.fresh(), node)
                 d.used = True
 
-    def _space(self, keyword: str) -> VertexSpace | Namespace[Any]:
+    def _space(self, keyword: str) -> Space:
         return self.ctx.vertex if keyword == "v" else self.ctx.space(keyword)
 
     def _close_file(self, fs: _FileState) -> None:
@@ -635,9 +633,9 @@ class Checker:
             self.at_word(node, 1, INCLUDE_DIRECTORY, f"`{words[1]}` is a directory")
             return
         if any(fs.path == target for fs in self.file_stack):
-            chain = " → ".join(PurePosixPath(fs.path).name for fs in self.file_stack)
+            names = " → ".join(PurePosixPath(fs.path).name for fs in self.file_stack)
             self.at_word(node, 1, INCLUDE_CYCLE, f"`{words[1]}` is already being included "
-                         f"({chain} → {PurePosixPath(target).name})")  # fmt: skip
+                         f"({names} → {PurePosixPath(target).name})")  # fmt: skip
             return
         ctx = self.ctx
         if ctx.include_visits >= MAX_INCLUDE_VISITS:
@@ -800,7 +798,7 @@ def _portability(word: str) -> str:
 
 
 def check_files(
-    paths: Iterable[str | os.PathLike],
+    paths: Iterable[str | os.PathLike[str]],
     *,
     loader: Loader | None = None,
     collect: bool = True,
@@ -823,7 +821,7 @@ def check_files(
     diags: list[Diagnostic] = []
     prims: list[Primitive] = []
     parses: dict[str, ParseResult] = {}
-    defs: dict[str, dict[str, Definition]] = {}
+    defs: dict[str, dict[str, Any]] = {}
     objects: set[str] = set()
     cameras: dict[str, CamVal] = {}
     pending = list(roots)
@@ -850,15 +848,15 @@ def check_files(
         if not left:
             break
         pending = left[:1]
-    unique: dict[tuple, Diagnostic] = {}
-    for d in diags:
-        unique.setdefault((d.path, d.start, d.end, d.rule.code, d.message), d)
+    unique: dict[tuple[str, int, int, str, str], Diagnostic] = {}
+    for diag in diags:
+        unique.setdefault(diag.sort_key(), diag)
     out = sorted(unique.values(), key=Diagnostic.sort_key)
     fragments = {p for p in parses if p not in roots}
     return CheckResult(out, parses, prims, fragments, roots, defs, objects, cameras)
 
 
-def check_text(text: str, path: str = "untitled.mgf", **kw) -> CheckResult:
+def check_text(text: str, path: str = "untitled.mgf", **kw: Any) -> CheckResult:
     """Check one document given as text (its includes are read from disk)."""
     p = norm(path)
     loader = kw.pop("loader", None) or Loader()

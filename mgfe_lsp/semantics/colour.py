@@ -80,7 +80,7 @@ def _locus() -> np.ndarray:
     _, values = _cmfs_full()
     total = values.sum(axis=1)
     keep = total > 0
-    xy = values[keep, :2] / total[keep, None]
+    xy: np.ndarray = values[keep, :2] / total[keep, None]
     return xy
 
 

@@ -81,7 +81,7 @@ class _Mover:
         params = getattr(v, "params", None)
         if params:
             for k, (x, *w) in params.items():
-                params[k] = (x, *_moved(tuple(w), p, e))  # type: ignore[arg-type]
+                params[k] = (x, *_moved(tuple(w), p, e))
         tw = getattr(v, "type_where", None)
         if tw:
             v.type_where = _moved(tw, p, e)
@@ -182,7 +182,7 @@ def _moved_pending(pending: Pending, edits: dict[str, list[TextEdit]]) -> Pendin
             for k, (name, meaning, d) in pending.items()}  # fmt: skip
 
 
-def _diag_key(d: Diagnostic) -> tuple:
+def _diag_key(d: Diagnostic) -> tuple[object, ...]:
     return (d.path, d.start, d.end, d.rule.code, d.message, d.related, d.chain)
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -75,7 +76,7 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
     """Matrices for transform words (already accepted by the grammar; `roles` from the parse)."""
     issues: list[XfIssue] = []
     # Split into groups: (count kind, count, word index, [(flag, nums)]).
-    groups: list[list] = [["once", 1, -1, []]]
+    groups: list[list[Any]] = [["once", 1, -1, []]]
     i = 0
     n = len(words)
     while i < n:
