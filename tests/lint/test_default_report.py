@@ -155,3 +155,17 @@ def test_readme_example_output_is_current(lint):
     shown = rest.split("\n$ ", 1)[0]
     r = lint(*command.split()[2:], cwd=REPO)
     assert r.out == shown + "\n"
+
+
+def test_strict_reading_from_the_configuration(tree, lint):
+    scene = TRIANGLE + "F a b c\n"  # an unknown entity: a warning by default (mgflib skips it)
+    root = tree({"s.mgf": scene})
+    assert lint("s.mgf", cwd=root).code == 0
+    assert lint("--fail-on", "warning", "s.mgf", cwd=root).code == 1
+    strict = tree({"strict/mgfe.toml": '[severity]\nMG101 = "error"\n', "strict/s.mgf": scene})
+    r = lint("s.mgf", cwd=strict / "strict")
+    assert (
+        r.code == 1
+        and "MG101 error: unknown entity `F`; keywords are case-sensitive: did you mean `f`?"
+        in r.out
+    )
