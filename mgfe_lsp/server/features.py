@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import Awaitable, Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any, Protocol, TypeVar
 
 from lsprotocol import types
@@ -70,11 +70,23 @@ SETTINGS = FeatureSettings()
 SYMBOLS = workspace_symbols.WorkspaceSymbols()
 
 
-async def warm_names(analysis: Analysis, path: str) -> None:
-    """Build `path`'s names index off the event loop (a no-op when it is cached)."""
+_BUILDS: dict[int, Future[names.NameIndex]] = {}
+
+
+async def warm_names(analysis: Analysis, path: str, exact: bool = False) -> None:
+    """Have `path`'s names index built off the event loop. Wait for it only when it must be
+    this analysis' own (`exact`: rename, references) or no index of the file exists yet;
+    otherwise the newest one answers meanwhile (see `names.usable`)."""
     result = analysis.check_for(path)
-    if result is not None:
-        await asyncio.get_running_loop().run_in_executor(_POOL, names.index_for, result)
+    if result is None or names.cached(result) is not None:
+        return
+    fut = _BUILDS.get(id(result))
+    if fut is None:
+        for key in [k for k, f in _BUILDS.items() if f.done()]:
+            del _BUILDS[key]
+        fut = _BUILDS[id(result)] = _POOL.submit(names.index_for, result)
+    if exact or names.usable(result, path) is None:
+        await asyncio.wrap_future(fut)
 
 
 async def pull_settings(ls: MgfeServer) -> None:
@@ -94,16 +106,20 @@ async def pull_settings(ls: MgfeServer) -> None:
 Answer = Callable[[Analysis, Document, Any], Any]
 
 
-def _always() -> bool:
-    return True
+def _none() -> str:
+    return ""
 
 
-def _never() -> bool:
-    return False
+def _recent() -> str:
+    return "recent"  # a recent names index will do (hover, definition, completion)
 
 
-def _world_positions() -> bool:
-    return SETTINGS.inlay.world_positions
+def _exact() -> str:
+    return "exact"  # this analysis' own index (references, rename)
+
+
+def _world_positions() -> str:
+    return "recent" if SETTINGS.inlay.world_positions else ""
 
 
 _TOKENS = types.SemanticTokensRegistrationOptions(
@@ -114,42 +130,42 @@ _TOKENS = types.SemanticTokensRegistrationOptions(
                        types.TextDocumentFilterLanguage(language="mgfe")],
 )  # fmt: skip
 
-#: The features that answer from one document's latest analysis: (method, options, whether
-#: the answer reads the names index, the plain function that answers).
-DOCUMENT_FEATURES: list[tuple[str, object | None, Callable[[], bool], Answer]] = [
-    (types.TEXT_DOCUMENT_HOVER, None, _always,
+#: The features that answer from one document's latest analysis: (method, options, which names
+#: index the answer needs: none, a recent one or this analysis' own, the plain function).
+DOCUMENT_FEATURES: list[tuple[str, object | None, Callable[[], str], Answer]] = [
+    (types.TEXT_DOCUMENT_HOVER, None, _recent,
      lambda a, d, p: hover.hover(a, d.path, p.position)),
     (types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[" ", "/"]),
-     _always, lambda a, d, p: completion.complete(a, d.path, p.position)),
-    (types.TEXT_DOCUMENT_DEFINITION, None, _always,
+     _recent, lambda a, d, p: completion.complete(a, d.path, p.position)),
+    (types.TEXT_DOCUMENT_DEFINITION, None, _recent,
      lambda a, d, p: definition.definition(a, d.path, p.position)),
-    (types.TEXT_DOCUMENT_DECLARATION, None, _always,
+    (types.TEXT_DOCUMENT_DECLARATION, None, _recent,
      lambda a, d, p: definition.definition(a, d.path, p.position)),
-    (types.TEXT_DOCUMENT_REFERENCES, None, _always,
+    (types.TEXT_DOCUMENT_REFERENCES, None, _exact,
      lambda a, d, p: references.references(a, d.path, p.position,
                                            p.context.include_declaration)),
-    (types.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT, None, _always,
+    (types.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT, None, _recent,
      lambda a, d, p: references.highlights(a, d.path, p.position)),
-    (types.TEXT_DOCUMENT_PREPARE_RENAME, None, _always,
+    (types.TEXT_DOCUMENT_PREPARE_RENAME, None, _exact,
      lambda a, d, p: rename.prepare(a, d.path, p.position)),
     (types.TEXT_DOCUMENT_SIGNATURE_HELP,
-     types.SignatureHelpOptions(trigger_characters=[" "], retrigger_characters=[" "]), _never,
+     types.SignatureHelpOptions(trigger_characters=[" "], retrigger_characters=[" "]), _none,
      lambda a, d, p: signature.signature_help(a, d.path, p.position)),
-    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, _TOKENS, _never,
+    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, _TOKENS, _none,
      lambda a, d, p: tokens.full(a, d.path, d.uri)),
-    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL_DELTA, None, _never,
+    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL_DELTA, None, _none,
      lambda a, d, p: tokens.delta(a, d.path, d.uri, p.previous_result_id)),
-    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_RANGE, None, _never,
+    (types.TEXT_DOCUMENT_SEMANTIC_TOKENS_RANGE, None, _none,
      lambda a, d, p: tokens.in_range(a, d.path, p.range)),
-    (types.TEXT_DOCUMENT_FOLDING_RANGE, None, _never,
+    (types.TEXT_DOCUMENT_FOLDING_RANGE, None, _none,
      lambda a, d, p: folding.folding_ranges(a, d.path)),
-    (types.TEXT_DOCUMENT_SELECTION_RANGE, None, _never,
+    (types.TEXT_DOCUMENT_SELECTION_RANGE, None, _none,
      lambda a, d, p: selection.selection_ranges(a, d.path, list(p.positions))),
-    (types.TEXT_DOCUMENT_DOCUMENT_LINK, None, _never,
+    (types.TEXT_DOCUMENT_DOCUMENT_LINK, None, _none,
      lambda a, d, p: links.document_links(a, d.path)),
-    (types.TEXT_DOCUMENT_DOCUMENT_COLOR, None, _never,
+    (types.TEXT_DOCUMENT_DOCUMENT_COLOR, None, _none,
      lambda a, d, p: colours.document_colours(a, d.path)),
-    (types.TEXT_DOCUMENT_COLOR_PRESENTATION, None, _never,
+    (types.TEXT_DOCUMENT_COLOR_PRESENTATION, None, _none,
      lambda a, d, p: colours.presentations(a, d.path, p.color, p.range)),
     (types.TEXT_DOCUMENT_INLAY_HINT, None, _world_positions,
      lambda a, d, p: inlay.inlay_hints(a, d.path, p.range, SETTINGS.inlay)),
@@ -158,13 +174,15 @@ DOCUMENT_FEATURES: list[tuple[str, object | None, Callable[[], bool], Answer]] =
 
 def _document_handler(
     find: Callable[..., Awaitable[Found]],
-    found: Callable[[MgfeServer, str], Awaitable[Found]],
+    found: Callable[[MgfeServer, str, bool], Awaitable[Found]],
     method: str,
-    with_names: Callable[[], bool],
+    with_names: Callable[[], str],
     answer: Answer,
 ) -> Callable[[MgfeServer, Any], Awaitable[Any]]:
     async def handler(ls: MgfeServer, params: Any) -> Any:
-        hit = await (found if with_names() else find)(ls, params.text_document.uri)
+        mode = with_names()
+        uri = params.text_document.uri
+        hit = await (found(ls, uri, mode == "exact") if mode else find(ls, uri))
         return answer(hit[1], hit[0], params) if hit is not None else None
 
     handler.__name__ = handler.__qualname__ = "on_" + method.replace("/", "_")
@@ -176,10 +194,10 @@ def register(
     find: Callable[..., Awaitable[Found]],
     guarded: Guard,
 ) -> None:
-    async def found(ls: MgfeServer, uri: str) -> Found:
+    async def found(ls: MgfeServer, uri: str, exact: bool = False) -> Found:
         hit = await find(ls, uri)
         if hit is not None:
-            await warm_names(hit[1], hit[0].path)
+            await warm_names(hit[1], hit[0].path, exact)
         return hit
 
     for method, options, with_names, answer in DOCUMENT_FEATURES:
@@ -189,9 +207,10 @@ def register(
     # Not guarded: a refused rename must reach the client as an error with its reason.
     @server.feature(types.TEXT_DOCUMENT_RENAME, types.RenameOptions(prepare_provider=True))
     async def on_rename(ls: MgfeServer, params: types.RenameParams) -> Any:
-        hit = await found(ls, params.text_document.uri)
+        hit = await find(ls, params.text_document.uri, True)  # edits of the text as it is now
         if hit is None:
             return None
+        await warm_names(hit[1], hit[0].path, True)
         try:
             return rename.rename(hit[1], hit[0].path, params.position, params.new_name)
         except rename.RenameError as e:

@@ -70,7 +70,9 @@ def inlay_hints(
     world: list[np.ndarray] = [np.eye(4)]  # first-instance matrix of each open xf
     counts: list[int] = [1]
     result = analysis.check_for(path)
-    index = names.index_for(result) if settings.world_positions and result else None
+    index = None
+    if settings.world_positions and result is not None:
+        index = names.usable(result, path) or names.index_for(result)
 
     def hint(offset: int, label: str, kind: types.InlayHintKind | None, left: bool) -> None:
         out.append(types.InlayHint(position=analysis.range(path, offset, offset).start,

@@ -429,8 +429,31 @@ def build(result: CheckResult) -> NameIndex:
 
 
 _CACHE: OrderedDict[int, tuple[CheckResult, NameIndex]] = OrderedDict()
+#: path -> the newest index built for a check that holds the file (see `usable`).
+_LAST: dict[str, NameIndex] = {}
 _LOCK = threading.Lock()
 _BUILD_LOCK = threading.Lock()
+
+
+def cached(result: CheckResult) -> NameIndex | None:
+    with _LOCK:
+        hit = _CACHE.get(id(result))
+        return hit[1] if hit is not None and hit[0] is result else None
+
+
+def usable(result: CheckResult, path: str) -> NameIndex | None:
+    """The index of `result` if built, else the newest one built for `path` (None: none yet).
+
+    An older index still answers for every line an edit did not touch: it names nodes by
+    identity, and an edit keeps unchanged lines' nodes (moved in place). What the edit itself
+    changed is seen once the new index is built (in the names thread, about 0.2 s for a
+    60k-line scene); until then a use reads what it read before the edit.
+    """
+    with _LOCK:
+        hit = _CACHE.get(id(result))
+        if hit is not None and hit[0] is result:
+            return hit[1]
+        return _LAST.get(path)
 
 
 def index_for(result: CheckResult) -> NameIndex:
@@ -449,6 +472,8 @@ def index_for(result: CheckResult) -> NameIndex:
         ix = build(result)
         with _LOCK:
             _CACHE[key] = (result, ix)
+            for p in result.parses:
+                _LAST[p] = ix
             while len(_CACHE) > 8:
                 _CACHE.popitem(last=False)
         return ix
@@ -478,6 +503,13 @@ def occurrence_at(
     cur = query.at(parse, offset)
     if cur.node is None or cur.word is None or cur.index <= 0:
         return None
-    ix = index_for(result)
+    ix = usable(result, path) or index_for(result)
     occ = ix.at(path, cur.node, cur.index)
-    return (ix, occ) if occ is not None else None
+    if occ is None:
+        return None
+    if ix is not cached(result):  # an older index: its definition must still be in the text
+        site = occ.site
+        site_parse = query_parse(analysis, site.path)
+        if site_parse is None or site_parse.node_at(site.node.start) is not site.node:
+            return None
+    return ix, occ

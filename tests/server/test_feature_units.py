@@ -100,3 +100,32 @@ def test_documents_store_feeds_the_features(tmp_path: Path) -> None:
     found = colours.document_colours(store.analyze(), str(path))
     assert found is not None and len(found) == 1
     assert isinstance(found[0].color, types.Color) and found[0].color.red == pytest.approx(1)
+
+
+def test_an_older_index_answers_for_lines_an_edit_moved(tmp_path: Path) -> None:
+    from mgfe_lsp.server import definition
+
+    store = DocumentStore()
+    path = tmp_path / "s.mgf"
+    uri = path.as_uri()
+    store.open(uri, TRI + "f a b c\n", 1)
+    first = store.analyze()
+    names.index_for(first.check_for(str(path)))  # type: ignore[arg-type]
+    top = types.Range(
+        start=types.Position(line=0, character=0), end=types.Position(line=0, character=0)
+    )
+    store.change(uri, 2, [types.TextDocumentContentChangePartial(range=top, text="# new\n")])
+    second = store.analyze()
+    result = second.check_for(str(path))
+    assert result is not None and names.cached(result) is None  # not built for this check
+    loc = definition.definition(second, str(path), types.Position(line=7, character=4))  # `b`
+    assert loc is not None and loc.range.start == types.Position(line=3, character=2)
+    # a definition the edit re-read is not answered from the older index
+    line = types.Range(
+        start=types.Position(line=3, character=2), end=types.Position(line=3, character=3)
+    )
+    store.change(uri, 3, [types.TextDocumentContentChangePartial(range=line, text="q")])
+    third = store.analyze()
+    result = third.check_for(str(path))
+    assert result is not None and names.cached(result) is None
+    assert definition.definition(third, str(path), types.Position(line=7, character=4)) is None
