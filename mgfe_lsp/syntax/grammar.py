@@ -64,6 +64,9 @@ class Shape:
 _NOT_GENERIC = Shape(False, (), -2)
 #: A persistent LALR state stack: (state, rest of the stack), None at the bottom.
 _Stack = tuple[int, "_Stack | None"]
+#: Words whose class is remembered: a scene names each vertex once and uses it a few lines
+#: later, so a short memory catches the repeats without keeping every name of a big file.
+_WORD_CACHE = 20_000
 #: Parser feeds one line's search may spend (lines are short; this only bounds pathologies).
 _SEARCH_BUDGET = 20_000
 
@@ -160,7 +163,7 @@ class Grammar:
                 sid = self._feature_sig[feature] = self._full_signature(word)
             if cls == "int" or cls == "num":
                 return sid
-        if len(self._word_sig) > 100_000:
+        if len(self._word_sig) > _WORD_CACHE:
             self._word_sig.clear()
         self._word_sig[word] = sid
         return sid
