@@ -23,12 +23,15 @@ def text_edits(
     encoding: str,
     rng: types.Range | None = None,
     configs: ConfigCache | None = None,
+    editor: dict[str, object] | None = None,
 ) -> tuple[list[types.TextEdit] | None, str]:
-    """(edits or None, why there are none). `text` is the editor's text, offsets included."""
+    """(edits or None, why there are none). `text` is the editor's text, offsets included.
+    `editor`: formatter options from the editor's settings; the project's `[format]` table
+    overrides them, so a project formats the same everywhere."""
     index = LineIndex(text, encoding)
     try:
         _, table = (configs or ConfigCache()).for_file(Path(path))
-        options = options_with(table, {})
+        options = options_with(editor or {}, table)
     except (FormatConfigError, ValueError) as e:
         return None, f"formatter configuration: {e}"
     span = (index.offset(rng.start), index.offset(rng.end)) if rng is not None else None

@@ -54,6 +54,11 @@ def parse_params(params: Any) -> tuple[str, dict[str, Any]]:
         if not isinstance(t, (int, float)) or isinstance(t, bool):
             raise JsonRpcInvalidParams("time must be a number")
         kw["time"] = float(t)
+    tol = _field(params, "tolerance")
+    if tol is not None:
+        if not isinstance(tol, (int, float)) or isinstance(tol, bool) or not 0 < tol <= 64:
+            raise JsonRpcInvalidParams("tolerance must be a number of pixels in (0, 64]")
+        kw["tolerance_px"] = float(tol)
     for key in ("width", "height"):
         v = _field(params, key)
         if v is not None:

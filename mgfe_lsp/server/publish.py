@@ -107,15 +107,22 @@ def result_id(version: int | None, diags: list[types.Diagnostic]) -> str:
 
 class ServerSettings:
     """What the server's own machinery reads from the editor's settings (section `mgfe`, or
-    `initializationOptions`): `diagnosticDelay`, the pause in ms that ends a burst of typing."""
+    `initializationOptions`): `diagnosticDelay`, the pause in ms that ends a burst of typing,
+    and `format`, formatter options under the project's `[format]` table."""
 
     def __init__(self) -> None:
         self.delay = DELAY_S
         self.on_change: Callable[[], object] | None = None
+        #: Formatter options (`format`: the FormatOptions field names); the project's `[format]`
+        #: table overrides them.
+        self.format: dict[str, object] = {}
 
     def update(self, raw: object) -> None:
         if not isinstance(raw, dict):
             return
+        fmt = raw.get("format")
+        if isinstance(fmt, dict):
+            self.format = {k: v for k, v in fmt.items() if isinstance(k, str)}
         ms = raw.get("diagnosticDelay")
         if isinstance(ms, (int, float)) and not isinstance(ms, bool) and 0 <= ms <= 10_000:
             self.delay = ms / 1000

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from mgfe_lsp.fmt import format_text
+from mgfe_lsp.fmt import FormatOptions, format_text
 
 sys.path.insert(0, str(Path(__file__).parent))
 import harness  # noqa: E402
@@ -22,6 +22,9 @@ import harness  # noqa: E402
 missing = harness.missing_tools()
 if missing and not harness.REQUIRED:
     pytest.skip(f"needs {', '.join(missing)} for VS Code end to end", allow_module_level=True)
+
+
+FORMAT_INDENT = 3
 
 
 def server_has(method: str) -> bool:
@@ -37,7 +40,8 @@ def vscode_build() -> tuple[Path, Path]:
 
 @pytest.fixture(scope="module")
 def features(vscode_build, tmp_path_factory) -> harness.Run:
-    settings = {"mgfe.interpreter": [sys.executable]}
+    # A formatter option from the editor's settings: format on save must follow it.
+    settings = {"mgfe.interpreter": [sys.executable], "mgfe.format.indent": FORMAT_INDENT}
     # Steps whose server feature has not landed yet are skipped (their tests say so).
     skip = tuple(
         step for step, method in (("rename", "textDocument/rename"), ("preview", "mgfe/preview"))
@@ -96,7 +100,8 @@ def test_format_on_save_changes_the_document(features: harness.Run) -> None:
     saved = (features.workspace / "unformatted.mgf").read_text()
     typed = harness.unformatted() + "# edited in VS Code"
     assert saved != typed
-    assert saved == format_text(typed, path="unformatted.mgf")
+    assert saved == format_text(typed, FormatOptions(indent=FORMAT_INDENT), path="unformatted.mgf")
+    assert saved != format_text(typed, path="unformatted.mgf")  # the setting took effect
 
 
 def test_preview_shows_a_non_blank_image(features: harness.Run) -> None:

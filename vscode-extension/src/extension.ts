@@ -17,7 +17,8 @@ import { PreviewManager } from './preview';
 import { activeInterpreter, onDidChangeInterpreter } from './python';
 import { Resolution, resolveServer, ServerCommand } from './resolve';
 import { run } from './run';
-import { mapSettings, RESTART_KEYS } from './settings';
+import { applyRules } from './rules';
+import { Level, mapSettings, RESTART_KEYS } from './settings';
 import { bundledWheel, createPrivateEnvironment, findBasePython, venvPython } from './venv';
 
 export const LANGUAGES = ['mgf', 'mgfe'];
@@ -25,6 +26,13 @@ const SELECTOR = LANGUAGES.flatMap((language) => [
   { scheme: 'file', language },
   { scheme: 'untitled', language },
 ]);
+
+const SEVERITY: Record<Level, vscode.DiagnosticSeverity> = {
+  error: vscode.DiagnosticSeverity.Error,
+  warning: vscode.DiagnosticSeverity.Warning,
+  info: vscode.DiagnosticSeverity.Information,
+  hint: vscode.DiagnosticSeverity.Hint,
+};
 
 let state: Extension | undefined;
 
@@ -145,7 +153,28 @@ class Extension {
       outputChannel: this.log,
       traceOutputChannel: this.log,
       revealOutputChannelOn: RevealOutputChannelOn.Never,
-      initializationOptions: { settings: mapped.settings },
+      initializationOptions: mapped.settings,
+      middleware: {
+        workspace: {
+          // The server asks for the `mgfe` section: answer in its keys, not VS Code's.
+          configuration: async (params, token, next) => {
+            const answers = await next(params, token);
+            if (!Array.isArray(answers)) return answers;
+            return params.items.map((item, i) => item.section === 'mgfe'
+              ? mapSettings(vscode.workspace.getConfiguration('mgfe', item.scopeUri ? vscode.Uri.parse(item.scopeUri) : undefined)).settings
+              : answers[i]);
+          },
+        },
+        handleDiagnostics: (uri, diagnostics, next) => next(uri, this.filter(uri, diagnostics)),
+        provideDiagnostics: async (document, previousResultId, token, next) => {
+          const report = await next(document, previousResultId, token);
+          if (report && report.kind === 'full') {
+            const uri = document instanceof vscode.Uri ? document : document.uri;
+            report.items = this.filter(uri, report.items);
+          }
+          return report;
+        },
+      },
       synchronize: {
         fileEvents: vscode.workspace.createFileSystemWatcher('**/{*.mgf,*.mgfe,*.MGF,*.MGFE,mgfe.toml,pyproject.toml}'),
       },
@@ -176,6 +205,13 @@ class Extension {
       'python-extension': 'the Python extension\'s environment', 'private-environment': 'the private environment' }[server.source];
     this.setStatus(`mgfe ${info?.version ?? server.version ?? ''}`.trim(), `${info?.name ?? 'server'} from ${where}`,
       vscode.LanguageStatusSeverity.Information, { title: 'Show Logs', command: 'mgfe.showLogs' });
+  }
+
+  /** The editor's rule selection and severities (mgfe.lint.*) on the server's diagnostics. */
+  filter(uri: vscode.Uri, diagnostics: vscode.Diagnostic[]): vscode.Diagnostic[] {
+    const lint = mapSettings(vscode.workspace.getConfiguration('mgfe', uri)).lint;
+    if (!lint.select && lint.ignore.length === 0 && Object.keys(lint.severity).length === 0) return diagnostics;
+    return applyRules(diagnostics, lint, SEVERITY) as vscode.Diagnostic[];
   }
 
   async offerSetUp(): Promise<void> {
@@ -255,14 +291,16 @@ class Extension {
       command: this.server ? [this.server.command, ...this.server.args] : null,
       source: this.server?.source ?? null,
       lookup: this.resolution?.tried ?? [],
-      editorSettings: mapped.settings,
+      serverSettings: mapped.settings,
+      ruleSelection: mapped.lint,
+      previewTolerance: mapped.previewTolerance,
       settingWarnings: mapped.warnings,
     };
     // The configuration the checker applies to this file: the project's (mgfe.toml or
     // pyproject.toml) with the editor's selection on top, as mgfe-lint resolves it.
     const python = this.server?.python;
     if (python && doc && doc.uri.scheme === 'file') {
-      const lint = mapped.settings.lint;
+      const lint = mapped.lint;
       const argv = [...python, '-m', 'mgfe_lsp.lint.cli', '--show-settings',
         ...(lint.select ? ['--select', lint.select.join(',')] : []),
         ...(lint.ignore.length ? ['--ignore', lint.ignore.join(',')] : []), doc.uri.fsPath];

@@ -6,6 +6,7 @@ import * as fs from 'fs';
 import * as vscode from 'vscode';
 import { LanguageClient, State } from 'vscode-languageclient/node';
 import { assembleApng } from './apng';
+import { mapSettings } from './settings';
 
 export const PREVIEW_REQUEST = 'mgfe/preview';
 
@@ -126,7 +127,7 @@ export class PreviewManager implements vscode.Disposable {
       textDocument: { uri: uri.toString() },
       width: size,
       height: size,
-      tolerance: vscode.workspace.getConfiguration('mgfe', uri).get<number>('preview.tolerance', 0.5),
+      tolerance: mapSettings(vscode.workspace.getConfiguration('mgfe', uri)).previewTolerance,
       ...(opts.camera ? { camera: opts.camera } : {}),
       ...(opts.time !== undefined ? { time: opts.time } : {}),
     };

@@ -1,6 +1,8 @@
-// The extension's settings, mapped to what the server reads (`initializationOptions.settings`
-// and `workspace/didChangeConfiguration`). Pure: takes a getter, so it is unit-tested without
-// VS Code. Anything malformed is dropped with a warning rather than sent on.
+// The extension's settings, mapped to what the server reads (`initializationOptions`, the
+// `mgfe` section of `workspace/configuration` and `workspace/didChangeConfiguration`; keys as
+// in docs/server.md), and the rule selection the client applies to the diagnostics it shows.
+// Pure: takes a getter, so it is unit-tested without VS Code. Anything malformed is dropped
+// with a warning rather than sent on.
 
 export interface Getter {
   get<T>(key: string): T | undefined;
@@ -10,16 +12,23 @@ export type Level = 'error' | 'warning' | 'info' | 'hint';
 const LEVELS: readonly string[] = ['error', 'warning', 'info', 'hint'];
 const SELECTOR = /^(ALL|MG[0-9]{0,3})$/;
 
+export interface RuleSettings {
+  select?: string[];
+  ignore: string[];
+  severity: Record<string, Level>;
+}
+
+/** What the server reads. */
 export interface ServerSettings {
-  lint: { select?: string[]; ignore: string[]; severity: Record<string, Level> };
   /** Formatter options by the formatter's own names; only those the user set. */
   format: { indent?: number | 'tab'; width?: number; max_blank_lines?: number; normalize_numbers?: boolean };
-  diagnosticsDelayMs: number;
-  preview: { tolerancePx: number };
+  diagnosticDelay: number;
 }
 
 export interface Mapped {
   settings: ServerSettings;
+  lint: RuleSettings;
+  previewTolerance: number;
   warnings: string[];
 }
 
@@ -70,15 +79,14 @@ export function mapSettings(cfg: Getter): Mapped {
   const tolerancePx = typeof tol === 'number' && tol > 0 && tol <= 8 ? tol : 0.5;
 
   return {
-    settings: {
-      lint: { ...(select.length ? { select } : {}), ignore, severity },
-      format,
-      diagnosticsDelayMs: delay,
-      preview: { tolerancePx },
-    },
+    settings: { format, diagnosticDelay: delay },
+    lint: { ...(select.length ? { select } : {}), ignore, severity },
+    previewTolerance: tolerancePx,
     warnings,
   };
 }
 
 /** Settings whose change needs a new server process rather than a configuration notification. */
-export const RESTART_KEYS = ['mgfe.server.enable', 'mgfe.interpreter', 'mgfe.server.command', 'mgfe.server.args'];
+// (mgfe.lint too: the server answers unchanged pulls by result id, so the client's filter
+// would not see the diagnostics again until they change.)
+export const RESTART_KEYS = ['mgfe.server.enable', 'mgfe.interpreter', 'mgfe.server.command', 'mgfe.server.args', 'mgfe.lint'];

@@ -130,8 +130,13 @@ async function main() {
     const deadline = Date.now() + TIMEOUT;
     await word.waitFor();
     for (;;) {
-      const box = await word.boundingBox();
-      if (!box) throw new Error('the keyword scrolled out of view');
+      // The line's spans are replaced when its tokens are recoloured: look the word up anew.
+      const box = await word.boundingBox({ timeout: 2000 }).catch(() => null);
+      if (!box) {
+        if (Date.now() > deadline) throw new Error('the keyword is not on screen');
+        await page.waitForTimeout(200);
+        continue;
+      }
       await page.mouse.move(box.x - 40, box.y - 40);
       await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2, { steps: 4 });
       try {
