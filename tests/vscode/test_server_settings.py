@@ -9,7 +9,7 @@ from pygls.exceptions import JsonRpcInvalidParams
 
 from mgfe_lsp.fmt.config import ConfigCache
 from mgfe_lsp.server import formatting, preview
-from mgfe_lsp.server.diagnostics import ServerSettings
+from mgfe_lsp.server.publish import ServerSettings
 
 SCENE = "v a =\n p 0 0 0\n"
 
