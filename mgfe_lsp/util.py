@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gc
 import os
+import re
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -61,13 +62,16 @@ def _escaped(c: int) -> str:
 
 
 _ESCAPES = {c: _escaped(c) for c in _UNSAFE}
+_UNSAFE_RE = re.compile(
+    "[\x00-\x08\x0a-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069\ud800-\udfff]"
+)
 
 
 def printable(text: str) -> str:
     """`text` with every control character, bidi override and invalid byte spelled out (`\\x1b`,
     `\\xff`, `\\u202e`), so that scene text shown in a message or a code frame can neither drive
     the terminal nor make the output invalid UTF-8. Plain text is returned as is (fast path)."""
-    if text.isprintable() and not any(0x2028 <= ord(c) <= 0x2069 for c in text):
+    if (text.isascii() and text.isprintable()) or _UNSAFE_RE.search(text) is None:
         return text
     return text.translate(_ESCAPES)
 

@@ -169,3 +169,12 @@ def test_strict_reading_from_the_configuration(tree, lint):
         and "MG101 error: unknown entity `F`; keywords are case-sensitive: did you mean `f`?"
         in r.out
     )
+
+
+def test_printable_escapes_exactly_the_unsafe_code_points():
+    from mgfe_lsp.util import _UNSAFE, printable
+
+    for c in [*_UNSAFE, 0x09, 0x20, 0x7E, 0xA0, 0xE9, 0x2027, 0x202F, 0x2065, 0x206A, 0x1F600]:
+        s = f"a{chr(c)}b"
+        assert (printable(s) == s) == (c not in _UNSAFE), hex(c)
+    assert printable("caf\udcff \x1b[2J \u202e") == "caf\\xff \\x1b[2J \\u202e"
