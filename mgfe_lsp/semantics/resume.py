@@ -81,7 +81,7 @@ class _Mover:
         params = getattr(v, "params", None)
         if params:
             for k, (x, *w) in params.items():
-                params[k] = (x, *_moved(tuple(w), p, e))
+                params[k] = (x, *_moved((w[0], w[1], w[2]), p, e))
         tw = getattr(v, "type_where", None)
         if tw:
             v.type_where = _moved(tw, p, e)
@@ -302,7 +302,8 @@ class ResumableChecker(C.Checker):
                 if since >= need and old is None:
                     # Spaced so that copying state on a restore stays a fraction of walking.
                     need = max(spacing, self._state_size() // COST_RATIO)
-                if old is not None or since >= need:
+                # Before an include, too: what it reads is re-read only when it changed.
+                if old is not None or since >= need or (since and node.words[0] == "i"):
                     since = 0
                     need = spacing
                     cp = self._checkpoint(i)
@@ -523,17 +524,8 @@ def _difference(a: ctxs.Snapshot, b: ctxs.Snapshot) -> tuple[int, str] | None:
     """A name defined differently in `a` and `b` (space index, name), looked for among the
     names written since their common checkpoint; None when the difference is elsewhere."""
     for k, (x, y) in enumerate(zip(a.spaces, b.spaces, strict=True)):
-        s: Any = x.defs
-        t: Any = y.defs
-        keys: set[str] = set()
-        while s is not t and s is not None and t is not None:
-            if s.depth >= t.depth:
-                keys.update(s.delta)
-                s = s.parent
-            else:
-                keys.update(t.delta)
-                t = t.parent
-        if s is not t:
+        keys = _changed_keys(x.defs, y.defs)
+        if keys is None:
             continue  # no common ancestor: not worth the search
         for name in keys:
             p, q = x.defs.get(name), y.defs.get(name)

@@ -16,12 +16,13 @@ import inspect
 import logging
 import sys
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import PurePosixPath
 from typing import Any, TypeVar
 
 from lsprotocol import types
+from pygls.protocol.language_server import LanguageServerProtocol, lsp_method
 
 from mgfe_lsp.fmt.config import ConfigCache
 from mgfe_lsp.semantics.resume import Cancelled
@@ -36,9 +37,22 @@ log = logging.getLogger("mgfe_lsp.server")
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+class _Protocol(LanguageServerProtocol):
+    """pygls' protocol without its own copy of each edit: the store applies changes to its
+    documents (pygls would rebuild its copy line by line in Python, on every keystroke, and
+    nothing reads it)."""
+
+    @lsp_method(types.TEXT_DOCUMENT_DID_CHANGE)
+    def lsp_text_document__did_change(
+        self, params: types.DidChangeTextDocumentParams
+    ) -> Generator[Any, Any, None]:
+        if (user_handler := self.fm.features.get(types.TEXT_DOCUMENT_DID_CHANGE)) is not None:
+            yield user_handler, (params,), None
+
+
 class MgfeServer(ServerBase):
     def __init__(self) -> None:
-        super().__init__("mgfe-lsp", package_version())
+        super().__init__("mgfe-lsp", package_version(), protocol_cls=_Protocol)
         self.store = DocumentStore()
         self.check_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mgfe-check")
         self.rules_url = diag.default_rules_url()
@@ -117,9 +131,6 @@ class MgfeServer(ServerBase):
             refresh = False
             for doc in list(self.store.docs.values()):
                 items = diag.for_path(analysis, doc.path, self.rules_url)
-                index = analysis.line_index(doc.path)
-                if index.text is doc.text and index.encoding == self.store.encoding:
-                    doc.index = index  # the next incremental change need not rescan the text
                 version = analysis.versions.get(doc.path)
                 rid = diag.result_id(version, items)
                 old = self.published.get(doc.uri)

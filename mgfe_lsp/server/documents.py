@@ -12,9 +12,10 @@ from __future__ import annotations
 import logging
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import PurePosixPath
+from typing import Any
 from urllib.parse import quote
 
 from lsprotocol import types
@@ -36,6 +37,9 @@ from mgfe_lsp.workspace.includes import components
 from mgfe_lsp.workspace.loader import norm
 
 log = logging.getLogger(__name__)
+#: A component (its files) and the editor texts it was checked with.
+Key = tuple[str, ...]
+Stamp = tuple[str | None, ...]
 
 
 def uri_to_path(uri: str, language_id: str = "") -> str:
@@ -133,7 +137,7 @@ class Analysis:
         result = self.results.get(path)
         return result.parses.get(path) if result is not None else None
 
-    def definitions(self, path: str, space: str) -> dict[str, Definition]:
+    def definitions(self, path: str, space: str) -> dict[str, Definition[Any]]:
         """Names of a space as the check of `path`'s component saw them."""
         result = self.results.get(path)
         return result.definitions.get(space, {}) if result is not None else {}
@@ -194,8 +198,8 @@ class DocumentStore:
         self._resolver: Resolver | None = None
         self._loader: _ServerLoader | None = None
         self._analysis: Analysis | None = None
-        self._components: dict[tuple, tuple[tuple, CheckResult, dict[str, Kept]]] = {}
-        self._runs: dict[tuple, dict[str, Run]] = {}
+        self._components: dict[Key, tuple[Stamp, CheckResult, dict[str, Kept]]] = {}
+        self._runs: dict[Key, dict[str, Run]] = {}
         #: Edits since the stored runs, per path, and paths whose parse was replaced.
         self._edits: dict[str, list[NodeEdit]] = {}
         self._replaced: set[str] = set()
@@ -219,7 +223,7 @@ class DocumentStore:
             self.generation += 1
         return doc
 
-    def change(self, uri: str, version: int, changes: list) -> Document | None:
+    def change(self, uri: str, version: int, changes: Sequence[Any]) -> Document | None:
         with self._lock:
             doc = self.docs.get(uri)
             if doc is None:
@@ -311,8 +315,8 @@ class DocumentStore:
         config_error = ""
         results: dict[str, CheckResult] = {}
         kept: dict[str, Kept] = {}
-        cache: dict[tuple, tuple[tuple, CheckResult, dict[str, Kept]]] = {}
-        runs: dict[tuple, dict[str, Run]] = {}
+        cache: dict[Key, tuple[Stamp, CheckResult, dict[str, Kept]]] = {}
+        runs: dict[Key, dict[str, Run]] = {}
         walked = reused = 0
         # One check per include-connected component: names of unrelated scenes must not mix,
         # and a component without an edited document is not checked again.

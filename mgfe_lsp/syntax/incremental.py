@@ -142,9 +142,10 @@ def reparse(
     # A line that moved is the same line first; a new line where an old one was, second.
     for table in (moved, stayed):
         for k, nd in enumerate(new_nodes):
-            od = table.get((nd.start, nd.words))
-            if od is None or od.kind is not nd.kind or id(od) in reused or nd is od:
+            found = table.get((nd.start, nd.words))
+            if found is None or found.kind is not nd.kind or id(found) in reused or nd is found:
                 continue
+            od = found
             if any(x is od for x in new_nodes):
                 continue
             reused.add(id(od))

@@ -152,14 +152,14 @@ def ref_site(text: str) -> tuple[types.Position, types.Position]:
     return position(text, k + 3), position(text, k + 2)
 
 
-async def keystrokes(d: Driver, uri: str, text: str, n: int) -> tuple[list[float], dict]:
-    """Latencies (ms) of one-character edits, and of requests sent right after one."""
+async def keystrokes(d: Driver, uri: str, text: str, n: int, ask: bool, version: int = 1,
+                     seed: int = 3) -> tuple[list[float], dict[str, list[float]], int]:  # fmt: skip
+    """Latencies (ms) of one-character edits, and (`ask`) of requests sent right after one."""
     lat: list[float] = []
     asked: dict[str, list[float]] = {"hover": [], "completion": [], "definition": []}
-    version = 1
     name_pos, after_f = ref_site(text)
     doc = types.TextDocumentIdentifier(uri=uri)
-    for k, off in enumerate(edit_sites(text, n)):
+    for k, off in enumerate(edit_sites(text, n, seed)):
         pos = position(text, off)
         for insert in (True, False):
             version += 1
@@ -176,7 +176,7 @@ async def keystrokes(d: Driver, uri: str, text: str, n: int) -> tuple[list[float
                     content_changes=[types.TextDocumentContentChangePartial(range=rng, text=new)],
                 )
             )
-            if not insert:  # a request right after the keystroke, while its check runs
+            if ask and not insert:  # a request right after the keystroke, while it is checked
                 which = ("hover", "completion", "definition")[k % 3]
                 t1 = time.perf_counter()
                 if which == "hover":
@@ -194,7 +194,7 @@ async def keystrokes(d: Driver, uri: str, text: str, n: int) -> tuple[list[float
                 asked[which].append((time.perf_counter() - t1) * 1000)
             lat.append((await d.published_at(uri, version) - t0) * 1000)
             await asyncio.sleep(0.12)  # typing pace: each keystroke finds the server idle
-    return lat, asked
+    return lat, asked, version
 
 
 def fresh_check_ms(scene: Scene) -> float:
@@ -234,7 +234,10 @@ async def bench(scene: Scene, edits: int, big: bool) -> None:
     )
     opened = (await d.published_at(uri, 1) - t0) * 1000
     await asyncio.sleep(0.5)  # let a background includer scan finish (the fragment's context)
-    lat, asked = await keystrokes(d, uri, text, edits)
+    # Keystrokes alone first, then keystrokes each followed by a request (which may make the
+    # server build a names index while it checks).
+    lat, _, version = await keystrokes(d, uri, text, edits, ask=False)
+    _, asked, _ = await keystrokes(d, uri, text, edits, ask=True, version=version, seed=5)
     rss, hwm = rss_mb(d.pid)
     await d.stop()
     full = fresh_check_ms(scene)
