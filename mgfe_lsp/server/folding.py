@@ -57,7 +57,7 @@ def folding_ranges(analysis: Analysis, path: str) -> list[types.FoldingRange] | 
             continue
         if node.nlines > 1:
             fold(node.line, _last_line(node))
-        words = node.words
+        words = node.roles or node.words  # the keyword and `=` without splitting the line
         kw = words[0]
         defines = len(words) >= 3 and words[2] == "="
         if body is not None and not defines and kw in _FIELDS.get(body[0], ()):

@@ -194,6 +194,9 @@ class _Walker:
         self.walked: set[str] = set()
         self._node: Node | None = None
         self._node_id = 0
+        #: The node being walked and its words (a node splits its text on every `words`).
+        self.cur_node: Node | None = None
+        self.cur_words: tuple[str, ...] = ()
 
     # ------------------------------------------------------------------ recording
     def node_id(self, path: str, node: Node) -> int:
@@ -204,8 +207,11 @@ class _Walker:
             ix.node_paths.append(path)
         return self._node_id
 
+    def _words(self, node: Node) -> tuple[str, ...]:
+        return self.cur_words if node is self.cur_node else node.words
+
     def define(self, space: str, path: str, node: Node, word: int) -> None:
-        name = node.words[word]
+        name = self._words(node)[word]
         ix = self.ix
         table = self.state.get(space)
         if table is None:
@@ -231,7 +237,7 @@ class _Walker:
 
     def ref(self, space: str, path: str, node: Node, word: int) -> None:
         table = self.state.get(space)
-        si = table.get(node.words[word]) if table is not None else None
+        si = table.get(self._words(node)[word]) if table is not None else None
         if si is None:
             return
         self.ix.sites[si].refs.append((self.node_id(path, node) << _WORD_BITS) | word)
@@ -279,9 +285,11 @@ class _Walker:
         for node in parse.nodes:
             kind = node.kind
             if kind is entity:
-                words = node.words
-                if words[0] in silent:
+                roles = node.roles  # the keyword first: no need to split the line's words
+                if (roles[0] if roles else node.words[0]) in silent:
                     continue  # `p`, `rd`, ...: no names (most lines of a scene)
+                words = node.words  # computed from the text on each access: once here
+                self.cur_node, self.cur_words = node, words
                 seq_of[id(node)] = self.seq
                 self.seq += 1
                 kw = words[0]
@@ -317,11 +325,12 @@ class _Walker:
     def recover(self, path: str, node: Node) -> None:
         """A broken `v name = ...` still defines `name`, as in the checker."""
         words = node.words
+        self.cur_node, self.cur_words = node, words
         if len(words) >= 3 and words[2] == "=" and words[0] in SPACES and is_name(words[1]):
             self.define(SPACES[words[0]], path, node, 1)
 
     def entity(self, path: str, node: Node) -> None:
-        words = node.words
+        words = self._words(node)
         kw = words[0]
         n = len(words)
         space = SPACES.get(kw)

@@ -75,18 +75,21 @@ def document_symbols(analysis: Analysis, path: str) -> list[types.DocumentSymbol
 
     geometry = _GEOMETRY
     for node in parse.entities():
-        words = node.words
-        kw = words[0]
+        # The roles give the keyword and the word count without splitting the line (a node
+        # computes its words from the text on each access): most lines end here.
+        roles = node.roles
+        kw = roles[0] if roles else node.keyword
         if kw == "p" or kw == "n":
             continue
         if kw == "v":  # counted, not listed (the most common line after `p`)
-            if stack and len(words) >= 3:
+            if stack and len(roles) >= 3:
                 stack[-1].vertices += 1
             continue
         if kw in geometry:
             if stack:
                 stack[-1].geometry += 1
             continue
+        words = node.words
         if kw == "o" or kw == "xf":
             if len(words) == 1:
                 if stack and stack[-1].kind == kw:
