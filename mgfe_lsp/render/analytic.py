@@ -16,6 +16,7 @@ import numpy as np
 from mgfe_lsp.geometry.tessellate import Segments, build_local
 from mgfe_lsp.render.camera import Camera
 from mgfe_lsp.render.intersect import INF, canonical_hits
+from mgfe_lsp.render.linalg import affine, linear
 from mgfe_lsp.render.scene import Item, RenderScene
 from mgfe_lsp.render.shade import Hits, canonical_normals, culled_back
 
@@ -81,8 +82,8 @@ class AnalyticCaster:
         who = np.full(n, -1)
         normal = np.zeros((n, 3))
         for k, (it, _place, inv, tris) in enumerate(self.entries):
-            oc = o @ inv[:3, :3].T + inv[:3, 3]
-            dc = d @ inv[:3, :3].T
+            oc = affine(o, inv)
+            dc = linear(d, inv[:3, :3])
             if tris is not None:
                 t, tri = _triangles(oc, dc, tris)
                 t = np.where(t > self.eps, t, INF)
@@ -98,7 +99,7 @@ class AnalyticCaster:
             better = t < best
             if not np.any(better):
                 continue
-            nw = nc[better] @ inv[:3, :3]
+            nw = linear(nc[better], inv[:3, :3].T)
             nw /= np.maximum(np.linalg.norm(nw, axis=1, keepdims=True), 1e-300)
             if tris is None:
                 nw *= it.shape.sign

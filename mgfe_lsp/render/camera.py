@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mgfe_lsp.render.linalg import linear
+
 DEFAULT_APERTURE = 45.0
 #: Fitted view direction (from the scene towards the eye), z up as in Radiance practice.
 FIT_DIRECTION = (1.0, -1.4, 0.9)
@@ -120,7 +122,7 @@ class Camera:
     def to_camera(self, points: np.ndarray) -> np.ndarray:
         """World points (n, 3) to camera coordinates (x right, y up, z forward)."""
         basis = np.stack([self.right, self.up, self.forward])
-        return np.asarray((points - self.eye) @ basis.T)
+        return linear(points - self.eye, basis)
 
     def directions(self, supersample: int = 1) -> np.ndarray:
         """Unit ray directions through pixel centres (or an s x s grid per pixel), shape

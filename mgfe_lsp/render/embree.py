@@ -12,6 +12,7 @@ from collections.abc import Callable
 import numpy as np
 
 from mgfe_lsp.render.camera import Camera
+from mgfe_lsp.render.linalg import dot
 from mgfe_lsp.render.scene import RenderScene, SceneMesh
 from mgfe_lsp.render.shade import Hits, culled_back, hits_from
 
@@ -54,7 +55,21 @@ class EmbreeCaster:
             return sc, idx
 
         self.primary_scene, self.primary_idx = build(mesh.visible)
-        self.shadow_scene, self.shadow_idx = build(~emit[mesh.material])
+        self._shadow: tuple[object, np.ndarray] | None = None
+        self._shadow_sel = ~emit[mesh.material]
+        self._build = build
+
+    @property
+    def shadow_scene(self) -> object:
+        if self._shadow is None:  # built on the first shadow query only
+            self._shadow = self._build(self._shadow_sel)
+        return self._shadow[0]
+
+    @property
+    def shadow_idx(self) -> np.ndarray:
+        if self._shadow is None:
+            self._shadow = self._build(self._shadow_sel)
+        return self._shadow[1]
 
     def _trace(self, o: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if len(self.primary_idx) == 0:
@@ -81,7 +96,7 @@ class EmbreeCaster:
     def primary(self, cam: Camera) -> Hits:
         d = cam.directions().reshape(-1, 3)
         # Start at the near plane, as the z-buffer clips (an eye on a surface sees past it).
-        near = cam.near / np.maximum(d @ cam.forward, 1e-12)
+        near = cam.near / np.maximum(dot(d, cam.forward), 1e-12)
         o = cam.eye + d * near[:, None]
         tri, t = self._trace(o, d)
         if len(self.primary_idx) == 0:

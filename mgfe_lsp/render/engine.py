@@ -124,8 +124,9 @@ def _lights_below(scene: RenderScene, z: float) -> bool:
     """Whether the scene's light comes from below its middle (then a fitted camera looks
     from below too, to see the lit side)."""
     zs = [pl.position[2] for pl in scene.point_lights]
+    emitting = {k for k, m in enumerate(scene.materials) if m.emitter}
     for it in scene.items:
-        if scene.materials[it.material].emitter:
+        if it.material in emitting:
             zs.append(
                 float(np.asarray(it.prim.transform)[2, 3])
                 if not it.prim.vertices
@@ -203,6 +204,9 @@ def render_frame(
     if np.any(transmit[hits.material]) and resolved_method(opts.method) != "analytic":
         # One layer of see-through: render what lies behind the transmitting surfaces.
         behind = raster_hits(scene, mesh, cam, exclude=transmit[mesh.material], cancel=opts.cancel)
+        see = np.zeros(w * h, dtype=bool)
+        see[hits.pixel[transmit[hits.material]]] = True
+        behind = behind.subset(see[behind.pixel])  # shade only what shows through
         back = np.zeros((w * h, 3))
         back[behind.pixel] = shade(scene, behind, lighting, cam.eye)
         ts = np.array([m.ts for m in scene.materials])[hits.material]

@@ -31,6 +31,7 @@ from mgfe_lsp.geometry.plan import world_bounds
 from mgfe_lsp.geometry.tessellate import Segments, build_local
 from mgfe_lsp.render.camera import Camera
 from mgfe_lsp.render.intersect import canonical_hits
+from mgfe_lsp.render.linalg import affine, dot, linear
 from mgfe_lsp.render.scene import EFFICACY, RenderScene
 from mgfe_lsp.semantics.scene import MediumState
 
@@ -105,8 +106,8 @@ class Volume:
         n = len(o)
         if self.kind is None:
             return np.zeros(n), np.full(n, np.inf)
-        oc = o @ self.inv[:3, :3].T + self.inv[:3, 3]
-        dc = d @ self.inv[:3, :3].T
+        oc = affine(o, self.inv)
+        dc = linear(d, self.inv[:3, :3])
         if self.tris is not None:
             roots = _triangle_roots(oc, dc, self.tris)
         else:
@@ -358,7 +359,7 @@ def _light_at(lighting: object, medium_pts: np.ndarray, d: np.ndarray, vol: Volu
         dist = np.sqrt(d2)
         l = w / np.maximum(dist, 1e-300)[:, None]  # noqa: E741
         if s.normal is not None:
-            geom = np.maximum(0.0, -(l @ s.normal)) / (d2 + s.area / math.pi)
+            geom = np.maximum(0.0, -dot(l, s.normal)) / (d2 + s.area / math.pi)
         else:
             geom = 1.0 / np.maximum(d2, 1e-300)
         need = geom > 0

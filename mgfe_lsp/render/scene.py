@@ -22,6 +22,7 @@ from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
 from mgfe_lsp.geometry.tessellate import Mesh, build, place
 from mgfe_lsp.geometry.tolerance import Tolerance
 from mgfe_lsp.render.camera import Camera
+from mgfe_lsp.render.linalg import affine
 from mgfe_lsp.render.rgb import xy_to_rgb
 from mgfe_lsp.semantics.checker import Checker, Event
 from mgfe_lsp.semantics.scene import MaterialState, MediumState, Primitive
@@ -114,12 +115,17 @@ class RenderScene:
     errors: int = 0
     skipped: int = 0  # primitives the geometry layer could not mesh
 
-    def bounds(self, items: list[Item] | None = None) -> tuple[np.ndarray, np.ndarray]:
-        items = self.items if items is None else items
-        if not items:
-            return np.full(3, -1.0), np.full(3, 1.0)
-        bs = [world_bounds(it.prim, it.shape) for it in items]
-        return np.min([b[0] for b in bs], axis=0), np.max([b[1] for b in bs], axis=0)
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """World bounds of every item (computed once)."""
+        cached = self.grids.get("__bounds__")
+        if cached is None:
+            if not self.items:
+                cached = (np.full(3, -1.0), np.full(3, 1.0))
+            else:
+                bs = np.array([world_bounds(it.prim, it.shape) for it in self.items])
+                cached = (bs[:, 0].min(axis=0), bs[:, 1].max(axis=0))
+            self.grids["__bounds__"] = cached
+        return cached  # type: ignore[return-value]
 
     @property
     def camera_names(self) -> list[str]:
@@ -284,7 +290,7 @@ def item_sphere(it: Item, transform: np.ndarray) -> tuple[np.ndarray, float]:
             length = it.shape.params["length"]
             assert it.shape.poly is not None
             pts = np.vstack([pts, pts - length * it.shape.poly.axes[2]])
-        w = pts @ transform[:3, :3].T + transform[:3, 3]
+        w = affine(pts, transform)
         c = 0.5 * (w.min(axis=0) + w.max(axis=0))
         return c, float(np.max(np.linalg.norm(w - c, axis=1)))
     place = transform @ it.shape.frame
@@ -323,7 +329,18 @@ def build_mesh(
     transforms = transforms or {}
     chosen: list[tuple[int, Primitive, Shape]] = []
     coarse: list[tuple[int, Primitive, Shape]] = []
-    for i, it in enumerate(scene.items):
+    flat_tris, flat_items, flat_vis = _flat_mesh(scene, cam, transforms)
+    curved = scene.grids.get("__curved__")
+    if curved is None:
+        curved = [
+            i
+            for i, it in enumerate(scene.items)
+            if it.shape.kind not in FLAT_KINDS and not (it.medium is not None and it.shape.solid)
+        ]
+        scene.grids["__curved__"] = curved
+    moved = [i for i in transforms if scene.items[i].shape.kind in FLAT_KINDS]
+    for i in sorted(set(curved) | set(moved)):  # type: ignore[arg-type]
+        it = scene.items[i]
         prim = it.prim
         if it.medium is not None and it.shape.solid:
             continue  # a medium's boundary is no surface (see media.py)
@@ -373,6 +390,11 @@ def build_mesh(
             smooth.append(np.zeros(len(t), dtype=bool))
         if kind in ("sph", "torus", "cone"):
             placements[p.index] = np.asarray(p.prim.transform, dtype=np.float64) @ p.shape.frame
+    if len(flat_tris):
+        tris.append(flat_tris)
+        item_ids.append(flat_items)
+        smooth.append(np.zeros(len(flat_tris), dtype=bool))
+        vis.append(flat_vis)
     if not tris:
         z3 = np.zeros((0, 3))
         zi = np.zeros(0, dtype=np.int64)
@@ -387,6 +409,50 @@ def build_mesh(
     return SceneMesh(
         all_t, items_arr, mats, n, np.concatenate(smooth), np.concatenate(vis), placements
     )
+
+
+#: Shapes whose mesh does not depend on the tolerance: tessellated once per scene.
+FLAT_KINDS = ("face", "prism", "box")
+
+
+def _flat_mesh(
+    scene: RenderScene, cam: Camera, transforms: dict[int, np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World triangles of every still flat item (cached on the scene), their items, and
+    whether each lies in the view (its three corners not all outside one side plane)."""
+    cached = scene.grids.get("__flat__")
+    if cached is None:
+        items = [
+            (i, it.prim, it.shape)
+            for i, it in enumerate(scene.items)
+            if it.shape.kind in FLAT_KINDS and not (it.medium is not None and it.shape.solid)
+        ]
+        planned, _ = plan(items, Tolerance.relative(1e-3))
+        parts = [(mesh_planned(p), p.index) for p in planned]
+        parts = [(m, i) for m, i in parts if len(m.faces)]
+        if parts:
+            tris = np.concatenate([m.vertices[m.faces] for m, _ in parts])
+            ids = np.concatenate([np.full(len(m.faces), i, dtype=np.int64) for m, i in parts])
+        else:
+            tris, ids = np.zeros((0, 3, 3)), np.zeros(0, dtype=np.int64)
+        cached = (tris, ids)
+        scene.grids["__flat__"] = cached
+    tris, ids = cached  # type: ignore[misc]
+    if transforms and len(ids):
+        keep = ~np.isin(ids, np.fromiter(transforms, dtype=np.int64))
+        tris, ids = tris[keep], ids[keep]
+    if not len(ids):
+        return tris, ids, np.zeros(0, dtype=bool)
+    q = cam.to_camera(tris.reshape(-1, 3)).reshape(-1, 3, 3)
+    x, y, z = q[..., 0], q[..., 1], q[..., 2]
+    out = (
+        np.all(x > z * cam.tan_h, axis=1)
+        | np.all(x < -z * cam.tan_h, axis=1)
+        | np.all(y > z * cam.tan_v, axis=1)
+        | np.all(y < -z * cam.tan_v, axis=1)
+        | np.all(z < 0, axis=1)
+    )
+    return tris, ids, ~out
 
 
 def _area_scale(n: int) -> float:

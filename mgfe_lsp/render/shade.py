@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mgfe_lsp.render.camera import Camera
+from mgfe_lsp.render.linalg import dot, linear
 from mgfe_lsp.render.raster import rasterize
 from mgfe_lsp.render.scene import Material, RenderScene, SceneMesh
 
@@ -33,6 +34,19 @@ class Hits:
     #: Where shadow queries start: the facet point (curved surfaces are shaded on the true
     #: surface, but the facets that cast shadows may lie a little outside it).
     shadow_origin: np.ndarray | None = None
+
+    def subset(self, keep: np.ndarray) -> Hits:
+        so = None if self.shadow_origin is None else self.shadow_origin[keep]
+        return Hits(
+            self.pixel[keep],
+            self.position[keep],
+            self.normal[keep],
+            self.material[keep],
+            self.item[keep],
+            self.distance[keep],
+            self.direction[keep],
+            so,
+        )
 
     @property
     def shadow_points(self) -> np.ndarray:
@@ -86,7 +100,7 @@ def smooth_normals(
         shape = scene.items[int(i)].shape
         inv = np.linalg.inv(place)
         oc = np.broadcast_to(inv[:3, :3] @ eye + inv[:3, 3], (len(sel), 3))
-        dc = dirs[sel] @ inv[:3, :3].T
+        dc = linear(dirs[sel], inv[:3, :3])
         best = np.full(len(sel), np.nan)
         for c in canonical_hits(shape.kind, shape.params, shape.closed, oc, dc):
             closer = np.isfinite(c) & (
@@ -101,7 +115,7 @@ def smooth_normals(
             h = shape.params["h"]
             caps = (q[:, 2] <= 1e-9 * h) | (q[:, 2] >= h * (1 - 1e-9))
             ok &= ~caps  # a wall root on the rim is the cap's hit
-        nw = nc @ inv[:3, :3]  # inverse transpose of the linear part
+        nw = linear(nc, inv[:3, :3].T)  # inverse transpose of the linear part
         ln = np.linalg.norm(nw, axis=1, keepdims=True)
         nw = np.divide(nw, ln, out=flat[sel].copy(), where=ln > 0)
         # Keep the facet's side: a normal that disagrees with its facet is numerical noise.
@@ -139,7 +153,7 @@ def raster_hits(
     pix = np.flatnonzero(ids >= 0)
     tri = idx[ids[pix]]
     dirs = cam.directions().reshape(-1, 3)[pix]
-    dist = depth[pix] / (dirs @ cam.forward)
+    dist = depth[pix] / dot(dirs, cam.forward)
     return hits_from(scene, mesh, cam.eye, pix, tri, dirs, dist)
 
 
@@ -272,7 +286,7 @@ class ShadowMap:
         if normal is not None:
             ax = np.asarray(normal, dtype=np.float64)
             up = np.eye(3)[int(np.argmin(np.abs(ax)))]
-            views = [(ax, up, self.WIDE, 2 * res)]
+            views = [(ax, up, self.WIDE, (3 * res) // 2)]
         else:
             views = [(a, u, 1.0, res) for a, u in _FACES]
         for axis, up, tan, r in views:
@@ -349,33 +363,44 @@ def shade(scene: RenderScene, hits: Hits, lighting: Lighting, eye: np.ndarray) -
         c = np.abs(np.einsum("ij,ij->i", n, v))
         out += rd * (0.25 + 0.75 * c)[:, None] / math.pi
         return out
+    # Irradiance on the seen side and on the other (for diffuse transmission), and the
+    # specular part, accumulated over lights; the reflectances multiply once at the end.
+    e_front = np.zeros((n_hits, 3))
+    e_back = np.zeros((n_hits, 3))
+    spec = np.zeros((n_hits, 3))
+    glossy = (rs > 0) & (ra >= MIN_ROUGHNESS)
+    transmits = np.any(td > 0, axis=1)
+    pos = hits.position
     for s, lit in zip(lighting.samples, lighting.shadows, strict=True):
-        w = s.position - hits.position
+        w = s.position - pos
         d2 = np.einsum("ij,ij->i", w, w)
-        d = np.sqrt(d2)
-        l = w / np.where(d > 0, d, 1.0)[:, None]  # noqa: E741
-        cos_x = np.einsum("ij,ij->i", n, l)
+        inv_d = 1.0 / np.sqrt(np.maximum(d2, 1e-300))
+        cos_x = np.einsum("ij,ij->i", n, w) * inv_d
         if s.normal is not None:
-            cos_s = np.maximum(0.0, -(l @ s.normal))
+            cos_s = np.maximum(0.0, -dot(w, s.normal) * inv_d)
             # Solid angle of a small disc, bounded as the point comes close to it.
             geom = cos_s / (d2 + s.area / math.pi)
         else:
             geom = 1.0 / np.maximum(d2, 1e-300)
-        need = (geom > 0) & (cos_x != 0)
-        if not np.any(need):
-            continue
+        need = (geom > 0) & ((cos_x > 0) | ((cos_x < 0) & transmits))
         idx = np.flatnonzero(need)
-        side = np.where(cos_x[idx] > 0, 1.0, -1.0)
+        if len(idx) == 0:
+            continue
+        cx = cos_x[idx]
+        side = np.sign(cx)
         vis = lit(hits.shadow_points[idx], n[idx] * side[:, None])
-        e = geom[idx] * np.abs(cos_x[idx]) * vis  # irradiance per unit power
-        refl = cos_x[idx] > 0
-        brdf = np.where(refl[:, None], rd[idx], td[idx]) / math.pi
-        spec_sel = refl & (rs[idx] > 0) & (ra[idx] >= MIN_ROUGHNESS)
-        if np.any(spec_sel):
-            j = idx[spec_sel]
-            sp = _ward(n[j], l[j], v[j], rs[j], ra[j])
-            brdf[spec_sel] += sp[:, None]
-        out[idx] += brdf * e[:, None] * s.power[None, :]
+        e = geom[idx] * np.abs(cx) * vis  # irradiance per unit power
+        contrib = e[:, None] * s.power[None, :]
+        refl = cx > 0
+        e_front[idx[refl]] += contrib[refl]
+        if not np.all(refl):
+            e_back[idx[~refl]] += contrib[~refl]
+        sel = refl & glossy[idx]
+        if np.any(sel):
+            j = idx[sel]
+            l = w[j] * inv_d[j, None]  # noqa: E741
+            spec[j] += _ward(n[j], l, v[j], rs[j], ra[j])[:, None] * contrib[sel]
+    out += rd * e_front / math.pi + td * e_back / math.pi + spec
     return out
 
 
