@@ -29,6 +29,7 @@ the end-to-end change each cycle, OSCILLATE repeats it back and forth.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -41,17 +42,18 @@ def _keys(raw: list[tuple[object, ...]]) -> list[Key]:
     out: list[Key] = []
     for k in raw:
         try:
-            x, y = float(k[0]), float(k[1])  # type: ignore[arg-type]
+            f: list[Any] = list(k)
+            x, y = float(f[0]), float(f[1])
             key: Key = (
                 x,
                 y,
-                str(k[2]),
-                float(k[3]),
-                float(k[4]),  # type: ignore[arg-type]
-                str(k[5]),
-                float(k[6]),
-                float(k[7]),
-            )  # type: ignore[arg-type]
+                str(f[2]),
+                float(f[3]),
+                float(f[4]),
+                str(f[5]),
+                float(f[6]),
+                float(f[7]),
+            )
         except (TypeError, ValueError, IndexError):
             continue
         if all(math.isfinite(v) for v in (x, y)):
@@ -228,13 +230,13 @@ def object_matrices(scene: RenderScene, t: float) -> dict[str, np.ndarray]:
         if math.isfinite(v):
             comps.setdefault(ch.obj, {})[ch.kind] = v
     out: dict[str, np.ndarray] = {}
-    for obj, c in comps.items():
+    for obj, comp in comps.items():
         m = np.eye(4)
-        m[:3, :3] = np.diag([c.get("XScale", 1.0), c.get("YScale", 1.0), c.get("ZScale", 1.0)])
+        m[:3, :3] = np.diag([comp.get(k, 1.0) for k in ("XScale", "YScale", "ZScale")])
         for axis, name in enumerate(("XRotate", "YRotate", "ZRotate")):
-            if name in c:
-                m = _rot(axis, c[name]) @ m
-        m[:3, 3] += [c.get("XTranslate", 0.0), c.get("YTranslate", 0.0), c.get("ZTranslate", 0.0)]
+            if name in comp:
+                m = _rot(axis, comp[name]) @ m
+        m[:3, 3] += [comp.get(k, 0.0) for k in ("XTranslate", "YTranslate", "ZTranslate")]
         out[obj] = m
     return out
 

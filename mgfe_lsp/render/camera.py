@@ -150,7 +150,12 @@ class Camera:
         )
 
 
-def fit(
+#: Directions a fitted camera may look from (all from -y, the front by Radiance habit); the
+#: one whose view the scene fills best wins, the first on near ties.
+FIT_CANDIDATES = (FIT_DIRECTION, (0.0, -1.7, 0.9), (-1.0, -1.4, 0.9))
+
+
+def fit_best(
     lo: np.ndarray,
     hi: np.ndarray,
     width: int,
@@ -158,7 +163,34 @@ def fit(
     aperture: float = DEFAULT_APERTURE,
     below: bool = False,
 ) -> Camera:
-    """A camera looking at the box [lo, hi] from FIT_DIRECTION (mirrored in z when `below`),
+    """The fitted camera from the candidate direction whose view the scene's box fills best."""
+    best: tuple[float, Camera] | None = None
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+    for d in FIT_CANDIDATES:
+        cam = fit(lo, hi, width, height, aperture, below, direction=d)
+        q = cam.to_camera(corners)
+        z = np.maximum(q[:, 2], 1e-300)
+        u = q[:, 0] / z / cam.tan_h
+        v = q[:, 1] / z / cam.tan_v
+        fill = float((u.max() - u.min()) * (v.max() - v.min()))
+        if best is None or fill > best[0] * 1.05:
+            best = (fill, cam)
+    assert best is not None
+    return best[1]
+
+
+def fit(
+    lo: np.ndarray,
+    hi: np.ndarray,
+    width: int,
+    height: int,
+    aperture: float = DEFAULT_APERTURE,
+    below: bool = False,
+    direction: tuple[float, float, float] = FIT_DIRECTION,
+) -> Camera:
+    """A camera looking at the box [lo, hi] from `direction` (mirrored in z when `below`),
     framing it with a margin."""
     lo = np.asarray(lo, dtype=np.float64)
     hi = np.asarray(hi, dtype=np.float64)
@@ -166,10 +198,8 @@ def fit(
     radius = 0.5 * float(np.linalg.norm(hi - lo))
     if not (radius > 0 and math.isfinite(radius)):
         radius = max(1.0, float(np.max(np.abs(centre)))) * 1e-3 if radius == 0 else 1.0
-    direction = _unit(np.array(FIT_DIRECTION) * (1, 1, -1 if below else 1))
-    probe = Camera.look_at(
-        centre + direction, centre, (0, 0, 1), (aperture, aperture), width, height
-    )
+    towards = _unit(np.array(direction) * (1, 1, -1 if below else 1))
+    probe = Camera.look_at(centre + towards, centre, (0, 0, 1), (aperture, aperture), width, height)
     half = min(probe.tan_h, probe.tan_v)
     corners = np.array(
         [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
@@ -177,7 +207,7 @@ def fit(
 
     def fits(dist: float) -> bool:
         cam = Camera.look_at(
-            centre + direction * dist, centre, (0, 0, 1), (aperture, aperture), width, height
+            centre + towards * dist, centre, (0, 0, 1), (aperture, aperture), width, height
         )
         q = cam.to_camera(corners)
         if np.any(q[:, 2] <= 0):
@@ -198,5 +228,5 @@ def fit(
         else:
             near_d = mid
     return Camera.look_at(
-        centre + direction * far_d, centre, (0, 0, 1), (aperture, aperture), width, height
+        centre + towards * far_d, centre, (0, 0, 1), (aperture, aperture), width, height
     )

@@ -8,6 +8,7 @@ float32, so triangles are moved to coordinates about the scene's centre first.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -24,7 +25,7 @@ def available() -> bool:
     if os.environ.get("MGFE_RENDER_NO_EMBREE") == "1":
         return False
     try:
-        import embreex.rtcore_scene  # noqa: F401
+        import embreex.rtcore_scene  # type: ignore[import-untyped, import-not-found, unused-ignore]  # noqa: F401
     except ImportError:
         return False
     return True
@@ -32,8 +33,8 @@ def available() -> bool:
 
 class EmbreeCaster:
     def __init__(self, scene: RenderScene, mesh: SceneMesh) -> None:
-        from embreex import rtcore_scene as rtcs
-        from embreex.mesh_construction import TriangleMesh
+        from embreex import rtcore_scene as rtcs  # type: ignore[import-untyped, import-not-found, unused-ignore]
+        from embreex.mesh_construction import TriangleMesh  # type: ignore[import-untyped, import-not-found, unused-ignore]
 
         self.scene = scene
         self.mesh = mesh
@@ -47,7 +48,7 @@ class EmbreeCaster:
         emit = np.array([m.emitter for m in scene.materials], dtype=bool)
         self.cull = culled_back(scene)
 
-        def build(sel: np.ndarray) -> tuple[object, np.ndarray]:
+        def build(sel: np.ndarray) -> tuple[Any, np.ndarray]:
             idx = np.flatnonzero(sel)
             sc = rtcs.EmbreeScene()
             if len(idx):
@@ -55,12 +56,12 @@ class EmbreeCaster:
             return sc, idx
 
         self.primary_scene, self.primary_idx = build(mesh.visible)
-        self._shadow: tuple[object, np.ndarray] | None = None
+        self._shadow: tuple[Any, np.ndarray] | None = None
         self._shadow_sel = ~emit[mesh.material]
         self._build = build
 
     @property
-    def shadow_scene(self) -> object:
+    def shadow_scene(self) -> Any:
         if self._shadow is None:  # built on the first shadow query only
             self._shadow = self._build(self._shadow_sel)
         return self._shadow[0]
@@ -75,7 +76,7 @@ class EmbreeCaster:
         if len(self.primary_idx) == 0:
             return np.full(len(o), -1), np.full(len(o), np.inf)
         r = self.primary_scene.run(
-            (o - self.centre).astype(np.float32),  # type: ignore[attr-defined]
+            (o - self.centre).astype(np.float32),
             d.astype(np.float32),
             output=1,
         )
@@ -133,7 +134,7 @@ class EmbreeCaster:
             dist = np.linalg.norm(w, axis=1)
             d = w / np.maximum(dist, 1e-300)[:, None]
             res = self.shadow_scene.run(
-                (p - self.centre).astype(np.float32),  # type: ignore[attr-defined]
+                (p - self.centre).astype(np.float32),
                 d.astype(np.float32),
                 dists=(dist * (1 - 1e-5)).astype(np.float32),
                 query="OCCLUDED",

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mgfe_lsp.render import rgb
-from mgfe_lsp.render.camera import Camera, CameraError, fit
+from mgfe_lsp.render.camera import Camera, CameraError, fit_best
 from mgfe_lsp.render.scene import RenderScene, SceneMesh, build_mesh
 from mgfe_lsp.render.shade import (
     Hits,
@@ -102,11 +102,13 @@ def choose_camera(
                 raise RenderError(f"camera `{name}` needs both `eye` and `center`")
             continue
         try:
+            eye, center, up, view = c["eye"], c["center"], c.get("up"), c.get("view")
+            assert eye is not None and center is not None
             cam = Camera.look_at(
-                c["eye"],
-                c["center"],
-                c.get("up"),
-                c.get("view"),  # type: ignore[arg-type]
+                np.asarray(eye, dtype=np.float64),
+                np.asarray(center, dtype=np.float64),
+                None if up is None else np.asarray(up, dtype=np.float64),
+                None if view is None or len(view) != 2 else (float(view[0]), float(view[1])),
                 width,
                 height,
                 n or None,
@@ -117,7 +119,7 @@ def choose_camera(
             continue
         return cam
     lo, hi = items_bounds if items_bounds is not None else scene.bounds()
-    return fit(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
+    return fit_best(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
 
 
 def _lights_below(scene: RenderScene, z: float) -> bool:
@@ -220,13 +222,13 @@ def render_frame(
         img = apply_media(scene, cam, img, dist, lighting, 16 * s)
         surface |= rgb.luminance(img) > 0
     _check_time(opts)
-    img = img.reshape(h, w, 3)
-    surface = surface.reshape(h, w)
+    image: np.ndarray = img.reshape(h, w, 3)
+    seen: np.ndarray = surface.reshape(h, w)
     if s > 1:
-        img = img.reshape(opts.height, s, opts.width, s, 3).mean(axis=(1, 3))
-        surface = surface.reshape(opts.height, s, opts.width, s).any(axis=(1, 3))
+        image = image.reshape(opts.height, s, opts.width, s, 3).mean(axis=(1, 3))
+        seen = np.asarray(seen.reshape(opts.height, s, opts.width, s).any(axis=(1, 3)))
         cam = cam.resized(opts.width, opts.height)
-    exposure = rgb.auto_exposure(img, surface if surface.any() else None)
+    exposure = rgb.auto_exposure(image, seen if seen.any() else None)
     t4 = _time.perf_counter()
     stats = {
         "triangles": float(len(mesh.tris)),
@@ -237,7 +239,7 @@ def render_frame(
         "total": t4 - t0,
         "light_samples": float(len(lighting.samples)),
     }
-    return Frame(img, surface, cam, exposure, stats)
+    return Frame(image, seen, cam, exposure, stats)
 
 
 def resolved_method(method: str) -> str:
@@ -268,7 +270,7 @@ def make_lighting(
     scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options, caster: object
 ) -> Lighting:
     q = opts.quality
-    samples = emitter_samples(scene, mesh, 4 * q * q)
+    samples = emitter_samples(scene, mesh, 4 * q)  # supersampling averages between them
     from mgfe_lsp.render.shade import LightSample
 
     for pl in scene.point_lights:
@@ -279,7 +281,9 @@ def make_lighting(
         occl = caster.shadow_function  # type: ignore[attr-defined]
         shadows = [occl(s.position, s.normal) for s in samples]
         return Lighting(samples, shadows, False)
-    res = int(min(1024, max(128, max(cam.width, cam.height))))
+    # The final image size (not the supersampled one): shadow detail finer than a pixel is
+    # averaged away by the 2x2 filter anyway.
+    res = int(min(1024, max(128, max(opts.width, opts.height))))
     one_sided = culled_back(scene)
     emit = np.array([m.emitter for m in scene.materials], dtype=bool)
     lo, hi = scene.bounds()

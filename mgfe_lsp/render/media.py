@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,6 +35,9 @@ from mgfe_lsp.render.intersect import canonical_hits
 from mgfe_lsp.render.linalg import affine, dot, linear
 from mgfe_lsp.render.scene import EFFICACY, RenderScene
 from mgfe_lsp.semantics.scene import MediumState
+
+if TYPE_CHECKING:
+    from mgfe_lsp.render.shade import LightSample
 
 # ------------------------------------------------------------------ phase functions
 
@@ -161,7 +165,7 @@ def volumes(scene: RenderScene) -> list[Volume]:
     """Every medium of the scene (cached on the scene object)."""
     cached = scene.grids.get("__volumes__")
     if cached is not None:
-        return cached  # type: ignore[return-value]
+        return list(cached)
     from mgfe_lsp.semantics.gridfile import Grid, parse_grid
     from mgfe_lsp.workspace.loader import Loader
 
@@ -191,9 +195,9 @@ def volumes(scene: RenderScene) -> list[Volume]:
             )
         )
     for it in scene.items:
-        m = it.medium
-        if m is None or not it.shape.solid:
+        if it.medium is None or not it.shape.solid:
             continue
+        m = it.medium
         lo, hi = world_bounds(it.prim, it.shape)
         transform = np.asarray(it.prim.transform, dtype=np.float64)
         if it.shape.kind == "prism":
@@ -328,13 +332,13 @@ AMBIENT = 0.5 / math.pi
 INSCATTER_LIGHTS = 8
 
 
-def _inscatter_lights(lighting: object) -> list[tuple[object, Callable[..., np.ndarray]]]:
+def _inscatter_lights(lighting: object) -> list[tuple[LightSample, Callable[..., np.ndarray]]]:
     from mgfe_lsp.render.shade import Lighting, LightSample
 
     assert isinstance(lighting, Lighting)
     pairs = list(zip(lighting.samples, lighting.shadows, strict=True))
     if len(pairs) <= INSCATTER_LIGHTS:
-        return pairs  # type: ignore[return-value]
+        return pairs
     step = len(pairs) / INSCATTER_LIGHTS
     keep = [pairs[int(i * step)] for i in range(INSCATTER_LIGHTS)]
     total = sum((p[0].power for p in pairs), np.zeros(3))

@@ -27,7 +27,7 @@ def _clip_near(tris: np.ndarray, ids: np.ndarray, near: float) -> tuple[np.ndarr
         t = (near - p[:, 2]) / (q[:, 2] - p[:, 2])
         out = p + t[:, None] * (q - p)
         out[:, 2] = near
-        return out
+        return np.asarray(out)
 
     one = nb == 1
     if np.any(one):

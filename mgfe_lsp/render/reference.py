@@ -175,7 +175,7 @@ def ssim(a: np.ndarray, b: np.ndarray) -> float:
         # Box mean via cumulative sums, 'valid' region only (skimage crops the borders).
         c = np.cumsum(np.cumsum(x, axis=0), axis=1)
         c = np.pad(c, ((1, 0), (1, 0)))
-        return (c[win:, win:] - c[:-win, win:] - c[win:, :-win] + c[:-win, :-win]) / n
+        return np.asarray((c[win:, win:] - c[:-win, win:] - c[win:, :-win] + c[:-win, :-win]) / n)
 
     vals = []
     for ch in range(a.shape[2]):

@@ -59,7 +59,7 @@ def auto_exposure(rgb: np.ndarray, mask: np.ndarray | None = None) -> float:
 def srgb_encode(linear: np.ndarray) -> np.ndarray:
     """The sRGB transfer function on [0, 1] (values clipped first)."""
     c = np.clip(np.nan_to_num(linear, nan=0.0, posinf=1.0, neginf=0.0), 0.0, 1.0)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+    return np.asarray(np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055))
 
 
 def to_display(linear: np.ndarray, exposure: float) -> np.ndarray:

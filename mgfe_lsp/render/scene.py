@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -110,7 +111,8 @@ class RenderScene:
     channels: list[Channel]
     curves: dict[str, tuple[int, list[float], list[tuple[float, ...]]]]
     pcurves: dict[str, tuple[str, str, list[tuple[object, ...]]]]
-    grids: dict[str, object]
+    #: Per-scene caches (volumes, the flat mesh, bounds): derived data, never scene input.
+    grids: dict[str, Any]
     root: str
     errors: int = 0
     skipped: int = 0  # primitives the geometry layer could not mesh
@@ -125,7 +127,7 @@ class RenderScene:
                 bs = np.array([world_bounds(it.prim, it.shape) for it in self.items])
                 cached = (bs[:, 0].min(axis=0), bs[:, 1].max(axis=0))
             self.grids["__bounds__"] = cached
-        return cached  # type: ignore[return-value]
+        return cached
 
     @property
     def camera_names(self) -> list[str]:
@@ -137,7 +139,7 @@ class RenderScene:
             for name in ch.pcurves:
                 pc = self.pcurves.get(name)
                 if pc is not None:
-                    xs += [float(k[0]) for k in pc[2] if k and isinstance(k[0], float)]  # type: ignore[arg-type]
+                    xs += [float(k[0]) for k in pc[2] if k and isinstance(k[0], float)]
         return (min(xs), max(xs)) if xs else None
 
 
@@ -237,20 +239,20 @@ def load_scene(text: str | None, path: str | None, *, loader: Loader | None = No
     for cname, d in defs.get("curve", {}).items():
         v = d.value
         cvs = []
-        for p in v.cvs or []:  # type: ignore[attr-defined]
+        for p in v.cvs or []:
             pd = defs["cv"].get(p)
-            if pd is not None and len(pd.value.values) == 4:  # type: ignore[attr-defined]
-                cvs.append(tuple(float(x) for x in pd.value.values))  # type: ignore[attr-defined]
-        if v.deg and v.knots:  # type: ignore[attr-defined]
-            curves[cname] = (v.deg, list(v.knots), cvs)  # type: ignore[attr-defined]
+            if pd is not None and len(pd.value.values) == 4:
+                cvs.append(tuple(float(x) for x in pd.value.values))
+        if v.deg and v.knots:
+            curves[cname] = (v.deg, list(v.knots), cvs)
     pcurves: dict[str, tuple[str, str, list[tuple[object, ...]]]] = {}
     for pname, d in defs.get("pcurve", {}).items():
         pv = d.value
         keys = []
         for k in pv.cvs or []:
             kd = defs["pv"].get(k)
-            if kd is not None and len(kd.value.values) == 8:  # type: ignore[attr-defined]
-                keys.append(tuple(kd.value.values))  # type: ignore[attr-defined]
+            if kd is not None and len(kd.value.values) == 8:
+                keys.append(tuple(kd.value.values))
         pcurves[pname] = (pv.pre, pv.post, keys)
     return RenderScene(
         items,
@@ -339,7 +341,7 @@ def build_mesh(
         ]
         scene.grids["__curved__"] = curved
     moved = [i for i in transforms if scene.items[i].shape.kind in FLAT_KINDS]
-    for i in sorted(set(curved) | set(moved)):  # type: ignore[arg-type]
+    for i in sorted(set(curved) | set(moved)):
         it = scene.items[i]
         prim = it.prim
         if it.medium is not None and it.shape.solid:
@@ -437,7 +439,7 @@ def _flat_mesh(
             tris, ids = np.zeros((0, 3, 3)), np.zeros(0, dtype=np.int64)
         cached = (tris, ids)
         scene.grids["__flat__"] = cached
-    tris, ids = cached  # type: ignore[misc]
+    tris, ids = cached
     if transforms and len(ids):
         keep = ~np.isin(ids, np.fromiter(transforms, dtype=np.int64))
         tris, ids = tris[keep], ids[keep]

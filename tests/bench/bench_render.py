@@ -427,7 +427,7 @@ def main() -> None:
     surfaces(size, rows)
     notes = preview_speed(256)
     media_rows: list[dict] = []
-    media(64, 128 if args.quick else 512, media_rows)
+    media(64, 64 if args.quick else 256, media_rows)
     stab = stability()
     if not args.no_charts:
         charts(rows, stab)
