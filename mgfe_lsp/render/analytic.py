@@ -15,31 +15,19 @@ import numpy as np
 
 from mgfe_lsp.geometry.tessellate import Segments, build_local
 from mgfe_lsp.render.camera import Camera
-from mgfe_lsp.render.intersect import INF, canonical_hits
+from mgfe_lsp.render.intersect import INF, canonical_hits, triangle_roots
 from mgfe_lsp.render.linalg import affine, linear
 from mgfe_lsp.render.scene import Item, RenderScene
 from mgfe_lsp.render.shade import Hits, canonical_normals, culled_back
 
 
 def _triangles(o: np.ndarray, d: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Nearest positive Möller-Trumbore hit over a few triangles: (t, triangle index)."""
-    best = np.full(len(o), INF)
-    which = np.full(len(o), -1)
-    for k, (a, b, c) in enumerate(tris):
-        e1, e2 = b - a, c - a
-        pv = np.cross(d, e2)
-        det = pv @ e1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inv = 1.0 / det
-            s = o - a
-            u = np.einsum("ij,ij->i", s, pv) * inv
-            qv = np.cross(s, e1)
-            v = np.einsum("ij,ij->i", d, qv) * inv
-            t = (qv @ e2) * inv
-        ok = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t < best)
-        best = np.where(ok, t, best)
-        which = np.where(ok, k, which)
-    return best, which
+    """Nearest positive hit over a few triangles: (t, triangle index; inf and -1 for none)."""
+    roots = np.stack(triangle_roots(o, d, tris), axis=1)
+    roots = np.where(roots > 0, roots, np.inf)
+    which = np.argmin(roots, axis=1)
+    best = roots[np.arange(len(o)), which]
+    return best, np.where(np.isfinite(best), which, -1)
 
 
 class AnalyticCaster:

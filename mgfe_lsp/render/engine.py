@@ -270,7 +270,7 @@ def make_lighting(
     scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options, caster: object
 ) -> Lighting:
     q = opts.quality
-    samples = emitter_samples(scene, mesh, 4 * q)  # supersampling averages between them
+    samples = emitter_samples(scene, mesh, min(64, 4 * q * q))
     from mgfe_lsp.render.shade import LightSample
 
     for pl in scene.point_lights:

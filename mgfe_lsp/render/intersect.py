@@ -107,3 +107,23 @@ def _torus(R: float, r: float, o: np.ndarray, d: np.ndarray) -> list[np.ndarray]
         step = np.where(fp != 0, f / fp, 0.0)
     t = t - step + s0[:, None]
     return [t[:, i] for i in range(4)]
+
+
+def triangle_roots(o: np.ndarray, d: np.ndarray, tris: np.ndarray) -> list[np.ndarray]:
+    """Möller-Trumbore ray parameter of each triangle (nan where the ray misses it), for
+    rays o + t d of any sign of t."""
+    out = []
+    for a, b, c in tris:
+        e1, e2 = b - a, c - a
+        pv = np.cross(d, e2)
+        det = pv @ e1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / det
+            s = o - a
+            u = np.einsum("ij,ij->i", s, pv) * inv
+            qv = np.cross(s, e1)
+            v = np.einsum("ij,ij->i", d, qv) * inv
+            t = (qv @ e2) * inv
+        ok = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1)
+        out.append(np.where(ok, t, np.nan))
+    return out

@@ -31,7 +31,7 @@ import numpy as np
 from mgfe_lsp.geometry.plan import world_bounds
 from mgfe_lsp.geometry.tessellate import Segments, build_local
 from mgfe_lsp.render.camera import Camera
-from mgfe_lsp.render.intersect import canonical_hits
+from mgfe_lsp.render.intersect import canonical_hits, triangle_roots
 from mgfe_lsp.render.linalg import affine, dot, linear
 from mgfe_lsp.render.scene import EFFICACY, RenderScene
 from mgfe_lsp.semantics.scene import MediumState
@@ -113,7 +113,7 @@ class Volume:
         oc = affine(o, self.inv)
         dc = linear(d, self.inv[:3, :3])
         if self.tris is not None:
-            roots = _triangle_roots(oc, dc, self.tris)
+            roots = triangle_roots(oc, dc, self.tris)
         else:
             roots = canonical_hits(self.kind, self.params, self.closed, oc, dc)
         r = np.stack(roots, axis=1)
@@ -141,24 +141,6 @@ class Volume:
             k = np.clip((f[:, 2] * nz).astype(np.int64), 0, nz - 1)
             out *= grid[k, j, i]
         return kt, al
-
-
-def _triangle_roots(o: np.ndarray, d: np.ndarray, tris: np.ndarray) -> list[np.ndarray]:
-    out = []
-    for a, b, c in tris:
-        e1, e2 = b - a, c - a
-        pv = np.cross(d, e2)
-        det = pv @ e1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inv = 1.0 / det
-            s = o - a
-            u = np.einsum("ij,ij->i", s, pv) * inv
-            qv = np.cross(s, e1)
-            v = np.einsum("ij,ij->i", d, qv) * inv
-            t = (qv @ e2) * inv
-        ok = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1)
-        out.append(np.where(ok, t, np.nan))
-    return out
 
 
 def volumes(scene: RenderScene) -> list[Volume]:

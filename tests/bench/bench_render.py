@@ -285,21 +285,7 @@ def stability() -> dict[str, dict[str, list[float]]]:
         "eye on surface": st.SOLIDS + camera((-1.2, -1.0, 0), (-1.2, 5, 0), (70, 70)),
         "scale 1e-6": st.scaled(st.SOLIDS, 1e-6) + camera((0, -6e-6, 1e-6), (0, 0, 0), (50, 50)),
         "scale 1e6": st.scaled(st.SOLIDS, 1e6) + camera((0, -6e6, 1e6), (0, 0, 0), (50, 50)),
-        "torus+cone": """
-m w =
-  c
-  rd .6
-v t =
-  p 0 0 0
-  n .2 -1 .4
-torus t .2 1
-v k0 =
-  p 0 0 -1.5
-v k1 =
-  p 0 0 -.5
-cone k0 .8 k1 .1
-"""
-        + camera((0.3, -5, 1), (0, 0, -0.3), (50, 50)),
+        "torus+cone": st.TORUS_CONE + camera((0.3, -5, 1), (0, 0, -0.3), (50, 50)),
     }
     out: dict[str, dict[str, list[float]]] = {}
     methods = ["raster"] + (["embree"] if embree_available() else [])

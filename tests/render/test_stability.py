@@ -133,13 +133,11 @@ f a f e
         scene(text + camera((1, 0.5, 4), (1, 0.5, 0), (60, 60), up="0 1 0")),
         Options(method="analytic", width=48, height=48),
     )
-    assert np.abs(coverage(f).sum() - coverage(exact).sum()) >= 0  # both finite; see below
     ras = render(text + camera((1, 0.5, 4), (1, 0.5, 0), (60, 60), up="0 1 0"), width=48, height=48)
     assert (coverage(ras) != coverage(exact)).sum() <= 48  # slivers cover at most a line
 
 
-def test_torus_and_cone_converge():
-    text = """
+TORUS_CONE = """
 m w =
   c
   rd .6
@@ -153,5 +151,8 @@ v k1 =
   p 0 0 -.5
 cone k0 .8 k1 .1
 """
-    errs = errors(text + camera((0.3, -5, 1), (0, 0, -0.3), (50, 50)))
+
+
+def test_torus_and_cone_converge():
+    errs = errors(TORUS_CONE + camera((0.3, -5, 1), (0, 0, -0.3), (50, 50)))
     assert converges(errs), errs
