@@ -150,35 +150,16 @@ class Camera:
         )
 
 
+def box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The 8 corners of the axis-aligned box [lo, hi]."""
+    return np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+
+
 #: Directions a fitted camera may look from (all from -y, the front by Radiance habit); the
 #: one whose view the scene fills best wins, the first on near ties.
 FIT_CANDIDATES = (FIT_DIRECTION, (0.0, -1.7, 0.9), (-1.0, -1.4, 0.9))
-
-
-def fit_best(
-    lo: np.ndarray,
-    hi: np.ndarray,
-    width: int,
-    height: int,
-    aperture: float = DEFAULT_APERTURE,
-    below: bool = False,
-) -> Camera:
-    """The fitted camera from the candidate direction whose view the scene's box fills best."""
-    best: tuple[float, Camera] | None = None
-    corners = np.array(
-        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-    )
-    for d in FIT_CANDIDATES:
-        cam = fit(lo, hi, width, height, aperture, below, direction=d)
-        q = cam.to_camera(corners)
-        z = np.maximum(q[:, 2], 1e-300)
-        u = q[:, 0] / z / cam.tan_h
-        v = q[:, 1] / z / cam.tan_v
-        fill = float((u.max() - u.min()) * (v.max() - v.min()))
-        if best is None or fill > best[0] * 1.05:
-            best = (fill, cam)
-    assert best is not None
-    return best[1]
 
 
 def fit(
@@ -188,10 +169,23 @@ def fit(
     height: int,
     aperture: float = DEFAULT_APERTURE,
     below: bool = False,
-    direction: tuple[float, float, float] = FIT_DIRECTION,
+    direction: tuple[float, float, float] | None = None,
 ) -> Camera:
     """A camera looking at the box [lo, hi] from `direction` (mirrored in z when `below`),
-    framing it with a margin."""
+    framing it with a margin; without a direction, from the candidate whose view the box
+    fills best."""
+    if direction is None:
+        best: tuple[float, Camera] | None = None
+        for d in FIT_CANDIDATES:
+            cam = fit(lo, hi, width, height, aperture, below, direction=d)
+            q = cam.to_camera(box_corners(np.asarray(lo, float), np.asarray(hi, float)))
+            z = np.maximum(q[:, 2], 1e-300)
+            u, v = q[:, 0] / z / cam.tan_h, q[:, 1] / z / cam.tan_v
+            fill = float((u.max() - u.min()) * (v.max() - v.min()))
+            if best is None or fill > best[0] * 1.05:
+                best = (fill, cam)
+        assert best is not None
+        return best[1]
     lo = np.asarray(lo, dtype=np.float64)
     hi = np.asarray(hi, dtype=np.float64)
     centre = 0.5 * (lo + hi)
@@ -201,9 +195,7 @@ def fit(
     towards = _unit(np.array(direction) * (1, 1, -1 if below else 1))
     probe = Camera.look_at(centre + towards, centre, (0, 0, 1), (aperture, aperture), width, height)
     half = min(probe.tan_h, probe.tan_v)
-    corners = np.array(
-        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-    )
+    corners = box_corners(lo, hi)
 
     def fits(dist: float) -> bool:
         cam = Camera.look_at(

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mgfe_lsp.render import rgb
-from mgfe_lsp.render.camera import Camera, CameraError, fit_best
+from mgfe_lsp.render.camera import Camera, CameraError, box_corners, fit
 from mgfe_lsp.render.scene import RenderScene, SceneMesh, build_mesh
 from mgfe_lsp.render.shade import (
     Hits,
@@ -119,7 +119,7 @@ def choose_camera(
             continue
         return cam
     lo, hi = items_bounds if items_bounds is not None else scene.bounds()
-    return fit_best(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
+    return fit(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
 
 
 def _lights_below(scene: RenderScene, z: float) -> bool:
@@ -145,10 +145,7 @@ def _lights_below(scene: RenderScene, z: float) -> bool:
 
 
 def _near_for(cam: Camera, lo: np.ndarray, hi: np.ndarray) -> float:
-    corners = np.array(
-        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-    )
-    far = float(np.max(np.linalg.norm(corners - cam.eye, axis=1)))
+    far = float(np.max(np.linalg.norm(box_corners(lo, hi) - cam.eye, axis=1)))
     return max(far * 1e-7, 1e-300)
 
 
