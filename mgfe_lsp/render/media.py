@@ -229,6 +229,7 @@ class GridTransmittance:
     grid's points and looked up trilinearly."""
 
     def __init__(self, vol: Volume, light: np.ndarray, steps: int = 32) -> None:
+        self.light = light
         nz, ny, nx = vol.kt_grid.shape if vol.kt_grid is not None else (16, 16, 16)
         self.n = np.array([max(nx, 8), max(ny, 8), max(nz, 8)]) + 1
         self.vol = vol
@@ -249,23 +250,35 @@ class GridTransmittance:
 
     def __call__(self, p: np.ndarray) -> np.ndarray:
         v = self.vol
+        q = p.copy()
+        out = np.ones(len(p))
+        # A point outside the grid's box sees the light through the box only if its path
+        # crosses it; then the transmittance is the one stored where the path enters.
+        outside = np.any((p < v.lo) | (p > v.hi), axis=1)
+        if np.any(outside):
+            o = p[outside]
+            w = self.light - o
+            dist = np.linalg.norm(w, axis=1)
+            d = w / np.maximum(dist, 1e-300)[:, None]
+            t0, t1 = v.interval(o, d)
+            crosses = (np.minimum(t1, dist) > t0) & (t0 > 0)
+            q[outside] = o + t0[:, None] * d
+            out[np.flatnonzero(outside)[~crosses]] = 0.0  # marked: transmittance 1 below
         span = np.where(v.hi > v.lo, v.hi - v.lo, 1.0)
-        f = np.clip((p - v.lo) / span, 0.0, 1.0) * (self.n - 1)
+        f = np.clip((q - v.lo) / span, 0.0, 1.0) * (self.n - 1)
         i0 = np.minimum(f.astype(np.int64), self.n - 2)
         fr = f - i0
         tau = np.zeros(len(p))
         for dx in (0, 1):
             for dy in (0, 1):
                 for dz in (0, 1):
-                    w = (
+                    wgt = (
                         np.where(dx, fr[:, 0], 1 - fr[:, 0])
                         * np.where(dy, fr[:, 1], 1 - fr[:, 1])
                         * np.where(dz, fr[:, 2], 1 - fr[:, 2])
                     )
-                    tau += w * self.tau[i0[:, 0] + dx, i0[:, 1] + dy, i0[:, 2] + dz]
-        # Points outside the grid's box see the light through it only if their path crosses
-        # it; the clamped lookup gives the nearest boundary value, which is that case's bound.
-        return np.exp(-tau)
+                    tau += wgt * self.tau[i0[:, 0] + dx, i0[:, 1] + dy, i0[:, 2] + dz]
+        return np.where(out > 0, np.exp(-tau), 1.0)
 
 
 def wrap_lighting(scene: RenderScene, lighting: object) -> object:

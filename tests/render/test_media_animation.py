@@ -375,3 +375,28 @@ def test_pcurve_tangent_kinds():
         (1.0, 2.0, "TAN_FIXED", 1, 2, "TAN_FIXED", 1, 2),
     ]
     assert math.isclose(eval_pcurve("", "", fixed, 0.3), 0.6)  # slope 2 both ends: a line
+
+
+def test_grid_medium_shadows_only_what_lies_behind_it(tmp_path):
+    (tmp_path / "g.grd").write_text("2 1 1\n1 3\n")
+    side = """
+mpm fog =
+  albedo 0
+  kt 2
+  ktgridfile g.grd
+v m0 =
+  p 3 3 1
+v m1 =
+  p 4 4 2
+mpm fog
+rectprism m0 m1
+mpm
+"""
+    from mgfe_lsp.render.scene import load_scene
+
+    view = camera((0, -8, 1), (0, 0, 0), (20, 20))
+    clear = render(LAMP + view, width=21, height=21)
+    sc = load_scene(LAMP + side + view, str(tmp_path / "s.mgfe"))
+    f = render_frame(sc, Options(width=21, height=21))
+    # The floor under the lamp: its light does not cross the box off to the side.
+    assert np.allclose(f.linear[10, 10], clear.linear[10, 10], rtol=1e-9)
