@@ -335,7 +335,12 @@ async def _format(ls: MgfeServer, uri: str, rng: types.Range | None) -> Any:
         return None
     loop = asyncio.get_running_loop()
     run = functools.partial(
-        formatting.text_edits, doc.text, doc.path, ls.store.encoding, rng, ls.format_configs,
+        formatting.text_edits,
+        doc.text,
+        doc.path,
+        ls.store.encoding,
+        rng,
+        ls.format_configs,
         ls.settings.format,
     )
     edits, why = await loop.run_in_executor(ls.check_pool, run)
