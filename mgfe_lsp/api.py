@@ -2,7 +2,7 @@
 
 The spec's C library (`mgfe_init`, `mgfe_parse`, `mgfe_ehand[]`, `mgfe_current_*_`,
 `xf_xfmpoint`...) becomes a `Reader` with handlers per entity. Each handler receives an
-`Entity` event with the entity's words, the current material, medium, phase function and
+`EntityEvent` with the entity's words, the current material, medium, phase function and
 vertex lookup, and the current transform. As in the spec's Table 3, an entity without its own
 handler reaches its parent entity's handler (`cxy` reaches `c`'s, `rd` reaches `m`'s).
 Inside `xf -a` arrays a handler is called once per instance, as mgflib re-reads the body.
@@ -27,13 +27,13 @@ from mgfe_lsp.semantics.scene import MaterialState, MediumState, Vertex
 from mgfe_lsp.syntax.parser import parse
 from mgfe_lsp.workspace.loader import Loader, norm
 
-__all__ = ["Entity", "Reader", "check_files", "parse"]
+__all__ = ["EntityEvent", "Reader", "check_files", "parse"]
 
-Handler = Callable[["Entity"], object]
+Handler = Callable[["EntityEvent"], object]
 
 
 @dataclass
-class Entity:
+class EntityEvent:
     """One entity as a handler sees it (the spec's `mgfe_current_X_` made into properties)."""
 
     keyword: str
@@ -157,4 +157,4 @@ class Reader:
         ch = event.checker
         line = ch.parses[event.path].position(event.node.start)[0] + 1
         for matrix, instance, _mirrored in ch.world:
-            h(Entity(event.keyword, event.args, event.path, line, matrix, instance, ch))
+            h(EntityEvent(event.keyword, event.args, event.path, line, matrix, instance, ch))

@@ -20,9 +20,9 @@ from oracle import mgf2rad_verdict, radiance_bin
 from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.entities import ENTITIES
 from mgfe_lsp.geometry import Tolerance, mesh_scene
-from mgfe_lsp.geometry.api import _analyse_all
 from mgfe_lsp.geometry.export import export_primitives, srgb
 from mgfe_lsp.geometry.flatten import flatten
+from mgfe_lsp.geometry.pipeline import _analyse_all
 from mgfe_lsp.geometry.plan import world_bounds
 from mgfe_lsp.semantics.checker import CheckResult, check_files, check_text
 from mgfe_lsp.semantics.scene import MaterialState

@@ -9,8 +9,8 @@ Public entry points:
 * `segments_for(radius, tol)` and friends in `tolerance`, with the closed-form errors.
 """
 
-from mgfe_lsp.geometry.api import SceneMesh, check_primitives, mesh_scene
 from mgfe_lsp.geometry.confirm import DEFAULT_CACHE, ConfirmCache, confirm_shape
+from mgfe_lsp.geometry.pipeline import SceneMesh, check_primitives, mesh_scene
 from mgfe_lsp.geometry.tolerance import (
     Tolerance,
     circle_error,

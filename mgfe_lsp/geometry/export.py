@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mgfe_lsp.geometry.api import SceneMesh, mesh_scene
+from mgfe_lsp.geometry.pipeline import SceneMesh, mesh_scene
 from mgfe_lsp.geometry.tolerance import Tolerance
 from mgfe_lsp.semantics.checker import CheckResult
 from mgfe_lsp.semantics.colour import xyy_to_srgb8

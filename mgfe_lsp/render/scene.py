@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from mgfe_lsp.geometry.api import mesh_planned
 from mgfe_lsp.geometry.checks import TransformInfo, analyse
+from mgfe_lsp.geometry.pipeline import mesh_planned
 from mgfe_lsp.geometry.plan import Planned, plan, world_bounds
 from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
 from mgfe_lsp.geometry.tessellate import Mesh, build, place

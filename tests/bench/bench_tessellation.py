@@ -36,7 +36,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from geomkit import cone, cyl, sph, torus  # noqa: E402
 
 from mgfe_lsp.geometry import Tolerance, mesh_scene  # noqa: E402
-from mgfe_lsp.geometry.api import _analyse_all  # noqa: E402
+from mgfe_lsp.geometry.pipeline import _analyse_all  # noqa: E402
 from mgfe_lsp.geometry.plan import plan, world_bounds  # noqa: E402
 from mgfe_lsp.geometry.tolerance import (  # noqa: E402
     circle_error,
