@@ -110,9 +110,15 @@ def make_workspace(dest: Path, settings: dict[str, object]) -> Path:
     # The same scene, cut before the face: completing after `f a b ` offers the vertices.
     (ws / "completion.mgf").write_text(broken.replace("f a b zz\n", "f a b "))
     (ws / "unformatted.mgf").write_text(unformatted())
+    # A second camera, so the preview offers a camera picker.
+    with (ws / "car.mgfe").open("a") as f:
+        f.write("\n# a second camera, looking down on the road\n" + SECOND_CAMERA)
     (ws / ".vscode").mkdir()
     (ws / ".vscode" / "settings.json").write_text(json.dumps(settings, indent=2))
     return ws
+
+
+SECOND_CAMERA = "cam top =\neye 20 -40 160\ncenter 20 -40 0\nup 0 1 0\nview 60 60\n"
 
 
 def unformatted() -> str:

@@ -119,8 +119,11 @@ def test_preview_shows_a_non_blank_image(features: harness.Run) -> None:
     background = max(n for n, _ in colours)
     # car.mgfe's chase camera sees the car small: a few hundred pixels of it, shaded.
     assert rgb.size[0] * rgb.size[1] - background > 200, "the preview is (almost) one colour"
-    assert step["cameras"] == ["chase"]
     assert step["timeShown"], "car.mgfe is animated: the time slider must show"
+    # Two cameras: the picker offers both, and the other one renders another image.
+    assert step["cameras"] == ["chase", "top"] and step["chosen"] == "top"
+    first = (features.outdir / "preview-image.png").read_bytes()
+    assert (features.outdir / "preview-camera2.png").read_bytes() != first
 
 
 def test_negative_control_server_disabled(vscode_build, tmp_path_factory) -> None:

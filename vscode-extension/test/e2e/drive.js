@@ -217,7 +217,7 @@ async function main() {
           const size = await img.evaluate((el) => [el.naturalWidth, el.naturalHeight]);
           const cameras = await frame.$$eval('#camera option', (os) => os.map((o) => o.value));
           const timeShown = await frame.$eval('#timeBox', (el) => !el.classList.contains('hidden'));
-          if (src && size[0] > 0) found = { src, size, cameras, timeShown };
+          if (src && size[0] > 0) found = { src, size, cameras, timeShown, frame };
         }
       }
       if (!found) await page.waitForTimeout(250);
@@ -226,7 +226,26 @@ async function main() {
     fs.writeFileSync(path.join(outdir, 'preview-image.png'), Buffer.from(found.src.split(',')[1], 'base64'));
     await page.waitForTimeout(300);
     await shot('preview');
-    return { size: found.size, cameras: found.cameras, timeShown: found.timeShown };
+    // The camera picker: choose the other camera and wait for its image.
+    let second = null;
+    if (found.cameras.length > 1) {
+      const frame = found.frame;
+      await frame.selectOption('#camera', found.cameras[1]);
+      const until = Date.now() + TIMEOUT;
+      while (Date.now() < until) {
+        const src = await frame.$eval('#image', (el) => el.getAttribute('src'));
+        if (src !== found.src) {
+          second = src;
+          break;
+        }
+        await page.waitForTimeout(200);
+      }
+      if (!second) throw new Error('choosing another camera rendered no new image');
+      fs.writeFileSync(path.join(outdir, 'preview-camera2.png'), Buffer.from(second.split(',')[1], 'base64'));
+      await shot('preview-camera2');
+    }
+    const chosen = second ? await found.frame.$eval('#camera', (el) => el.value) : null;
+    return { size: found.size, cameras: found.cameras, timeShown: found.timeShown, chosen };
   });
 
   await context.close();
