@@ -338,3 +338,31 @@ def test_all_number_fast_path_matches_word_by_word(keyword: str, nums: list[str]
     g = default_grammar()
     words = [keyword, *nums]
     assert g.shape(words, " ".join(words)) == g.shape(words)
+
+
+def test_precomputed_tables_are_what_lark_builds_today():
+    """The cold path loads the grammar's tables without Lark; they must be Lark's, for the
+    shipped grammar (a stale module would silently fall back to Lark, so it is compared)."""
+    from mgfe_lsp.syntax import grammar_tables
+    from mgfe_lsp.syntax.grammar import grammar_sha256, grammar_text, tables_source
+
+    path = Path(grammar_tables.__file__)
+    assert grammar_tables.GRAMMAR_SHA256 == grammar_sha256(grammar_text())
+    assert tables_source(grammar_text()) == path.read_text(encoding="utf-8"), (
+        "run python3 -m mgfe_lsp.syntax.grammar"
+    )
+
+
+def test_a_grammar_without_precomputed_tables_is_built_by_lark():
+    """An edited grammar (here only a comment added) has no precomputed tables: Lark builds
+    them, and the verdicts are the shipped grammar's."""
+    from mgfe_lsp.syntax.grammar import Grammar, grammar_text
+
+    edited = Grammar(grammar_text() + "\n// edited\n")
+    shipped = default_grammar()
+    lines = ["p 1 2 3", "f a b c d", "xf -t 1 2 3 -rx 30", "cxy .3 .3", "m red =", "f a"]
+    lines += ["prism a b c 1.5", "fh a b - c d e", "sph a", "cspec 380 780 1 2", "c x = y"]
+    for line in lines:
+        words = line.split()
+        assert edited.shape(words) == shipped.shape(words), line
+    assert edited.literals_by_rule == shipped.literals_by_rule

@@ -9,15 +9,17 @@ memoised on that: `p 1 2 3` and `p 4 5 6` cost one Lark parse between them.
 
 from __future__ import annotations
 
+import hashlib
 import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, NamedTuple
 
-import lark
-from lark.lexer import Lexer
+if TYPE_CHECKING:
+    import lark
 
 _GRAMMAR_NAME = "mgfe.lark"
 
@@ -38,14 +40,139 @@ def grammar_text() -> str:
     return (Path(__file__).resolve().parents[2] / "grammar" / _GRAMMAR_NAME).read_text("utf-8")
 
 
-class _NoLexer(Lexer):
-    """Level 2 is fed word tokens by hand; Lark never lexes text there."""
+class Terminal(NamedTuple):
+    """What the recogniser needs of a Lark terminal."""
 
-    def __init__(self, conf: object) -> None:
-        pass
+    #: The literal text (a string terminal) or the regular expression's body.
+    value: str
+    #: The whole-word regular expression.
+    regexp: str
+    #: True for a string terminal (a keyword, flag or "=").
+    literal: bool
 
-    def lex(self, data: str):  # pragma: no cover - never called
-        raise RuntimeError("the entity parser is fed tokens, not text")
+
+class Tables(NamedTuple):
+    """Everything the recogniser takes from Lark, as plain data (see `grammar_tables`)."""
+
+    terminals: dict[str, Terminal]
+    #: state -> {symbol: next state, or ~k for a reduction by `reduce[k]`}.
+    table: dict[int, dict[str, int]]
+    #: (length of the expansion, the rule's origin) per reduction.
+    reduce: list[tuple[int, str]]
+    start: int
+    end: int
+    #: Entity rule name -> its keyword (the literal its expansions start with).
+    rule_literals: dict[str, str]
+    #: Every entity rule's name, sorted.
+    entity_rules: list[str]
+
+
+def grammar_sha256(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def lark_tables(text: str) -> Tables:
+    """Build the tables with Lark (50-60 ms, plus Lark's 100 ms import; a cold lint of a small
+    scene loads the precomputed `grammar_tables` instead). States are renumbered in
+    breadth-first order from the start state, so the result does not depend on the order in
+    which Lark happened to build them (it varies with string hashing)."""
+    import lark
+    from lark.lexer import Lexer
+    from lark.parsers.lalr_analysis import Shift
+
+    class _NoLexer(Lexer):
+        """Level 2 is fed word tokens by hand; Lark never lexes text there."""
+
+        def __init__(self, conf: object) -> None:
+            pass
+
+        def lex(self, data: str) -> Any:  # pragma: no cover - never called
+            raise RuntimeError("the entity parser is fed tokens, not text")
+
+    parser = lark.Lark(
+        text, parser="lalr", start="entity", lexer=_NoLexer, maybe_placeholders=False
+    )
+    terminals = {
+        t.name: Terminal(
+            str(t.pattern.value),
+            t.pattern.to_regexp(),
+            isinstance(t.pattern, lark.lexer.PatternStr),
+        )
+        for t in sorted(parser.terminals, key=lambda t: t.name)
+    }
+    parse_table = parser.parser.parser.parser.parse_table
+    states = parse_table.states
+    start, end = parse_table.start_states["entity"], parse_table.end_states["entity"]
+    number = {start: 0}
+    order = [start]
+    for state in order:  # breadth-first; `order` grows as states are found
+        for sym in sorted(states[state]):
+            action, arg = states[state][sym]
+            if action is Shift and arg not in number:
+                number[arg] = len(order)
+                order.append(arg)
+    for state in sorted(set(states) - set(number)):  # not reachable by shifts (gotos only)
+        number[state] = len(order)
+        order.append(state)
+    reduce_ids: dict[tuple[int, str], int] = {}
+    table: dict[int, dict[str, int]] = {}
+    for state in order:
+        row: dict[str, int] = {}
+        for sym in sorted(states[state]):
+            action, arg = states[state][sym]
+            if action is Shift:
+                row[sym] = number[arg]
+            else:
+                k = reduce_ids.setdefault(
+                    (len(arg.expansion), str(arg.origin.name)), len(reduce_ids)
+                )
+                row[sym] = ~k
+        table[number[state]] = row
+    labels = {name: t.value for name, t in terminals.items() if name not in _LEVEL1 and t.literal}
+    rule_literals: dict[str, str] = {}
+    for r in parser.rules:
+        name = str(r.origin.name)
+        if name.startswith("e_") and r.expansion:
+            lit = labels.get(r.expansion[0].name)
+            if lit is not None:
+                rule_literals[name] = lit
+    rules = sorted({str(r.origin.name) for r in parser.rules if r.origin.name.startswith("e_")})
+    return Tables(
+        terminals, table, list(reduce_ids), number[start], number[end], rule_literals, rules
+    )
+
+
+def tables_source(text: str) -> str:
+    """The text of `grammar_tables.py` for the grammar `text`."""
+    t = lark_tables(text)
+    return (
+        '"""The entity grammar\'s LALR tables, generated from `grammar/mgfe.lark` by Lark.\n\n'
+        "Loading these saves a cold lint Lark's import and table construction. Regenerate with\n"
+        "`python3 -m mgfe_lsp.syntax.grammar`; a test regenerates them and compares.\n"
+        '"""\n\n'
+        "# ruff: noqa: E501\n"
+        "# fmt: off\n"
+        "from mgfe_lsp.syntax.grammar import Terminal\n\n"
+        f"GRAMMAR_SHA256 = {grammar_sha256(text)!r}\n"
+        f"TERMINALS = {t.terminals!r}\n"
+        f"TABLE = {t.table!r}\n"
+        f"REDUCE = {t.reduce!r}\n"
+        f"START = {t.start!r}\n"
+        f"END = {t.end!r}\n"
+        f"RULE_LITERALS = {t.rule_literals!r}\n"
+        f"ENTITY_RULES = {t.entity_rules!r}\n"
+    )
+
+
+def load_tables(text: str) -> Tables:
+    """The precomputed tables when they match `text`, else Lark's."""
+    from mgfe_lsp.syntax import grammar_tables as g
+
+    if g.GRAMMAR_SHA256 == grammar_sha256(text):
+        return Tables(
+            g.TERMINALS, g.TABLE, g.REDUCE, g.START, g.END, g.RULE_LITERALS, g.ENTITY_RULES
+        )
+    return lark_tables(text)
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,28 +201,17 @@ _SEARCH_BUDGET = 20_000
 class Grammar:
     def __init__(self, text: str | None = None) -> None:
         self.text = text if text is not None else grammar_text()
-        # Lark's cache (a file in the temp directory, keyed on the grammar text, the options
-        # and Lark's version) turns the 50-60 ms table construction into a 5 ms load.
-        self.entity_parser = lark.Lark(
-            self.text,
-            parser="lalr",
-            start="entity",
-            lexer=_NoLexer,
-            maybe_placeholders=False,
-            cache=True,
-        )
-        terminals = {t.name: t for t in self.entity_parser.terminals}
+        tables = load_tables(self.text)
+        terminals = tables.terminals
         self.terminals = terminals
         #: literal word -> terminal name (keywords, flags, "=").
         self.literals: dict[str, str] = {
-            t.pattern.value: t.name
-            for t in terminals.values()
-            if t.name not in _LEVEL1 and isinstance(t.pattern, lark.lexer.PatternStr)
+            t.value: name for name, t in terminals.items() if name not in _LEVEL1 and t.literal
         }
         #: Literal terminals are labelled by their text in `Shape.roles` ("-t", "=", "p").
         self._labels = {name: lit for lit, name in self.literals.items()}
         self._patterns = [
-            (name, re.compile(terminals[name].pattern.to_regexp()))
+            (name, re.compile(terminals[name].regexp))
             for name in _CANDIDATE_ORDER
             if name in terminals
         ]
@@ -109,12 +225,12 @@ class Grammar:
         self._special = set(self.literals) | {
             v for name in _CANDIDATE_ORDER[:6] if name in terminals for v in self.enum_values(name)
         }
-        self._number = re.compile(terminals["NUMBER"].pattern.to_regexp())
+        self._number = re.compile(terminals["NUMBER"].regexp)
         # One regex call classifies an ordinary word (the three patterns are disjoint but for
         # INT within NUMBER, hence INT first; a whole match is needed, so alternatives back off).
         self._classify = re.compile(
             "|".join(
-                f"(?P<{group}>{terminals[name].pattern.to_regexp()})"
+                f"(?P<{group}>{terminals[name].regexp})"
                 for group, name in (("int", "INT"), ("num", "NUMBER"), ("name", "NAME"))
             )
         ).fullmatch
@@ -123,18 +239,18 @@ class Grammar:
             rf"{blank}*[^ \t\n\r\f\v]+(?:{blank}+(?:{self._number.pattern}))+{blank}*\Z"
         )
         self._verdicts: dict[tuple[int, ...], Shape] = {}
-        self._build_table(self.entity_parser.parser.parser.parser.parse_table)
+        self._table = tables.table
+        self._reduce = tables.reduce
+        self._start = tables.start
+        self._end = tables.end
+        #: Per state, the terminals (and "$END") its row lists.
+        self._row_terminals = {
+            state: tuple(t for t in row if t == "$END" or t in terminals)
+            for state, row in self._table.items()
+        }
         #: Entity rule name -> its keyword (the literal its expansions start with).
-        self.literals_by_rule: dict[str, str] = {}
-        for r in self.entity_parser.rules:
-            name = str(r.origin.name)
-            if name.startswith("e_") and r.expansion:
-                lit = self._labels.get(r.expansion[0].name)
-                if lit is not None:
-                    self.literals_by_rule[name] = lit
-        self.entity_rules = sorted(
-            {str(r.origin.name) for r in self.entity_parser.rules if r.origin.name.startswith("e_")}
-        )
+        self.literals_by_rule: dict[str, str] = dict(tables.rule_literals)
+        self.entity_rules = list(tables.entity_rules)
 
     def clear_caches(self) -> None:
         """Forget every memoised word class and line verdict (for measurements)."""
@@ -237,34 +353,6 @@ class Grammar:
     # recogniser keeps just the states, on a persistent stack (a linked list of
     # `(state, parent)` pairs): a trial token shares everything below it and costs O(1).
 
-    def _build_table(self, parse_table: object) -> None:
-        from lark.parsers.lalr_analysis import Shift
-
-        rules: dict[object, int] = {}
-        reduce: list[tuple[int, str]] = []
-        table: dict[int, dict[str, int]] = {}
-        for state, row in parse_table.states.items():  # type: ignore[attr-defined]
-            out: dict[str, int] = {}
-            for sym, (action, arg) in row.items():
-                if action is Shift:
-                    out[sym] = arg
-                else:
-                    k = rules.get(id(arg))
-                    if k is None:
-                        k = rules[id(arg)] = len(reduce)
-                        reduce.append((len(arg.expansion), arg.origin.name))
-                    out[sym] = ~k
-            table[state] = out
-        self._table = table
-        self._reduce = reduce
-        self._start = parse_table.start_states["entity"]  # type: ignore[attr-defined]
-        self._end = parse_table.end_states["entity"]  # type: ignore[attr-defined]
-        #: Per state, the terminals (and "$END") its row lists.
-        self._row_terminals = {
-            state: tuple(t for t in row if t == "$END" or t in self.terminals)
-            for state, row in table.items()
-        }
-
     def _feed(self, stack: _Stack, terminal: str) -> _Stack | None:
         """The stack after shifting `terminal` (and the reductions before it), or None."""
         table, reduce = self._table, self._reduce
@@ -359,13 +447,13 @@ class Grammar:
         if terminal == "$END":
             return "the end of the line"
         t = self.terminals.get(terminal)
-        if t is not None and isinstance(t.pattern, lark.lexer.PatternStr):
-            return f"`{t.pattern.value}`"
+        if t is not None and t.literal:
+            return f"`{t.value}`"
         return _DESCRIPTIONS.get(terminal, terminal)
 
     def enum_values(self, terminal: str) -> tuple[str, ...]:
         """The alternatives of an enumeration terminal such as PHF_TYPE."""
-        body = self.terminals[terminal].pattern.value
+        body = self.terminals[terminal].value
         inner = body[3:-1] if body.startswith("(?:") else body
         return tuple(re.sub(r"\\(.)", r"\1", alt) for alt in inner.split("|"))
 
@@ -394,4 +482,10 @@ def default_grammar() -> Grammar:
 @lru_cache(maxsize=1)
 def file_parser() -> lark.Lark:
     """Lark over a whole file (level 1), used to cross-check the hand-written lexer."""
+    import lark
+
     return lark.Lark(grammar_text(), parser="lalr", start="file", lexer="contextual")
+
+
+if __name__ == "__main__":
+    Path(__file__).with_name("grammar_tables.py").write_text(tables_source(grammar_text()))

@@ -67,7 +67,8 @@ def test_srgb8_is_colour_sciences(x, y, big_y):
 
 # ------------------------------------------------------------------ cold-path import guard
 
-HEAVY = ("colour", "scipy", "matplotlib", "pyradiance", "trimesh")
+# lark too: the entity grammar's tables are precomputed in `mgfe_lsp.syntax.grammar_tables`.
+HEAVY = ("colour", "scipy", "matplotlib", "pyradiance", "trimesh", "lark")
 
 COLOURFUL = """\
 c red =
