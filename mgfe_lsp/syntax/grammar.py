@@ -152,9 +152,9 @@ def tables_source(text: str) -> str:
         '"""\n\n'
         "# ruff: noqa: E501\n"
         "# fmt: off\n"
-        "from mgfe_lsp.syntax.grammar import Terminal\n\n"
         f"GRAMMAR_SHA256 = {grammar_sha256(text)!r}\n"
-        f"TERMINALS = {t.terminals!r}\n"
+        "# name: (value, regexp, literal), as in `grammar.Terminal`\n"
+        f"TERMINALS = {dict((k, tuple(v)) for k, v in t.terminals.items())!r}\n"
         f"TABLE = {t.table!r}\n"
         f"REDUCE = {t.reduce!r}\n"
         f"START = {t.start!r}\n"
@@ -169,8 +169,9 @@ def load_tables(text: str) -> Tables:
     from mgfe_lsp.syntax import grammar_tables as g
 
     if g.GRAMMAR_SHA256 == grammar_sha256(text):
+        terminals = {name: Terminal(*t) for name, t in g.TERMINALS.items()}
         return Tables(
-            g.TERMINALS, g.TABLE, g.REDUCE, g.START, g.END, g.RULE_LITERALS, g.ENTITY_RULES
+            terminals, g.TABLE, g.REDUCE, g.START, g.END, g.RULE_LITERALS, g.ENTITY_RULES
         )
     return lark_tables(text)
 
