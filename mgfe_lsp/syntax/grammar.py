@@ -170,9 +170,7 @@ def load_tables(text: str) -> Tables:
 
     if g.GRAMMAR_SHA256 == grammar_sha256(text):
         terminals = {name: Terminal(*t) for name, t in g.TERMINALS.items()}
-        return Tables(
-            terminals, g.TABLE, g.REDUCE, g.START, g.END, g.RULE_LITERALS, g.ENTITY_RULES
-        )
+        return Tables(terminals, g.TABLE, g.REDUCE, g.START, g.END, g.RULE_LITERALS, g.ENTITY_RULES)
     return lark_tables(text)
 
 
