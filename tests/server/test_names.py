@@ -8,6 +8,7 @@ its own `muur` before the includer reads the library's one.
 
 from __future__ import annotations
 
+import asyncio
 from pathlib import Path
 
 import pytest
@@ -52,6 +53,21 @@ async def definition_at(client: LanguageClient, uri: str, line: int, col: int) -
     )
     assert isinstance(loc, types.Location), loc
     return loc
+
+
+async def definition_once_found(
+    client: LanguageClient, uri: str, line: int, col: int, want: str
+) -> types.Location:
+    """Navigation never waits for a check, and a just-opened fragment's includers are found in
+    the background: ask again, as a user would, until the answer names `want` (bounded)."""
+    for _ in range(100):
+        loc = await client.text_document_definition_async(
+            types.DefinitionParams(text_document=doc_id(uri), position=pos(line, col))
+        )
+        if isinstance(loc, types.Location) and loc.uri == want:
+            return loc
+        await asyncio.sleep(0.1)
+    raise AssertionError(f"no definition in {want} after 10 s; last answer {loc}")
 
 
 async def test_a_reused_vertex_name_goes_to_the_definition_in_force(client: LanguageClient) -> None:
@@ -178,13 +194,14 @@ async def test_completion_offers_the_names_in_scope(client: LanguageClient) -> N
 async def test_a_fragment_reads_its_own_earlier_definition(client: LanguageClient) -> None:
     wing, main = HOSPITAL / "wing.mgf", HOSPITAL / "main.mgf"
     open_doc(client, wing.as_uri(), wing.read_text(encoding="utf-8"))
-    loc = await definition_at(client, wing.as_uri(), 4, 2)  # `m muur`
-    assert (loc.uri, loc.range.start.line) == (wing.as_uri(), 1)
-    loc = await definition_at(client, wing.as_uri(), 5, 2)  # `f a b c`: the includer's a
-    assert (loc.uri, loc.range.start.line) == (main.as_uri(), 1)
+    loc = await definition_once_found(client, wing.as_uri(), 4, 2, wing.as_uri())  # `m muur`
+    assert loc.range.start.line == 1
+    # `f a b c`: the includer's a
+    loc = await definition_once_found(client, wing.as_uri(), 5, 2, main.as_uri())
+    assert loc.range.start.line == 1
     open_doc(client, main.as_uri(), main.read_text(encoding="utf-8"))
-    loc = await definition_at(client, main.as_uri(), 9, 2)  # after `i lib.mgf`: the library's
-    assert loc.uri == (HOSPITAL / "lib.mgf").as_uri()
+    lib = (HOSPITAL / "lib.mgf").as_uri()
+    await definition_once_found(client, main.as_uri(), 9, 2, lib)  # after `i lib.mgf`
     # renaming the includer's vertex edits the fragment too
     edit = await client.text_document_rename_async(
         types.RenameParams(text_document=doc_id(main.as_uri()), position=pos(1, 2), new_name="aa")
