@@ -110,3 +110,13 @@ def package_version() -> str:
         return version("mgfe")
     except PackageNotFoundError:  # pragma: no cover - running from a source tree
         return "0+unknown"
+
+
+def to_bytes(text: str) -> bytes:
+    """UTF-8 bytes of document text: bytes the decoder escaped come back as they were, and a
+    lone surrogate (text from an editor or the API can hold one) is written as its 3-byte
+    form instead of raising."""
+    try:
+        return text.encode("utf-8", "surrogateescape")
+    except UnicodeEncodeError:
+        return text.encode("utf-8", "surrogatepass")

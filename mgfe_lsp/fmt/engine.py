@@ -21,6 +21,7 @@ from mgfe_lsp.fmt.safety import SyntaxErrorsFound, assert_equivalent, assert_sam
 from mgfe_lsp.rules.portability import CRLF_CONTINUATION
 from mgfe_lsp.syntax.parser import parse, physical_lines
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
+from mgfe_lsp.util import to_bytes
 
 _BLANKS = " \t\f\v"
 #: Leading blanks and blank-only continuation lines before a comment's `#`.
@@ -170,7 +171,7 @@ def _guard(body: str) -> str:
 
 
 def _nbytes(s: str) -> int:
-    return len(s.encode("utf-8", "surrogateescape"))
+    return len(to_bytes(s))
 
 
 def _units(words: tuple[str, ...], roles: tuple[str, ...]) -> list[str]:

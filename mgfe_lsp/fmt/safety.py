@@ -8,6 +8,7 @@ from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.entities import is_number
 from mgfe_lsp.fmt.numbers import same_value
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
+from mgfe_lsp.util import to_bytes
 
 _BLANKS = " \t\f\v"
 _EOL = re.compile(r"\r\n|\r|\n")
@@ -111,7 +112,7 @@ def mgflib_reading(text: str) -> list[tuple[bytes, ...]]:
     on a logical line of 4095 bytes or more (an `ELINE` item ends the reading). Comments (`#`
     as the first word) are left out: they hold no meaning, but what they swallow is missing.
     """
-    data = text.encode("utf-8", "surrogateescape")
+    data = to_bytes(text)
     out: list[tuple[bytes, ...]] = []
     logical = bytearray()
     pos, n = 0, len(data)

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.lint.config import Resolver, Settings
+from mgfe_lsp.util import to_bytes
 from mgfe_lsp.workspace import files
 from mgfe_lsp.workspace.includes import is_absolute, resolve
 
@@ -207,7 +208,7 @@ def refused_stamp(path: str) -> str:
 def content_hash(path: str, overlays: dict[str, str]) -> str:
     """Hash of what a file holds now ("" when missing, "dir" for a directory)."""
     if path in overlays:
-        data = overlays[path].encode("utf-8", "surrogateescape")
+        data = to_bytes(overlays[path])
     else:
         # Regular files only, size-capped before hashing: a device or FIFO is never opened.
         read = files.read_bytes(path)

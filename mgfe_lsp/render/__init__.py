@@ -16,6 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from mgfe_lsp.render.engine import MAX_SIDE, Options, RenderError, render_frame
+from mgfe_lsp.util import to_bytes
 
 __all__ = ["MAX_PREVIEW_SECONDS", "MAX_SIDE", "Preview", "RenderError", "preview"]
 
@@ -40,7 +41,7 @@ _MAX_IMAGES = 32
 
 
 def _scene_key(text: str, path: str | None) -> tuple[str | None, str]:
-    return (path, hashlib.sha1(text.encode("utf-8", "surrogateescape")).hexdigest())
+    return (path, hashlib.sha1(to_bytes(text)).hexdigest())
 
 
 def _scene_for(key: tuple[str | None, str], text: str, path: str | None) -> object:

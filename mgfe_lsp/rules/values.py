@@ -50,6 +50,15 @@ ARRAY_TOO_LARGE = Rule(
     bad='xf -a 200 -t 1 0 0 -a 200 -t 0 1 0\nxf\n',
     good='xf -a 20 -t 1 0 0 -a 20 -t 0 1 0\nxf\n',
 )  # fmt: skip
+NUMBER_RANGE = Rule(
+    "MG306", "number-out-of-range", Severity.ERROR,
+    "A number is too large to compute with: its magnitude exceeds 1e30 (or it overflows a "
+    "double), a `-i` repeat exceeds 1,000,000, or a transform overflows.",
+    "Such numbers overflow to infinity in squares, products and tolerances, and no scene "
+    "needs them. The number is read as 1 (a repeat or an overflowing transform as none), so "
+    "the rest of the scene is still checked.",
+    bad="sph a 1e300\nxf -i 5 -s 1e20\nxf\n", good="sph a 1\nxf -i 5 -s 10\nxf\n",
+)  # fmt: skip
 ILLEGAL_VALUE = Rule(
     "MG310", "illegal-value", E, "A value is outside the range mgflib accepts.",
     "rd, td, rs, ts in [0,1]; ed ≥ 0; roughness ≥ 0; the real part of ir > 1e-6; sides 1 or 2; "

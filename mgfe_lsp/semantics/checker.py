@@ -12,12 +12,16 @@ of their includers (so names an includer defines resolve), files nothing include
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import os
+import re
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import PurePosixPath
 from typing import Any
+
+import numpy as np
 
 from mgfe_lsp import util
 from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
@@ -49,7 +53,7 @@ from mgfe_lsp.rules.references import (
     UNNAMED_VERTEX_EDIT,
     UNUSED_DEFINITION,
 )
-from mgfe_lsp.rules.values import ARRAY_TOO_LARGE
+from mgfe_lsp.rules.values import ARRAY_TOO_LARGE, NUMBER_RANGE
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.contexts import (
     CamVal,
@@ -62,7 +66,7 @@ from mgfe_lsp.semantics.contexts import (
     World,
 )
 from mgfe_lsp.semantics.scene import Primitive, Vertex
-from mgfe_lsp.semantics.transforms import Xform, parse_xform
+from mgfe_lsp.semantics.transforms import MAX_MAGNITUDE, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
 from mgfe_lsp.workspace import files
@@ -75,6 +79,13 @@ MAX_INCLUDE_DEPTH = 32
 MAX_INCLUDE_VISITS = 2_000
 MAX_INSTANCES = 10_000
 MAX_PRIMITIVES = 500_000
+#: Array copies stop once the scene holds this many primitives: a short file of nested arrays
+#: must not make hundreds of thousands of primitives for geometry to analyse.
+MAX_ARRAY_PRIMITIVES = 10_000
+#: A cheap test for a word that may be too large (an exponent of 10 or more, or 31 digits);
+#: `_tame_numbers` decides.
+_HUGE = re.compile(r"\d[eE]\+?0*[1-9]\d|\d{31}")
+_NUMBER_ROLES = frozenset({"NUMBER", "INT"})
 
 #: Name spaces of the named contexts, by selecting keyword.
 SPACES = {
@@ -268,6 +279,8 @@ class Checker:
                 if kind is error:
                     self._recover(node)
                 continue
+            if _HUGE.search(node.text) is not None:
+                node = self._tame_numbers(node)
             words = node.words
             h = handlers.get(words[0])
             if h is not None:
@@ -277,6 +290,28 @@ class Checker:
         self._close_file(fs)
         self.file_stack.pop()
         return True
+
+    def _tame_numbers(self, node: Node) -> Node:
+        """Report numbers too large to compute with (MG306); the handlers see them as 1.
+
+        Array counts are left alone: they are counted, never allocated, and MG305 reports them.
+        """
+        words = list(node.words)
+        roles = node.roles
+        changed = False
+        for i, (w, r) in enumerate(zip(words, roles, strict=False)):
+            if r not in _NUMBER_ROLES or (i > 0 and words[i - 1] == "-a"):
+                continue
+            try:
+                x = float(w)
+            except ValueError:
+                continue
+            if not abs(x) <= MAX_MAGNITUDE:  # also inf (1e309)
+                self.at_word(node, i, NUMBER_RANGE, f"`{w}` is too large to compute with (above "
+                             f"{MAX_MAGNITUDE:g} in magnitude); read as 1")  # fmt: skip
+                words[i] = "1"
+                changed = True
+        return dataclasses.replace(node, words=tuple(words)) if changed else node
 
     def _recover(self, node: Node) -> None:
         """Keep going after a syntax error without a cascade of follow-on errors.
@@ -565,7 +600,14 @@ class Checker:
         self.frames.append(fr)
         total = len(self.world) * len(xf.instances)
         pairs = itertools.islice(itertools.product(self.world, xf.instances), self.max_instances)
-        world = [(outer @ inner, oi + ii, om != im) for (outer, oi, om), (inner, ii, im) in pairs]
+        with np.errstate(over="ignore", invalid="ignore"):
+            world = [(outer @ inner, oi + ii, om != im)
+                     for (outer, oi, om), (inner, ii, im) in pairs]  # fmt: skip
+        if not all(np.abs(m).max() <= MAX_MAGNITUDE for m, _, _ in world):  # also inf and NaN
+            msg = (f"nested transforms overflow (their scale or offsets exceed {MAX_MAGNITUDE:g}); "
+                   "this one is read as no transform")  # fmt: skip
+            self.report(NUMBER_RANGE, msg, start, end)
+            world = list(self.world)
         if total > self.max_instances:
             if not ctx.truncated:
                 self.report(
@@ -713,7 +755,8 @@ class Checker:
         """Record a primitive once per array instance (bounded)."""
         if not self.collect:
             return
-        if len(self.prims) + len(self.world) > MAX_PRIMITIVES:
+        world = self.world
+        if len(self.prims) + len(world) > MAX_PRIMITIVES:
             if not self.ctx.truncated:
                 self.at_node(
                     node,
@@ -723,13 +766,21 @@ class Checker:
                 )
                 self.ctx.truncated = True
             return
+        if len(world) > 1 and len(self.prims) + len(world) > MAX_ARRAY_PRIMITIVES:
+            # The budget of array copies is spent: only the first instance is kept.
+            if not self.ctx.truncated:
+                self.at_node(node, ARRAY_TOO_LARGE, f"arrays make more than "
+                             f"{MAX_ARRAY_PRIMITIVES:,} primitives in the scene; only the first "
+                             "instance of the rest is checked")  # fmt: skip
+                self.ctx.truncated = True
+            world = world[:1]
         objects = tuple(f.name for f in self.frames if f.kind == "o") if self.frames else ()
         mat = self.ctx.material.value.state
         mat.name = self.ctx.material.name
         medium = V.medium_state(self)
         path = self.path
         end = node.content_end()
-        for m, inst, mirrored in self.world:
+        for m, inst, mirrored in world:
             self.prims.append(Primitive(keyword, vertices, numbers, m, mirrored, closed,
                                         path, node.start, end, objects, mat,
                                         medium, holes or [], inst))  # fmt: skip

@@ -20,9 +20,16 @@ from mgfe_lsp.rules.values import (
     ARRAY_TOO_LARGE,
     BAD_ARRAY_COUNT,
     NON_POSITIVE_REPEAT,
+    NUMBER_RANGE,
     TOO_MANY_ARRAY_DIMENSIONS,
     ZERO_SCALE,
 )
+
+#: Magnitudes above this are refused: their squares and products overflow or lose all
+#: precision in tolerances, normals and areas (a scene in metres never needs them).
+MAX_MAGNITUDE = 1e30
+#: `-i N` repeats above this are refused (the matrix power would only overflow).
+MAX_REPEAT = 1_000_000
 
 
 @dataclass(slots=True)
@@ -74,6 +81,12 @@ def _flag_matrix(flag: str, nums: list[float]) -> tuple[np.ndarray, float]:
 def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_instances: int
                 ) -> Xform:  # fmt: skip
     """Matrices for transform words (already accepted by the grammar; `roles` from the parse)."""
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported as MG306
+        return _parse_xform(words, roles, max_instances)
+
+
+def _parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_instances: int
+                 ) -> Xform:  # fmt: skip
     issues: list[XfIssue] = []
     # Split into groups: (count kind, count, word index, [(flag, nums)]).
     groups: list[list[Any]] = [["once", 1, -1, []]]
@@ -83,6 +96,10 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
         flag = roles[i]
         if flag in ("-i", "-a"):
             count = int(words[i + 1])
+            if flag == "-i" and count > MAX_REPEAT:
+                issues.append(XfIssue(NUMBER_RANGE, f"`-i {words[i + 1]}`: repeats above "
+                                      f"{MAX_REPEAT:,} are not computed", i + 1))  # fmt: skip
+                count = 1
             if flag == "-a" and count <= 0:
                 issues.append(
                     XfIssue(
@@ -131,10 +148,10 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
             s *= fs
         gm.append(m)
         reps = g[1] if g[0] != "-a" else 1
-        if g[0] == "-i":
-            scale *= s ** max(reps, 0)
-        else:
-            scale *= s
+        try:
+            scale *= s ** max(reps, 0) if g[0] == "-i" else s
+        except OverflowError:
+            scale = math.inf
     total = 1
     for g in arrays:
         total *= g[1]
@@ -143,28 +160,50 @@ def parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max_
         issues.append(XfIssue(ARRAY_TOO_LARGE, f"the array makes {total} instances; mgfe expands "
                               f"the first {max_instances}", where))  # fmt: skip
     instances: list[tuple[np.ndarray, tuple[int, ...], bool]] = []
+    overflow = not math.isfinite(scale)
+    # Powers of each array group's matrix, built incrementally (an index never exceeds the cap).
+    powers: dict[int, list[np.ndarray]] = {}
     for index in _indices([g[1] for g in arrays], max_instances):
         m = np.eye(4)
         ai = 0
-        for g, g_m in zip(groups, gm, strict=True):
+        for gi, (g, g_m) in enumerate(zip(groups, gm, strict=True)):
             if g[0] == "once":
-                k = 1
-            elif g[0] == "-i":
+                m = g_m @ m
+                continue
+            if g[0] == "-i":
                 k = max(g[1], 0)
-            else:
-                k = index[ai]
-                ai += 1
+                if k:
+                    m = np.linalg.matrix_power(g_m, k) @ m
+                continue
+            k = index[ai]
+            ai += 1
+            pw = powers.setdefault(gi, [np.eye(4)])
+            while len(pw) <= k:
+                pw.append(g_m @ pw[-1])
             if k:
-                m = np.linalg.matrix_power(g_m, k) @ m
+                m = pw[k] @ m
+        if not np.abs(m).max() <= MAX_MAGNITUDE:  # also inf and NaN
+            overflow = True
+            m = np.eye(4)
         instances.append((m, index, is_mirroring(m)))
+    if overflow:
+        issues.append(XfIssue(NUMBER_RANGE, "the transform overflows (its scale or offsets exceed "
+                              f"{MAX_MAGNITUDE:g}); it is read as no transform", 0))  # fmt: skip
+        scale = 1.0
     # Mirroring per instance depends on k only through -s/-m powers; mgflib uses the k=0 sign
     # for arrays too, because `sca` is computed from the instance's own flags. Keep the first.
     return Xform(instances, scale, bool(arrays), issues)
 
 
 def _indices(counts: list[int], cap: int) -> list[tuple[int, ...]]:
-    """Instance indices, last array fastest, never more than `cap` (lazily: no explosion)."""
-    return list(itertools.islice(itertools.product(*(range(c) for c in counts)), cap))
+    """Instance indices, last array fastest, never more than `cap`.
+
+    Only the first `cap` indices are wanted, and none of them has a coordinate past `cap`:
+    clipping each count first keeps `product`, which materialises its ranges, from allocating
+    `-a 100000000` (or failing on `-a 10**21`) before `islice` stops it.
+    """
+    clipped = [range(min(c, cap)) for c in counts]
+    return list(itertools.islice(itertools.product(*clipped), cap))
 
 
 def is_mirroring(m: np.ndarray) -> bool:

@@ -59,7 +59,7 @@ from mgfe_lsp.syntax.tree import (
     blank_continuations,
     split_words,
 )
-from mgfe_lsp.util import gc_paused
+from mgfe_lsp.util import gc_paused, to_bytes
 
 # ------------------------------------------------------------------ rules (syntax family)
 
@@ -382,7 +382,7 @@ class Parser:
         else:
             words = body.split()
         if len(logical) >= MGFLIB_MAX_LINE_BYTES:
-            nbytes = len(logical.encode("utf-8", "surrogateescape"))
+            nbytes = len(to_bytes(logical))
             if nbytes >= MGFLIB_MAX_LINE_BYTES:
                 end = len(logical.rstrip("\r\n"))
                 local.append(

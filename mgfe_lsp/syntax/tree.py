@@ -15,6 +15,7 @@ from enum import IntEnum
 
 from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.syntax.grammar import Shape
+from mgfe_lsp.util import to_bytes
 
 
 class Kind(IntEnum):
@@ -187,7 +188,7 @@ class ParseResult:
         return ("\ufeff" if self.bom else "") + "".join(n.text for n in self.nodes)
 
     def to_bytes(self) -> bytes:
-        return self.to_text().encode("utf-8", "surrogateescape")
+        return to_bytes(self.to_text())
 
     def entities(self) -> Iterator[Node]:
         # A list comprehension filters 100k nodes about twice as fast as a generator.

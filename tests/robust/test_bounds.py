@@ -1,0 +1,212 @@
+"""Every bound has a diagnostic: huge arrays, numbers, includes, files, lines, grids.
+
+The issue's rows D1, D2, D4, D6, D7 and D10 as regression tests. Memory is bounded with
+`RLIMIT_AS` in a child process (a regression fails with MemoryError instead of swapping),
+never with timings.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from mgfe_lsp.fmt import FormatError, format_text
+from mgfe_lsp.semantics import checker
+from mgfe_lsp.semantics.checker import check_files, check_text
+from mgfe_lsp.syntax.parser import parse
+
+REPO = Path(__file__).resolve().parents[2]
+VERTS = "v a =\n\tp 0 0 0\nv b =\n\tp 0 0 1\n"
+HINTS = {"MG211"}  # an unused definition, beside the point here
+needs_rlimit = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs resource limits")
+
+
+def lint(args: list[str], cwd: Path, *, memory_mb: int | None = None,
+         stdin: str | None = None) -> subprocess.CompletedProcess[str]:  # fmt: skip
+    """mgfe-lint as a process, optionally under an address-space limit."""
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    env.pop("CI", None)
+    pre = None
+    if memory_mb is not None:
+        import resource
+
+        limit = memory_mb * 1024 * 1024
+
+        def pre() -> None:
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    return subprocess.run(
+        [sys.executable, "-m", "mgfe_lsp.lint.cli", "--no-cache", *args], cwd=cwd, env=env,
+        capture_output=True, text=True, timeout=120, preexec_fn=pre, input=stdin,
+    )  # fmt: skip
+
+
+def codes(text: str, path: str = "/tmp/bounds/s.mgf") -> list[str]:
+    return [d.code for d in check_text(text, path).diagnostics if d.code not in HINTS]
+
+
+# ------------------------------------------------------------------ arrays (D1, D2, D10)
+
+
+def test_d1_array_count_beyond_any_int_is_counted_not_allocated() -> None:
+    cs = codes("xf -a 1000000000000000000000 -t 1 0 0\n" + VERTS + "sph a 1\nxf\n")
+    assert cs == ["MG305"]
+
+
+@needs_rlimit
+@pytest.mark.parametrize("count", ["100000000", "1000000000000000000000"])
+def test_d1_d2_huge_array_in_bounded_memory(tmp_path: Path, count: str) -> None:
+    (tmp_path / "s.mgf").write_text(f"xf -a {count} -t 1 0 0\n{VERTS}sph a 1\nxf\n")
+    p = lint(["--format", "json", "s.mgf"], tmp_path, memory_mb=1500)
+    assert p.returncode == 1, p.stderr  # a finding, not a crash (2) or MemoryError
+    found = [d for d in json.loads(p.stdout)["diagnostics"] if d["code"] not in HINTS]
+    assert [d["code"] for d in found] == ["MG305"]
+    assert count in found[0]["message"] and "first 10000" in found[0]["message"]
+
+
+def test_d10_array_copies_share_one_budget() -> None:
+    text = VERTS + "xf -a 50 -a 50 -a 50 -t 1 0 0 -a 50\n"
+    text += "cyl a 0.5 b\ncyl a 0.4 b\ncone a 0.3 b 0.1\nsph a 0.5\nxf\n"
+    assert len(text) < 2048
+    r = check_text(text, "/tmp/bounds/d10.mgf")
+    msgs = [d.message for d in r.diagnostics if d.code == "MG305"]
+    assert any("6250000 instances" in m for m in msgs)
+    assert any("more than 10,000 primitives" in m for m in msgs)
+    # One copy budget for the scene: geometry gets at most that many primitives (plus one
+    # first instance per later primitive), whatever the arrays multiply to.
+    assert len(r.primitives) <= checker.MAX_ARRAY_PRIMITIVES + 4
+
+
+def test_nested_arrays_count_before_expanding() -> None:
+    text = VERTS + "xf -a 200\nxf -a 200\nsph a 1\nxf\nxf\n"
+    r = check_text(text, "/tmp/bounds/n.mgf")
+    assert any("40000 instances" in d.message for d in r.diagnostics if d.code == "MG305")
+    assert len(r.primitives) <= checker.MAX_INSTANCES
+
+
+# ------------------------------------------------------------------ numbers (D4)
+
+
+@pytest.mark.parametrize(
+    "line, word",
+    [("sph a 1e300", "1e300"), ("sph a 1e309", "1e309"), ("cyl a -1e40 b", "-1e40"),
+     ("xf -t 1e31 0 0\nxf", "1e31"), ("xf -rz 1e300\nxf", "1e300"),
+     ("cct 1" + "0" * 40, "1" + "0" * 40)],
+)  # fmt: skip
+def test_d4_numbers_too_large_to_compute_with(line: str, word: str) -> None:
+    r = check_text(VERTS + "c\n" + line + "\n", "/tmp/bounds/d4.mgf")
+    found = [d for d in r.diagnostics if d.code == "MG306"]
+    assert len(found) == 1 and f"`{word}`" in found[0].message
+    from mgfe_lsp.geometry.api import check_primitives
+
+    check_primitives(r.primitives)  # the tolerance stays finite: no ValueError
+
+
+def test_d4_in_the_linter_with_geometry(tmp_path: Path) -> None:
+    (tmp_path / "s.mgf").write_text(VERTS + "sph a 1e300\n")
+    p = lint(["--format", "json", "s.mgf"], tmp_path)
+    assert p.returncode == 1, p.stderr
+    found = [d["code"] for d in json.loads(p.stdout)["diagnostics"]]
+    assert [c for c in found if c not in HINTS] == ["MG306"]
+
+
+@pytest.mark.parametrize(
+    "xf, what",
+    [("xf -i 5 -s 1e20", "overflows"), ("xf -i 10000000 -rz 1", "repeats above"),
+     ("xf -s 1e20\nxf -s 1e20", "nested transforms overflow")],
+)  # fmt: skip
+def test_transform_overflow(xf: str, what: str) -> None:
+    r = check_text(VERTS + xf + "\nsph a 1\n", "/tmp/bounds/xf.mgf")
+    found = [d.message for d in r.diagnostics if d.code == "MG306"]
+    assert found and what in found[0]
+    from mgfe_lsp.geometry.api import check_primitives
+
+    check_primitives(r.primitives)
+
+
+def test_small_exponents_are_not_flagged() -> None:
+    assert "MG306" not in codes(VERTS + "sph a 1e10\nxf -t 1e-300 2.5e29 0\nxf\n")
+
+
+# ------------------------------------------------------------------ text (D6, D7)
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["# " + "x" * 4100 + "\ud800\n", "f " + "a " * 1100 + "\udfff\n", "v \ud800 =\n\tp 0 0 0\n",
+     "\ud800" * 5000, "p 0 0 \\\r\ud800"],
+)  # fmt: skip
+def test_d6_parse_check_and_format_never_raise_on_lone_surrogates(text: str) -> None:
+    r = parse(text)
+    assert r.to_text() == text
+    check_text(text, "/tmp/bounds/d6.mgf")
+    try:
+        format_text(text)
+    except FormatError:
+        pass  # refused (syntax errors), which is an answer
+
+
+def test_d7_json_is_valid_utf8_for_invalid_bytes(tmp_path: Path) -> None:
+    (tmp_path / "s.mgf").write_bytes(b"v a\xea =\n\tp 0 0 0\n")
+    p = subprocess.run(
+        [sys.executable, "-m", "mgfe_lsp.lint.cli", "--no-cache", "--format", "json", "s.mgf"],
+        cwd=tmp_path, capture_output=True, timeout=120,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+    )  # fmt: skip
+    report = json.loads(p.stdout.decode("utf-8"))  # strict: raises on invalid UTF-8
+    assert p.returncode == 1 and report["diagnostics"]
+
+
+# ------------------------------------------------------------------ includes, files, lines
+
+
+def test_include_count_is_bounded(tmp_path: Path) -> None:
+    (tmp_path / "b.mgf").write_text("# nothing\n")
+    (tmp_path / "a.mgf").write_text("i b.mgf\n" * (checker.MAX_INCLUDE_VISITS + 50))
+    r = check_files([tmp_path / "a.mgf"], collect=False)
+    found = [d.message for d in r.diagnostics if d.code == "MG405"]
+    assert found == [f"more than {checker.MAX_INCLUDE_VISITS} includes from one file: the rest "
+                     "are not followed"]  # fmt: skip
+
+
+def test_include_depth_is_bounded(tmp_path: Path) -> None:
+    n = checker.MAX_INCLUDE_DEPTH + 5
+    for k in range(n):
+        (tmp_path / f"f{k}.mgf").write_text(f"i f{k + 1}.mgf\n")
+    (tmp_path / f"f{n}.mgf").write_text("# end\n")
+    found = [d for d in check_files([tmp_path / "f0.mgf"]).diagnostics if d.code == "MG405"]
+    assert found and "deeper than 32" in found[0].message
+
+
+def test_line_and_word_limits_have_diagnostics() -> None:
+    assert "MG701" in codes("f " + "abcdefgh " * 500 + "\n")
+    assert "MG702" in codes(VERTS + "f " + "a b " * 520 + "\n")
+
+
+def test_huge_grid_header_allocates_nothing(tmp_path: Path) -> None:
+    (tmp_path / "fog.grd").write_text("100000 100000 100000\n0.5 0.5\n")
+    text = "mpm fog =\n\tktgridfile fog.grd\n"
+    r = check_text(text, str(tmp_path / "s.mgfe"))
+    found = [d.message for d in r.diagnostics if d.code == "MG409"]
+    assert found and "expected 1000000000000000 values" in found[0]
+
+
+def test_cli_never_exits_2_on_input_files(tmp_path: Path) -> None:
+    nasty = {
+        "nul.mgf": b"v a =\n\tp 0 0 \x00 0\n",
+        "bytes.mgf": b"v a =\n\tp 0 0 0\n" * 20 + bytes(range(128, 140)) + b"\n",
+        "cr.mgf": b"v a =\r\tp 0 0 0\rsph a 1e400\r",
+        "bom.mgfe": b"\xef\xbb\xbfxf -a 99999999999 -i 99999999\nxf\n",
+        "deep.mgf": b"xf -t 1 0 0\n" * 3000,
+        "long.mgf": b"f " + b"a" * 100_000 + b"\n",
+    }
+    for name, data in nasty.items():
+        (tmp_path / name).write_bytes(data)
+    p = lint(["--format", "json", *nasty], tmp_path)
+    assert p.returncode in (0, 1), p.stderr
+    assert "Traceback" not in p.stderr
