@@ -47,7 +47,7 @@ NEEDS_CONTEXT = {
 #: Geometry rules whose examples the checker reports first, under its own code, for the same
 #: problem (helper table of docs/geometry.md): the lint reports the input once, which is right.
 OVERLAP = {
-    "MG603": "MG301", "MG610": "MG317",
+    "MG601": "MG306", "MG603": "MG301", "MG610": "MG317",
     "MG611": "MG320", "MG612": "MG320", "MG613": "MG317", "MG615": "MG317",
 }  # fmt: skip
 #: Examples that do not fire their own rule today although they are self-contained (xfail; each
