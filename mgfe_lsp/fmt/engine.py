@@ -215,6 +215,10 @@ def render(
     # mgfe joins `\` + CRLF, mgflib does not: rewrapping would decide between the two readings.
     keep |= malformed(result, [d for d in result.diagnostics if d.rule is CRLF_CONTINUATION])
     keep |= two_readings(nodes, result.text)
+    if result.bom and nodes and not nodes[0].text[:1].strip():
+        # mgflib reads the byte order mark as a word of the first line: the blanks after it
+        # decide whether it sticks to the keyword, so that line stays as written.
+        keep.add(0)
     lv = levels(nodes)
     # The dominant ending among the lines that get formatted: verbatim lines keep theirs, and
     # counting them could flip the choice on the next run.

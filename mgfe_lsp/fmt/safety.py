@@ -12,6 +12,7 @@ from mgfe_lsp.util import to_bytes
 
 _BLANKS = " \t\f\v"
 _EOL = re.compile(r"\r\n|\r|\n")
+_COMMENT_LEAD = re.compile(r"(?:[ \t\f\v]|\\(?:\r\n|\r|\n))*")
 
 
 class FormatError(Exception):
@@ -40,14 +41,14 @@ class UnsafeFormatError(FormatError):
 
 
 def comment_key(text: str) -> tuple[str, ...]:
-    """A comment's text up to what the formatter may change: the first line's indentation,
-    trailing blanks and the line terminators."""
-    lines = _EOL.split(text)
+    """A comment's text up to what the formatter may change: its lead (indentation and blank
+    continuation lines before the `#`), trailing blanks and the line terminators."""
+    # The lead: blanks and blank continuation lines before the `#` (`\`+LF then ` #`).
+    lines = _EOL.split(text[_COMMENT_LEAD.match(text).end() :])  # type: ignore[union-attr]
     if lines and lines[-1] == "":
         lines.pop()
     if not lines:
         return ()
-    lines[0] = lines[0].lstrip(_BLANKS)
     lines[-1] = lines[-1].rstrip(_BLANKS)
     return tuple(lines)
 

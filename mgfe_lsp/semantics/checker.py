@@ -12,7 +12,6 @@ of their includers (so names an includer defines resolve), files nothing include
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import os
 import re
@@ -82,6 +81,8 @@ MAX_PRIMITIVES = 500_000
 #: Array copies stop once the scene holds this many primitives: a short file of nested arrays
 #: must not make hundreds of thousands of primitives for geometry to analyse.
 MAX_ARRAY_PRIMITIVES = 10_000
+#: Instance matrices all the transforms of a scene may compute together.
+MAX_SCENE_INSTANCES = 30_000
 #: A cheap test for a word that may be too large (an exponent of 10 or more, or 31 digits);
 #: `_tame_numbers` decides.
 _HUGE = re.compile(r"\d[eE]\+?0*[1-9]\d|\d{31}")
@@ -173,6 +174,8 @@ class Checker:
         self.file_stack: list[_FileState] = []
         #: Where the files the scene names may come from (set by `check_root`).
         self.scope: Scope | None = None
+        #: Instance matrices computed so far (bounded by MAX_SCENE_INSTANCES).
+        self._matrices = 0
         #: space -> (name, what the previous definition meant, its MG210 finding): settled
         #: when the new definition is complete (the next entity of its keyword, the end).
         self._redefined: dict[str, tuple[str, object, Diagnostic]] = {}
@@ -311,7 +314,10 @@ class Checker:
                              f"{MAX_MAGNITUDE:g} in magnitude); read as 1")  # fmt: skip
                 words[i] = "1"
                 changed = True
-        return dataclasses.replace(node, words=tuple(words)) if changed else node
+        if not changed:
+            return node
+        return Node(node.kind, node.start, node.text, node.line, node.nlines, tuple(words),
+                    node.shape)  # fmt: skip
 
     def _recover(self, node: Node) -> None:
         """Keep going after a syntax error without a cascade of follow-on errors.
@@ -587,8 +593,14 @@ class Checker:
         ws = node.word_spans()
         self._push_xf(xf, ws[0].start, ws[-1].end)
 
+    def _instance_cap(self) -> int:
+        """Instances the next transform may expand: the scene's budget of instance matrices
+        is shared by every `xf`, so nested arrays of a short file cannot cost minutes."""
+        return max(1, min(self.max_instances, MAX_SCENE_INSTANCES - self._matrices))
+
     def _xform(self, node: Node, first: int) -> Xform:
-        xf = parse_xform(node.words[first:], node.roles[first:], self.max_instances)
+        xf = parse_xform(node.words[first:], node.roles[first:], self._instance_cap())
+        self._matrices += len(xf.instances)
         for issue in xf.issues:
             self.at_word(node, first + issue.word, issue.rule, issue.message)
         return xf
@@ -599,7 +611,8 @@ class Checker:
                    is_array=xf.is_array)  # fmt: skip
         self.frames.append(fr)
         total = len(self.world) * len(xf.instances)
-        pairs = itertools.islice(itertools.product(self.world, xf.instances), self.max_instances)
+        cap = self._instance_cap()
+        pairs = itertools.islice(itertools.product(self.world, xf.instances), cap)
         with np.errstate(over="ignore", invalid="ignore"):
             world = [(outer @ inner, oi + ii, om != im)
                      for (outer, oi, om), (inner, ii, im) in pairs]  # fmt: skip
@@ -608,12 +621,12 @@ class Checker:
                    "this one is read as no transform")  # fmt: skip
             self.report(NUMBER_RANGE, msg, start, end)
             world = list(self.world)
-        if total > self.max_instances:
+        self._matrices += len(world)
+        if total > cap:
             if not ctx.truncated:
                 self.report(
                     ARRAY_TOO_LARGE,
-                    f"nested arrays make {total} instances; "
-                    f"mgfe expands the first {self.max_instances}",
+                    f"nested arrays make {total} instances; mgfe expands the first {cap}",
                     start,
                     end,
                 )

@@ -131,6 +131,13 @@ def refusal(path: str, scope: Scope | None = None, *, word: str | None = None) -
 
     A directory gives a `directory` refusal: callers report it as they see fit.
     """
+    try:
+        return _refusal(path, scope, word)
+    except (ValueError, UnicodeError):  # a NUL byte or a lone surrogate in the name
+        return Refusal(MISSING, "not found (not a valid file name)")
+
+
+def _refusal(path: str, scope: Scope | None, word: str | None) -> Refusal | None:
     if word is not None and (word.startswith(("/", "\\")) or re.match(r"[A-Za-z]:", word)):
         return Refusal(ABSOLUTE, "an absolute path: not read")
     if scope is not None and not scope.allow_outside and not inside(path, scope.root):
@@ -182,6 +189,8 @@ def read_bytes(
     try:
         # Open the resolved target: the check above was made on it.
         fd = os.open(_real(path), _OPEN_FLAGS)
+    except (ValueError, UnicodeError):
+        return Refusal(MISSING, "not found (not a valid file name)")
     except OSError as e:
         return Refusal(UNREADABLE, f"cannot be read ({e.strerror or type(e).__name__})")
     try:

@@ -53,7 +53,8 @@ class Recorder:
                     (self.out / f"{n:04d}-{p.target}-{p.kind}.txt").write_text(p.detail)
 
 
-def run(execs: int, seed: int, out: Path | None, geometry_every: int, report_every: int) -> dict:
+def run(execs: int, seed: int, out: Path | None, geometry_every: int, report_every: int,
+        small: bool = False, check_every: int = 1) -> dict:  # fmt: skip
     rng = random.Random(seed)
     rec = Recorder(out)
     t0 = time.perf_counter()
@@ -61,10 +62,12 @@ def run(execs: int, seed: int, out: Path | None, geometry_every: int, report_eve
     with tempfile.TemporaryDirectory(prefix="mgfe-fuzz-") as tmp:
         ws = targets.Workspace(Path(tmp))
         for i in range(execs):
-            data = scenes.any_input(rng)
+            data = scenes.any_input(rng, small)
             suffix = ".mgfe" if rng.random() < 0.5 else ".mgf"
             geometry = geometry_every > 0 and i % geometry_every == 0
-            problems, dt = targets.timed_execute(data, ws, geometry=geometry, suffix=suffix)
+            check = check_every > 0 and i % check_every == 0
+            problems, dt = targets.timed_execute(data, ws, geometry=geometry, suffix=suffix,
+                                                 check=check, again=check)  # fmt: skip
             if dt > slowest[0]:
                 slowest = (dt, len(data))
             if problems:
@@ -79,7 +82,9 @@ def run(execs: int, seed: int, out: Path | None, geometry_every: int, report_eve
         "seed": seed,
         "seconds": round(elapsed, 1),
         "execs_per_second": round(execs / elapsed, 1) if elapsed else None,
+        "check_every": check_every,
         "geometry_every": geometry_every,
+        "small": small,
         "slowest_seconds": round(slowest[0], 3),
         "slowest_input_bytes": slowest[1],
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
@@ -116,13 +121,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, help="folder for the inputs of new findings")
     ap.add_argument("--geometry-every", type=int, default=10,
                     help="run the geometry checks on every Nth input (0: never)")  # fmt: skip
+    ap.add_argument("--check-every", type=int, default=1,
+                    help="run the checker on every Nth input (geometry inputs always)")  # fmt: skip
     ap.add_argument("--report-every", type=int, default=10_000)
+    ap.add_argument("--small", action="store_true", help="inputs of a few hundred bytes")
     ap.add_argument("--atheris", action="store_true", help="coverage-guided byte mutation")
     args = ap.parse_args(argv)
     if args.atheris:
         run_atheris(args.execs, args.out)
         return 0
-    summary = run(args.execs, args.seed, args.out, args.geometry_every, args.report_every)
+    summary = run(args.execs, args.seed, args.out, args.geometry_every, args.report_every,
+                  args.small, args.check_every)  # fmt: skip
     print(json.dumps(summary, indent=2))
     return 1 if summary["findings"] else 0
 

@@ -153,7 +153,7 @@ class _Scene:
         rng = self.rng
         for _ in range(size):
             r = rng.random()
-            if r < 0.08 and len(self.open) < 6:
+            if r < 0.08 and len(self.open) < 4:
                 if rng.random() < 0.5:
                     self.lines.append(" ".join(["xf", *self.xform()]))
                     self.open.append("xf")
@@ -226,8 +226,20 @@ def damage_text(rng: random.Random, text: str) -> str:
     return eol.join(lines)
 
 
-def corpus_bytes(rng: random.Random) -> bytes:
-    return rng.choice(CORPUS).read_bytes() if CORPUS else b""
+_CORPUS_DATA: list[bytes] = []
+
+
+def corpus_bytes(rng: random.Random, limit: int | None = None) -> bytes:
+    """A corpus file, or with `limit` a slice of one starting at a line (cheap executions)."""
+    if not CORPUS:
+        return b""
+    if not _CORPUS_DATA:
+        _CORPUS_DATA.extend(p.read_bytes() for p in CORPUS)
+    data = rng.choice(_CORPUS_DATA)
+    if limit is None or len(data) <= limit:
+        return data
+    start = data.rfind(b"\n", 0, rng.randrange(len(data) - limit)) + 1
+    return data[start : start + limit]
 
 
 def mutate(rng: random.Random, data: bytes) -> bytes:
@@ -260,11 +272,13 @@ def mutate(rng: random.Random, data: bytes) -> bytes:
     return bytes(buf)
 
 
-def any_input(rng: random.Random) -> bytes:
-    """One fuzz input: a generated scene, a damaged one, or a mutated corpus file."""
+def any_input(rng: random.Random, small: bool = False) -> bytes:
+    """One fuzz input: a generated scene, a damaged one, or a mutated corpus file. `small`
+    keeps inputs to a few hundred bytes (many more executions per second)."""
+    size = rng.randint(1, 12) if small else None
     r = rng.random()
     if r < 0.55:
-        return scene(rng).encode("utf-8", "surrogatepass")
+        return scene(rng, size).encode("utf-8", "surrogatepass")
     if r < 0.75:
-        return mutate(rng, scene(rng).encode("utf-8", "surrogatepass"))
-    return mutate(rng, corpus_bytes(rng))
+        return mutate(rng, scene(rng, size).encode("utf-8", "surrogatepass"))
+    return mutate(rng, corpus_bytes(rng, 600 if small else None))

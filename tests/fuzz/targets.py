@@ -105,7 +105,8 @@ def _render_module() -> object | None:
 
 
 def execute(data: bytes, ws: Workspace, *, geometry: bool = True, suffix: str = ".mgf",
-            render: bool = False) -> list[Problem]:  # fmt: skip
+            render: bool = False, check: bool = True, again: bool = True
+            ) -> list[Problem]:  # fmt: skip
     """Run every target on `data`; return the properties it broke."""
     from mgfe_lsp.fmt import FormatError, UnsafeFormatError, format_text
     from mgfe_lsp.semantics.checker import check_text
@@ -122,11 +123,11 @@ def execute(data: bytes, ws: Workspace, *, geometry: bool = True, suffix: str = 
             if tree.to_text() != text:
                 problems.append(Problem("parse", "roundtrip", "to_text() differs from the input"))
             stage = "check"
-            result = check_text(text, path)
-            for d in result.diagnostics:
+            result = check_text(text, path) if check or geometry else None
+            for d in result.diagnostics if result else ():
                 if SECRET in d.message:
                     problems.append(Problem("check", "leak", d.message[:200]))
-            if geometry and result.primitives:
+            if geometry and result is not None and result.primitives:
                 stage = "geometry"
                 from mgfe_lsp.geometry.api import check_primitives
 
@@ -139,7 +140,7 @@ def execute(data: bytes, ws: Workspace, *, geometry: bool = True, suffix: str = 
             except FormatError:
                 pass  # refused: syntax errors
             else:
-                if format_text(once, path=path) != once:
+                if again and format_text(once, path=path) != once:
                     problems.append(Problem("format", "not-idempotent", ""))
             mod = _render_module() if render else None
             if mod is not None:
