@@ -174,8 +174,6 @@ class Checker:
         self.file_stack: list[_FileState] = []
         #: Where the files the scene names may come from (set by `check_root`).
         self.scope: Scope | None = None
-        #: Instance matrices computed so far (bounded by MAX_SCENE_INSTANCES).
-        self._matrices = 0
         #: space -> (name, what the previous definition meant, its MG210 finding): settled
         #: when the new definition is complete (the next entity of its keyword, the end).
         self._redefined: dict[str, tuple[str, object, Diagnostic]] = {}
@@ -596,11 +594,12 @@ class Checker:
     def _instance_cap(self) -> int:
         """Instances the next transform may expand: the scene's budget of instance matrices
         is shared by every `xf`, so nested arrays of a short file cannot cost minutes."""
-        return max(1, min(self.max_instances, MAX_SCENE_INSTANCES - self._matrices))
+        return max(1, min(self.max_instances, MAX_SCENE_INSTANCES - self.ctx.matrices))
 
     def _xform(self, node: Node, first: int) -> Xform:
         xf = parse_xform(node.words[first:], node.roles[first:], self._instance_cap())
-        self._matrices += len(xf.instances)
+        if len(xf.instances) > 1:
+            self.ctx.matrices += len(xf.instances)
         for issue in xf.issues:
             self.at_word(node, first + issue.word, issue.rule, issue.message)
         return xf
@@ -621,7 +620,8 @@ class Checker:
                    "this one is read as no transform")  # fmt: skip
             self.report(NUMBER_RANGE, msg, start, end)
             world = list(self.world)
-        self._matrices += len(world)
+        if len(world) > 1:
+            ctx.matrices += len(world)
         if total > cap:
             if not ctx.truncated:
                 self.report(
@@ -766,9 +766,22 @@ class Checker:
     def emit(self, node: Node, keyword: str, vertices: list[Vertex], numbers: list[float],
              closed: bool, holes: list[int] | None = None) -> None:  # fmt: skip
         """Record a primitive once per array instance (bounded)."""
+        world = self.world
+        if len(world) > 1:
+            # The array budget is counted with or without collecting (the server does not),
+            # so both report the same.
+            ctx = self.ctx
+            if ctx.array_prims + len(world) > MAX_ARRAY_PRIMITIVES:
+                if not ctx.truncated:
+                    self.at_node(node, ARRAY_TOO_LARGE, f"arrays make more than "
+                                 f"{MAX_ARRAY_PRIMITIVES:,} primitives in the scene; only the "
+                                 "first instance of the rest is checked")  # fmt: skip
+                    ctx.truncated = True
+                world = world[:1]
+            else:
+                ctx.array_prims += len(world)
         if not self.collect:
             return
-        world = self.world
         if len(self.prims) + len(world) > MAX_PRIMITIVES:
             if not self.ctx.truncated:
                 self.at_node(
@@ -779,14 +792,6 @@ class Checker:
                 )
                 self.ctx.truncated = True
             return
-        if len(world) > 1 and len(self.prims) + len(world) > MAX_ARRAY_PRIMITIVES:
-            # The budget of array copies is spent: only the first instance is kept.
-            if not self.ctx.truncated:
-                self.at_node(node, ARRAY_TOO_LARGE, f"arrays make more than "
-                             f"{MAX_ARRAY_PRIMITIVES:,} primitives in the scene; only the first "
-                             "instance of the rest is checked")  # fmt: skip
-                self.ctx.truncated = True
-            world = world[:1]
         objects = tuple(f.name for f in self.frames if f.kind == "o") if self.frames else ()
         mat = self.ctx.material.value.state
         mat.name = self.ctx.material.name

@@ -760,6 +760,10 @@ class Contexts:
         self.truncated = False
         self.include_visits = 0
         self.visits_reported = False
+        #: Array budgets spent (instance matrices, primitives made by arrays): only arrays
+        #: move them, so an edit elsewhere leaves the states comparable.
+        self.matrices = 0
+        self.array_prims = 0
         self.out = Outputs()
 
     @property
@@ -791,7 +795,13 @@ class Contexts:
             cameras=self.cameras.freeze(),
             channels=tuple(self.channels),
             curve_focus=self.curve_focus,
-            counters=(self.truncated, self.include_visits, self.visits_reported),
+            counters=(
+                self.truncated,
+                self.include_visits,
+                self.visits_reported,
+                self.matrices,
+                self.array_prims,
+            ),  # fmt: skip
             outputs=(self.out, len(self.out.diagnostics), len(self.out.primitives)),
             epoch=self._epoch.now,
         )
@@ -818,7 +828,7 @@ class Snapshot:
     cameras: FrozenTable[str, CamVal]
     channels: tuple[Channel, ...]
     curve_focus: str
-    counters: tuple[bool, int, bool]
+    counters: tuple[bool, int, bool, int, int]
     #: The outputs object and its lengths when the snapshot was taken.
     outputs: tuple[Outputs, int, int]
     #: Records of this epoch or older are shared with the snapshot (copied on write).
@@ -856,7 +866,8 @@ class Snapshot:
         c.cameras = Table(self.cameras)
         c.channels = list(self.channels)
         c.curve_focus = self.curve_focus
-        c.truncated, c.include_visits, c.visits_reported = self.counters
+        (c.truncated, c.include_visits, c.visits_reported, c.matrices,
+         c.array_prims) = self.counters  # fmt: skip
         out, nd, npr = self.outputs
         c.out = Outputs(out.diagnostics[:nd], out.primitives[:npr])
         return c

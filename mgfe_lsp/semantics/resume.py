@@ -318,6 +318,8 @@ class ResumableChecker(C.Checker):
                             break
                 since += 1
                 walked += 1
+                if C._HUGE.search(node.text) is not None:  # as the checker's own walk does
+                    node = self._tame_numbers(node)
                 words = node.words
                 h = handlers.get(words[0])
                 if h is not None:

@@ -43,21 +43,22 @@ class Problem:
 
 @contextmanager
 def deadline(seconds: float) -> Iterator[None]:
-    """Raise `Slow` in the main thread when the block runs longer than `seconds`."""
+    """Raise `Slow` when the block uses more than `seconds` of CPU time (user + system):
+    CPU time, not wall time, so a machine busy with other work does not make inputs slow."""
     if not hasattr(signal, "setitimer"):
         yield
         return
 
     def fire(signum: int, frame: object) -> None:
-        raise Slow(f"over {seconds:.1f} s")
+        raise Slow(f"over {seconds:.1f} s of CPU time")
 
-    old = signal.signal(signal.SIGALRM, fire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    old = signal.signal(signal.SIGPROF, fire)
+    signal.setitimer(signal.ITIMER_PROF, seconds)
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGPROF, old)
 
 
 class Workspace:
