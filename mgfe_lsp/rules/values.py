@@ -50,7 +50,7 @@ ARRAY_TOO_LARGE = Rule(
     bad='xf -a 200 -t 1 0 0 -a 200 -t 0 1 0\nxf\n',
     good='xf -a 20 -t 1 0 0 -a 20 -t 0 1 0\nxf\n',
 )  # fmt: skip
-NUMBER_RANGE = Rule(
+NUMBER_OUT_OF_RANGE = Rule(
     "MG306", "number-out-of-range", Severity.ERROR,
     "A number is too large to compute with: its magnitude exceeds 1e30 (or it overflows a "
     "double), a `-i` repeat exceeds 1,000,000, or a transform overflows.",

@@ -52,7 +52,7 @@ from mgfe_lsp.rules.references import (
     UNNAMED_VERTEX_EDIT,
     UNUSED_DEFINITION,
 )
-from mgfe_lsp.rules.values import ARRAY_TOO_LARGE, NUMBER_RANGE
+from mgfe_lsp.rules.values import ARRAY_TOO_LARGE, NUMBER_OUT_OF_RANGE
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.contexts import (
     CamVal,
@@ -308,8 +308,8 @@ class Checker:
             except ValueError:
                 continue
             if not abs(x) <= MAX_MAGNITUDE:  # also inf (1e309)
-                self.at_word(node, i, NUMBER_RANGE, f"`{w}` is too large to compute with (above "
-                             f"{MAX_MAGNITUDE:g} in magnitude); read as 1")  # fmt: skip
+                msg = f"`{w}` is too large to compute with (above {MAX_MAGNITUDE:g} in magnitude)"
+                self.at_word(node, i, NUMBER_OUT_OF_RANGE, msg + "; read as 1")
                 words[i] = "1"
                 changed = True
         if not changed:
@@ -618,7 +618,7 @@ class Checker:
         if not all(np.abs(m).max() <= MAX_MAGNITUDE for m, _, _ in world):  # also inf and NaN
             msg = (f"nested transforms overflow (their scale or offsets exceed {MAX_MAGNITUDE:g}); "
                    "this one is read as no transform")  # fmt: skip
-            self.report(NUMBER_RANGE, msg, start, end)
+            self.report(NUMBER_OUT_OF_RANGE, msg, start, end)
             world = list(self.world)
         if len(world) > 1:
             ctx.matrices += len(world)

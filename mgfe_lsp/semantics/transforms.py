@@ -20,7 +20,7 @@ from mgfe_lsp.rules.values import (
     ARRAY_TOO_LARGE,
     BAD_ARRAY_COUNT,
     NON_POSITIVE_REPEAT,
-    NUMBER_RANGE,
+    NUMBER_OUT_OF_RANGE,
     TOO_MANY_ARRAY_DIMENSIONS,
     ZERO_SCALE,
 )
@@ -97,7 +97,7 @@ def _parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max
         if flag in ("-i", "-a"):
             count = int(words[i + 1])
             if flag == "-i" and count > MAX_REPEAT:
-                issues.append(XfIssue(NUMBER_RANGE, f"`-i {words[i + 1]}`: repeats above "
+                issues.append(XfIssue(NUMBER_OUT_OF_RANGE, f"`-i {words[i + 1]}`: repeats above "
                                       f"{MAX_REPEAT:,} are not computed", i + 1))  # fmt: skip
                 count = 1
             if flag == "-a" and count <= 0:
@@ -187,8 +187,8 @@ def _parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max
             m = np.eye(4)
         instances.append((m, index, is_mirroring(m)))
     if overflow:
-        issues.append(XfIssue(NUMBER_RANGE, "the transform overflows (its scale or offsets exceed "
-                              f"{MAX_MAGNITUDE:g}); it is read as no transform", 0))  # fmt: skip
+        msg = f"the transform overflows (its scale or offsets exceed {MAX_MAGNITUDE:g})"
+        issues.append(XfIssue(NUMBER_OUT_OF_RANGE, msg + "; it is read as no transform", 0))
         scale = 1.0
     # Mirroring per instance depends on k only through -s/-m powers; mgflib uses the k=0 sign
     # for arrays too, because `sca` is computed from the instance's own flags. Keep the first.
