@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from fractions import Fraction
 
 import manifold3d as m3
 import numpy as np
@@ -145,12 +144,26 @@ def _orient_signs(a0: np.ndarray, a1: np.ndarray, b: np.ndarray) -> np.ndarray:
     bound = _ORIENT_DOUBT * (np.abs(ux * vy) + np.abs(uy * vx) + np.abs(ux) + np.abs(uy))
     sign = np.sign(o)
     for i, j in zip(*np.nonzero(np.abs(o) <= bound), strict=True):
-        ax, ay = Fraction(a0[i, 0]), Fraction(a0[i, 1])
-        exact = (Fraction(a1[i, 0]) - ax) * (Fraction(b[j, 1]) - ay) - (Fraction(a1[i, 1]) - ay) * (
-            Fraction(b[j, 0]) - ax
-        )
-        sign[i, j] = (exact > 0) - (exact < 0)
+        sign[i, j] = _exact_orient_sign(
+            float(a0[i, 0]), float(a0[i, 1]), float(a1[i, 0]), float(a1[i, 1]),
+            float(b[j, 0]), float(b[j, 1]),
+        )  # fmt: skip
     return sign
+
+
+def _exact_orient_sign(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:
+    """sign((b - a) x (c - a)) in exact arithmetic on the doubles.
+
+    Every double is an integer over a power of two; over the largest of those denominators
+    all six are integers, and the sign is that of the same expression in Python integers
+    (as exact as `Fraction`, without a gcd per operation: the doubtful entries are often many,
+    the collinear vertices of axis-aligned walls).
+    """
+    ratios = [v.as_integer_ratio() for v in (ax, ay, bx, by, cx, cy)]
+    k = max(d.bit_length() for _, d in ratios)
+    iax, iay, ibx, iby, icx, icy = [n << (k - d.bit_length()) for n, d in ratios]
+    exact = (ibx - iax) * (icy - iay) - (iby - iay) * (icx - iax)
+    return (exact > 0) - (exact < 0)
 
 
 def _segments_cross(
