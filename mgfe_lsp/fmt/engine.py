@@ -215,6 +215,12 @@ def render(
     # mgfe joins `\` + CRLF, mgflib does not: rewrapping would decide between the two readings.
     keep |= malformed(result, [d for d in result.diagnostics if d.rule is CRLF_CONTINUATION])
     keep |= two_readings(nodes, result.text)
+    for i, n in enumerate(nodes):
+        if i and n.text.startswith("\ufeff"):
+            # A byte order mark inside the file: the lines before it stay, or dropping a blank
+            # line would make it the file's own mark, which both readers then skip.
+            keep.update(range(i))
+            break
     if result.bom and nodes and not nodes[0].text[:1].strip():
         # mgflib reads the byte order mark as a word of the first line: the blanks after it
         # decide whether it sticks to the keyword, so that line stays as written.

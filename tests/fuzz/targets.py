@@ -130,7 +130,7 @@ def execute(data: bytes, ws: Workspace, *, geometry: bool = True, suffix: str = 
                     problems.append(Problem("check", "leak", d.message[:200]))
             if geometry and result is not None and result.primitives:
                 stage = "geometry"
-                from mgfe_lsp.geometry.api import check_primitives
+                from mgfe_lsp.geometry.pipeline import check_primitives
 
                 check_primitives(result.primitives)
             stage = "format"

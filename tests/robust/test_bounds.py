@@ -102,7 +102,7 @@ def test_d4_numbers_too_large_to_compute_with(line: str, word: str) -> None:
     r = check_text(VERTS + "c\n" + line + "\n", "/tmp/bounds/d4.mgf")
     found = [d for d in r.diagnostics if d.code == "MG306"]
     assert len(found) == 1 and f"`{word}`" in found[0].message
-    from mgfe_lsp.geometry.api import check_primitives
+    from mgfe_lsp.geometry.pipeline import check_primitives
 
     check_primitives(r.primitives)  # the tolerance stays finite: no ValueError
 
@@ -124,7 +124,7 @@ def test_transform_overflow(xf: str, what: str) -> None:
     r = check_text(VERTS + xf + "\nsph a 1\n", "/tmp/bounds/xf.mgf")
     found = [d.message for d in r.diagnostics if d.code == "MG306"]
     assert found and what in found[0]
-    from mgfe_lsp.geometry.api import check_primitives
+    from mgfe_lsp.geometry.pipeline import check_primitives
 
     check_primitives(r.primitives)
 
