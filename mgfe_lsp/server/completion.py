@@ -61,7 +61,7 @@ def name_items(analysis: Analysis, space: str, path: str, offset: int, prefix: s
     result = analysis.check_for(path)
     if result is None:
         return [], False
-    ix = names.usable(result, path) or names.index_for(result)
+    ix = names.best(analysis, result, path)
     if space == names.OBJECT:  # a channel may name an object opened anywhere in the scene
         sites = [ix.sites[i] for i in ix.by_space.get(space, ())]
     else:

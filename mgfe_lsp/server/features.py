@@ -85,7 +85,8 @@ async def warm_names(analysis: Analysis, path: str, exact: bool = False) -> None
         for key in [k for k, f in _BUILDS.items() if f.done()]:
             del _BUILDS[key]
         fut = _BUILDS[id(result)] = _POOL.submit(names.index_for, result)
-    if exact or names.usable(result, path) is None:
+    older = names.usable(result, path)
+    if exact or older is None or not names.covers(older, names.query_parse(analysis, path)):
         await asyncio.wrap_future(fut)
 
 

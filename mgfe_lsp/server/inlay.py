@@ -72,7 +72,7 @@ def inlay_hints(
     result = analysis.check_for(path)
     index = None
     if settings.world_positions and result is not None:
-        index = names.usable(result, path) or names.index_for(result)
+        index = names.best(analysis, result, path)
 
     def hint(offset: int, label: str, kind: types.InlayHintKind | None, left: bool) -> None:
         out.append(types.InlayHint(position=analysis.range(path, offset, offset).start,

@@ -488,6 +488,22 @@ def index_for(result: CheckResult) -> NameIndex:
         return ix
 
 
+def covers(ix: NameIndex, parse: ParseResult | None) -> bool:
+    """Does `ix` know this parse's nodes (it was built from this parse, or from one an edit
+    turned into it)? False for a document parsed afresh (opened, or replaced as a whole)."""
+    if parse is None:
+        return False
+    seen = 0
+    for node in parse.nodes:
+        if node.kind is Kind.ENTITY:
+            if id(node) in ix.node_seq:
+                return True
+            seen += 1
+            if seen > 200:
+                break
+    return not any(n.kind is Kind.ENTITY for n in parse.nodes[:1000])  # nothing to know
+
+
 def query_parse(analysis: Analysis, path: str) -> ParseResult | None:
     """The parse to look names up in: the checked one while the document still reads the
     same (a document opened after its file was checked from disk has new nodes with the same
@@ -501,6 +517,14 @@ def query_parse(analysis: Analysis, path: str) -> ParseResult | None:
     return live
 
 
+def best(analysis: Analysis, result: CheckResult, path: str) -> NameIndex:
+    """`usable` if it knows the document's nodes, else the check's own (built now if need be)."""
+    ix = usable(result, path)
+    if ix is None or (ix is not cached(result) and not covers(ix, query_parse(analysis, path))):
+        ix = index_for(result)
+    return ix
+
+
 def occurrence_at(
     analysis: Analysis, path: str, offset: int
 ) -> tuple[NameIndex, Occurrence] | None:
@@ -512,7 +536,7 @@ def occurrence_at(
     cur = query.at(parse, offset)
     if cur.node is None or cur.word is None or cur.index <= 0:
         return None
-    ix = usable(result, path) or index_for(result)
+    ix = best(analysis, result, path)
     occ = ix.at(path, cur.node, cur.index)
     if occ is None:
         return None
