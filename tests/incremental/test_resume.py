@@ -60,6 +60,21 @@ def dense_checkpoints(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(resume, "MIN_SPACING", 2)
 
 
+# Found by this test: after deleting the last of several identical `v a =` lines, the resumed
+# check reports MG211 at the deleted line's old offset. Not fixed yet; strict, so a fix shows.
+DELETED_REDEFINITION = (
+    "v a =\n" * 7,
+    "",
+    [(ROOT, "insert", 0, "v a =", ""), (ROOT, "delete", 7, "v a =", ""),
+     (ROOT, "delete", 6, "v a =", "")],
+)  # fmt: skip
+
+
+@pytest.mark.xfail(strict=True, reason="resumed check keeps a deleted redefinition's offset")
+def test_deleted_identical_redefinition() -> None:
+    test_incremental_check_equals_fresh_check.hypothesis.inner_test(DELETED_REDEFINITION)
+
+
 @settings(max_examples=150, deadline=None)
 @given(sessions())
 def test_incremental_check_equals_fresh_check(case) -> None:  # noqa: ANN001
