@@ -46,7 +46,7 @@ def lint(args: list[str], cwd: Path, *, memory_mb: int | None = None,
     )  # fmt: skip
 
 
-def codes(text: str, path: str = "/tmp/bounds/s.mgf") -> list[str]:
+def codes(text: str, path: str = "/scene/bounds/s.mgf") -> list[str]:
     return [d.code for d in check_text(text, path).diagnostics if d.code not in HINTS]
 
 
@@ -73,7 +73,7 @@ def test_d10_array_copies_share_one_budget() -> None:
     text = VERTS + "xf -a 50 -a 50 -a 50 -t 1 0 0 -a 50\n"
     text += "cyl a 0.5 b\ncyl a 0.4 b\ncone a 0.3 b 0.1\nsph a 0.5\nxf\n"
     assert len(text) < 2048
-    r = check_text(text, "/tmp/bounds/d10.mgf")
+    r = check_text(text, "/scene/bounds/d10.mgf")
     msgs = [d.message for d in r.diagnostics if d.code == "MG305"]
     assert any("6250000 instances" in m for m in msgs)
     assert any("more than 10,000 primitives" in m for m in msgs)
@@ -84,7 +84,7 @@ def test_d10_array_copies_share_one_budget() -> None:
 
 def test_nested_arrays_count_before_expanding() -> None:
     text = VERTS + "xf -a 200\nxf -a 200\nsph a 1\nxf\nxf\n"
-    r = check_text(text, "/tmp/bounds/n.mgf")
+    r = check_text(text, "/scene/bounds/n.mgf")
     assert any("40000 instances" in d.message for d in r.diagnostics if d.code == "MG305")
     assert len(r.primitives) <= checker.MAX_INSTANCES
 
@@ -99,7 +99,7 @@ def test_nested_arrays_count_before_expanding() -> None:
      ("cct 1" + "0" * 40, "1" + "0" * 40)],
 )  # fmt: skip
 def test_d4_numbers_too_large_to_compute_with(line: str, word: str) -> None:
-    r = check_text(VERTS + "c\n" + line + "\n", "/tmp/bounds/d4.mgf")
+    r = check_text(VERTS + "c\n" + line + "\n", "/scene/bounds/d4.mgf")
     found = [d for d in r.diagnostics if d.code == "MG306"]
     assert len(found) == 1 and f"`{word}`" in found[0].message
     from mgfe_lsp.geometry.pipeline import check_primitives
@@ -121,7 +121,7 @@ def test_d4_in_the_linter_with_geometry(tmp_path: Path) -> None:
      ("xf -s 1e20\nxf -s 1e20", "nested transforms overflow")],
 )  # fmt: skip
 def test_transform_overflow(xf: str, what: str) -> None:
-    r = check_text(VERTS + xf + "\nsph a 1\n", "/tmp/bounds/xf.mgf")
+    r = check_text(VERTS + xf + "\nsph a 1\n", "/scene/bounds/xf.mgf")
     found = [d.message for d in r.diagnostics if d.code == "MG306"]
     assert found and what in found[0]
     from mgfe_lsp.geometry.pipeline import check_primitives
@@ -144,7 +144,7 @@ def test_small_exponents_are_not_flagged() -> None:
 def test_d6_parse_check_and_format_never_raise_on_lone_surrogates(text: str) -> None:
     r = parse(text)
     assert r.to_text() == text
-    check_text(text, "/tmp/bounds/d6.mgf")
+    check_text(text, "/scene/bounds/d6.mgf")
     try:
         format_text(text)
     except FormatError:
