@@ -90,9 +90,17 @@ def _check(make: Callable[[int], str]) -> Callable[[int], Callable[[], object]]:
     return run
 
 
+def numbers_then_name(n: int) -> str:
+    """A line of `n` multi-digit numbers ending in a name: not an all-number line, and each
+    `400` could split into shorter numbers, which once made the line's fast-path regex
+    backtrack exponentially (found by fuzzing)."""
+    return "c\n\tcspec 400 " + " ".join(str(100 + i % 900) for i in range(n)) + " white\n"
+
+
 PARSE = [
     ("words per line (face)", grow.long_face, 4000),
     ("words per line (cspec)", grow.long_spectra, 4000),
+    ("words per line (numbers, then a name)", numbers_then_name, 4000),
     ("lines", grow.many_lines, 40_000),
 ]
 CHECK = [

@@ -234,8 +234,12 @@ class Grammar:
             )
         ).fullmatch
         blank = r"[ \t\n\r\f\v]"
+        # Each number must end at a blank (the lookahead) and the run is atomic: otherwise a
+        # word such as `400` splits three ways (`4|00`, `40|0`, ...) and a line of numbers
+        # ending in a name backtracks exponentially.
         self._all_numbers = re.compile(
-            rf"{blank}*[^ \t\n\r\f\v]+(?:{blank}+(?:{self._number.pattern}))+{blank}*\Z"
+            rf"{blank}*[^ \t\n\r\f\v]+"
+            rf"(?>(?:{blank}+(?:{self._number.pattern})(?![^ \t\n\r\f\v]))+){blank}*\Z"
         )
         self._verdicts: dict[tuple[int, ...], Shape] = {}
         self._table = tables.table
