@@ -439,10 +439,14 @@ class ResumableChecker(C.Checker):
     def _text_edits(self) -> dict[str, list[TextEdit]]:
         return {p: [e.text for e in es] for p, es in self.changes.edits.items()}
 
-    def _map_index(self, index: int) -> int | None:
-        """An old node index of the root moved through the root's edits (None: replaced)."""
+    def _map_index(self, index: int, past: set[int] | None = None,
+                   cp: Checkpoint | None = None) -> int | None:  # fmt: skip
+        """An old node index of the root moved through the root's edits (None: replaced).
+        With `past`, the id of `cp` is added to it when an edit changed nodes before `index`."""
         assert self.previous is not None
         for e in self.changes.edits.get(self.previous.root, ()):
+            if past is not None and index > e.first:
+                past.add(id(cp))
             mapped = e.map(index)
             if mapped is None:
                 return None
@@ -477,8 +481,9 @@ class ResumableChecker(C.Checker):
                         moved = e.map(at[id(cp)])
                         at[id(cp)] = e.first if moved is None else moved
         mapped: list[tuple[int, Checkpoint]] = []
+        past: set[int] = set()  # checkpoints with a change before them (by id)
         for cp in prev.checkpoints:
-            j = self._map_index(cp.index)
+            j = self._map_index(cp.index, past, cp)
             if j is not None:
                 mapped.append((j, cp))
         # A stretch that read a changed included file is itself changed.
@@ -489,10 +494,12 @@ class ResumableChecker(C.Checker):
                 lo = min(lo, bounds[k])
                 hi = max(hi, bounds[k + 1])
         edits = self._text_edits()
+        # A checkpoint just past deleted nodes maps to where they were, which is `lo`: its
+        # state holds what they defined, so it is compared, never resumed from.
         resume = [Checkpoint(j, cp.state, cp.found, cp.files, cp.parses,
                              _moved_pending(cp.pending, edits), cp.patch)
-                  for j, cp in mapped if j <= lo]  # fmt: skip
-        later = {j: cp for j, cp in mapped if j > lo}
+                  for j, cp in mapped if j <= lo and id(cp) not in past]  # fmt: skip
+        later = {j: cp for j, cp in mapped if j > lo or id(cp) in past}
         return resume, later, max(hi, 0)
 
 

@@ -29,13 +29,16 @@ def key(d):  # noqa: ANN001, ANN201
 
 @st.composite
 def sessions(draw: st.DrawFn):  # noqa: ANN201
-    root = [draw(st.sampled_from(LINES)) for _ in range(draw(st.integers(5, 80)))]
+    # Real scenes redefine names: some scenes draw from a few lines only, so that identical
+    # definitions repeat (and runs of them end the file).
+    pool = draw(st.sampled_from([LINES, LINES, LINES[:3] + LINES[12:14], LINES[:2]]))
+    root = [draw(st.sampled_from(pool)) for _ in range(draw(st.integers(5, 80)))]
     frag = [draw(st.sampled_from(FRAG_LINES)) for _ in range(draw(st.integers(0, 10)))]
     edits = []
     for _ in range(draw(st.integers(1, 6))):
         which = draw(st.sampled_from([ROOT, ROOT, ROOT, FRAG]))
-        op = draw(st.sampled_from(["replace", "insert", "delete", "char"]))
-        edits.append((which, op, draw(st.integers(0, 1000)), draw(st.sampled_from(LINES)),
+        op = draw(st.sampled_from(["replace", "insert", "delete", "char", "dup", "last"]))
+        edits.append((which, op, draw(st.integers(0, 1000)), draw(st.sampled_from(pool)),
                       draw(st.sampled_from(["", " ", "1", "a", "\n", "x"]))))  # fmt: skip
     return "".join(f"{ln}\n" for ln in root), "".join(f"{ln}\n" for ln in frag), edits
 
@@ -51,6 +54,11 @@ def line_edit(text: str, op: str, at: int, line: str, ch: str) -> tuple[int, int
         return s, s, line + "\n"
     if op == "delete":
         return s, e, ""
+    if op == "dup":  # a copy of the line after it (a redefinition identical to the one before)
+        return e, e, text[s:e] if text[s:e].endswith("\n") else "\n" + text[s:e]
+    if op == "last":  # delete the last line or two: nothing after the edit is re-read
+        k = max(len(starts) - 2 - at % 2, 0)
+        return starts[k], len(text), ""
     pos = s + (at % max(e - s, 1))
     return pos, min(pos + (at % 2), len(text)), ch
 
@@ -60,8 +68,9 @@ def dense_checkpoints(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(resume, "MIN_SPACING", 2)
 
 
-# Found by this test: after deleting the last of several identical `v a =` lines, the resumed
-# check reports MG211 at the deleted line's old offset. Not fixed yet; strict, so a fix shows.
+# Found by this test: deleting the last of several identical `v a =` lines once left the
+# checkpoint just past the deleted line in place as a resume point, so the resumed check kept
+# the deleted line's definition (its MG211 at the old offset).
 DELETED_REDEFINITION = (
     "v a =\n" * 7,
     "",
@@ -70,7 +79,6 @@ DELETED_REDEFINITION = (
 )  # fmt: skip
 
 
-@pytest.mark.xfail(strict=True, reason="resumed check keeps a deleted redefinition's offset")
 def test_deleted_identical_redefinition() -> None:
     test_incremental_check_equals_fresh_check.hypothesis.inner_test(DELETED_REDEFINITION)
 
