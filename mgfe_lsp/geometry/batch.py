@@ -115,8 +115,8 @@ def small_faces(prims: list[Primitive], transforms: TransformInfo) -> tuple[set[
     for arity, members in by_arity.items():
         pts = np.array([g[1] for g in members], dtype=np.float64)  # (n, k, 3)
         which = np.array([g[3] for g in members], dtype=np.intp)
-        m = mats[which]
-        world = np.einsum("nij,nkj->nki", m[:, :, :3], pts) + m[:, None, :, 3]
+        mat = mats[which]
+        world = np.einsum("nij,nkj->nki", mat[:, :, :3], pts) + mat[:, None, :, 3]
         coord = np.abs(world).max(axis=(1, 2))
         feature = np.array([g[2] for g in members]) * lo[which]
         coord = np.maximum(coord, feature)

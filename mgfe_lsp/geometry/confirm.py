@@ -94,7 +94,9 @@ class ConfirmCache:
     maxsize: int = 8192
     hits: int = 0
     misses: int = 0
-    _store: OrderedDict = field(default_factory=OrderedDict, repr=False)
+    _store: OrderedDict[tuple[object, ...], Confirmation] = field(
+        default_factory=OrderedDict, repr=False
+    )
 
     def confirm(self, shape: Shape) -> Confirmation:
         key = shape.key()

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import PurePosixPath
 
 from mgfe_lsp.entities import ENTITIES
@@ -73,7 +73,7 @@ class _Writer:
                 self.used.add(name)
                 return name
 
-    def vertex(self, point, normal=None) -> str:
+    def vertex(self, point: Sequence[float], normal: Sequence[float] | None = None) -> str:
         name = self.fresh()
         self.lines.append(f"v {name} =")
         self.lines.append("\tp " + " ".join(_num(c) for c in point))

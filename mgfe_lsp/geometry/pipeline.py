@@ -63,7 +63,7 @@ def _analyse_all(
 def _once_per_entity(diags: list[Diagnostic]) -> list[Diagnostic]:
     """One diagnostic per entity and rule: array instances and repeated includes of one
     entity share its range, and the same finding on each would only be noise."""
-    best: dict[tuple, Diagnostic] = {}
+    best: dict[tuple[object, ...], Diagnostic] = {}
     for d in diags:
         key = (d.path, d.start, d.end, d.rule.code)
         prev = best.get(key)
@@ -135,7 +135,7 @@ class SceneMesh:
         return iter((self.vertices, self.faces, self.material))
 
 
-def _material_key(m: MaterialState | None) -> tuple | None:
+def _material_key(m: MaterialState | None) -> tuple[object, ...] | None:
     return None if m is None else dataclasses.astuple(m)
 
 
@@ -167,8 +167,8 @@ def mesh_scene(
     mats: list[np.ndarray] = []
     owners: list[np.ndarray] = []
     materials: list[MaterialState | None] = []
-    mat_index: dict[tuple | None, int] = {}
-    shared: dict[tuple, int] = {}
+    mat_index: dict[tuple[object, ...] | None, int] = {}
+    shared: dict[tuple[str, bytes], int] = {}
     count = 0
     for p in planned:
         mesh = mesh_planned(p)
@@ -176,7 +176,7 @@ def mesh_scene(
             assert p.shape.poly is not None
             # Weld by (name, exact world position) across faces.
             remap = np.empty(len(mesh.vertices), dtype=np.int64)
-            fresh = []
+            fresh: list[np.ndarray] = []
             for k, (name, pt) in enumerate(zip(p.shape.poly.names, mesh.vertices, strict=True)):
                 key = (name, pt.tobytes())
                 idx = shared.get(key)
@@ -190,13 +190,13 @@ def mesh_scene(
         else:
             new_v = mesh.vertices
             new_f = mesh.faces + count
-        key = _material_key(p.prim.material)
-        if key not in mat_index:
-            mat_index[key] = len(materials)
+        mkey = _material_key(p.prim.material)
+        if mkey not in mat_index:
+            mat_index[mkey] = len(materials)
             materials.append(p.prim.material)
         verts.append(new_v)
         faces.append(new_f)
-        mats.append(np.full(len(new_f), mat_index[key], dtype=np.int64))
+        mats.append(np.full(len(new_f), mat_index[mkey], dtype=np.int64))
         owners.append(np.full(len(new_f), p.index, dtype=np.int64))
         count += len(new_v)
     if not faces:

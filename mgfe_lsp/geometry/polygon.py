@@ -89,7 +89,8 @@ def _frame(normal: np.ndarray, first_edge: np.ndarray) -> np.ndarray:
 def newell(points: np.ndarray) -> np.ndarray:
     """Twice the vector area of the closed polygon (the sum of edge cross products)."""
     nxt = np.concatenate([points[1:], points[:1]])
-    return _cross(points, nxt).sum(axis=0)
+    area: np.ndarray = _cross(points, nxt).sum(axis=0)
+    return area
 
 
 def _signed_area_2d(xy: np.ndarray) -> float:
@@ -142,7 +143,7 @@ def _orient_signs(a0: np.ndarray, a1: np.ndarray, b: np.ndarray) -> np.ndarray:
     vy = b[None, :, 1] - a0[:, None, 1]
     o = ux * vy - uy * vx
     bound = _ORIENT_DOUBT * (np.abs(ux * vy) + np.abs(uy * vx) + np.abs(ux) + np.abs(uy))
-    sign = np.sign(o)
+    sign: np.ndarray = np.sign(o)
     for i, j in zip(*np.nonzero(np.abs(o) <= bound), strict=True):
         sign[i, j] = _exact_orient_sign(
             float(a0[i, 0]), float(a0[i, 1]), float(a1[i, 0]), float(a1[i, 1]),
@@ -190,11 +191,12 @@ def _segments_cross(
         t = (rel * d[:, None, :]).sum(-1)
         cross = d[:, None, 0] * rel[..., 1] - d[:, None, 1] * rel[..., 0]
         tol = TOUCH_REL * dd[:, None]
-        return (np.abs(cross) <= tol) & (t >= -tol) & (t <= dd[:, None] + tol)
+        near: np.ndarray = (np.abs(cross) <= tol) & (t >= -tol) & (t <= dd[:, None] + tol)
+        return near
 
     touch = on_segment(p) | on_segment(q)
     touch = touch | touch.T
-    bad = proper | touch
+    bad: np.ndarray = proper | touch
     np.fill_diagonal(bad, False)
     pid, qid = ids
     share = (
@@ -438,7 +440,7 @@ def analyse_polygon(
     )
 
 
-def _small_polygon(names: list[str], points) -> PolygonAnalysis | None:
+def _small_polygon(names: list[str], points: np.ndarray) -> PolygonAnalysis | None:
     """`analyse_polygon` for a triangle or strictly convex quad, in plain Python.
 
     numpy costs about 0.3 ms per call on 3-4 points, which dominated the checks of meshes
@@ -498,8 +500,8 @@ def _small_polygon(names: list[str], points) -> PolygonAnalysis | None:
     # no edge can cross or touch another (and no vertex is collinear with its neighbours).
     edges = [(fp[(i + 1) % k][0] - fp[i][0], fp[(i + 1) % k][1] - fp[i][1]) for i in range(k)]
     for i in range(k):
-        a, b = edges[i - 1], edges[i]
-        if a[0] * b[1] - a[1] * b[0] <= CROSS_EPS:
+        ea, eb = edges[i - 1], edges[i]
+        if ea[0] * eb[1] - ea[1] * eb[0] <= CROSS_EPS:
             return None
     if k == 4 and any(_near_py(fp, i, j) for i, j in ((0, 2), (2, 0), (1, 3), (3, 1))):
         return None  # a vertex within TOUCH_REL of an opposite edge: the general path decides

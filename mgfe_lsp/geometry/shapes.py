@@ -117,9 +117,10 @@ class Shape:
         return pts.min(axis=0), pts.max(axis=0)
 
     def placement(self, transform: np.ndarray) -> np.ndarray:
-        return transform @ self.frame
+        placed: np.ndarray = transform @ self.frame
+        return placed
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[object, ...]:
         """The shape normalised by translation, rotation and scale (cache key)."""
         p = self.params
         s = self.size

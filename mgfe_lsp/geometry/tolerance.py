@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -189,16 +189,16 @@ class Tolerance:
             raise ValueError("triangle budget must be positive")
 
     @classmethod
-    def absolute(cls, eps: float, **kw) -> Tolerance:
+    def absolute(cls, eps: float, **kw: Any) -> Tolerance:
         return cls(mode="absolute", value=eps, **kw)
 
     @classmethod
-    def relative(cls, fraction: float = 1e-3, **kw) -> Tolerance:
+    def relative(cls, fraction: float = 1e-3, **kw: Any) -> Tolerance:
         return cls(mode="relative", value=fraction, **kw)
 
     @classmethod
     def pixels(
-        cls, px: float = 0.5, *, distance: float, vfov_deg: float, image_px: int, **kw
+        cls, px: float = 0.5, *, distance: float, vfov_deg: float, image_px: int, **kw: Any
     ) -> Tolerance:
         return cls(
             mode="pixels", value=px, distance=distance, vfov_deg=vfov_deg, image_px=image_px, **kw

@@ -18,7 +18,9 @@ class ServerBase(LanguageServer):
     #: uri -> result id of the diagnostics last pushed.
     published: dict[str, str]
     settings: ServerSettings
-    #: Re-publishes diagnostics after a change (the scheduler).
+    #: Re-publishes diagnostics after a change.
+    scheduler: Scheduler
+    #: The same scheduler, by its older name.
     debouncer: Scheduler
 
     async def analysis(self) -> Analysis:

@@ -93,7 +93,7 @@ def apply_change(text: str, change: object, encoding: str, index: LineIndex | No
     """The text after one `didChange` content change (whole document or a range); `index`, if
     given, must index `text` (it saves a scan of a large document)."""
     rng = getattr(change, "range", None)
-    new = change.text  # type: ignore[attr-defined]
+    new: str = change.text  # type: ignore[attr-defined]
     if rng is None:
         return new
     if index is None or index.text is not text or index.encoding != encoding:

@@ -77,7 +77,7 @@ def lark_tables(text: str) -> Tables:
     breadth-first order from the start state, so the result does not depend on the order in
     which Lark happened to build them (it varies with string hashing)."""
     import lark
-    from lark.lexer import Lexer
+    from lark.lexer import Lexer, LexerState, Token
     from lark.parsers.lalr_analysis import Shift
 
     class _NoLexer(Lexer):
@@ -86,8 +86,8 @@ def lark_tables(text: str) -> Tables:
         def __init__(self, conf: object) -> None:
             pass
 
-        def lex(self, data: str) -> Any:  # pragma: no cover - never called
-            raise RuntimeError("the entity parser is fed tokens, not text")
+        def lex(self, lexer_state: LexerState, parser_state: Any) -> Iterator[Token]:
+            raise RuntimeError("the entity parser is fed tokens, not text")  # pragma: no cover
 
     parser = lark.Lark(
         text, parser="lalr", start="entity", lexer=_NoLexer, maybe_placeholders=False
@@ -313,10 +313,10 @@ class Grammar:
             # `p 1 2 3`: every argument is a number. When the grammar would pick the same
             # terminal for any number at each position, the verdict depends only on the keyword
             # and the count, and no word needs classifying.
-            key = (words[0], len(words))
-            verdict = self._numeric.get(key)
+            nkey = (words[0], len(words))
+            verdict = self._numeric.get(nkey)
             if verdict is None:
-                verdict = self._numeric[key] = self._numeric_shape(words)
+                verdict = self._numeric[nkey] = self._numeric_shape(words)
             if verdict is not _NOT_GENERIC:
                 return verdict
         sig = self.signature
@@ -334,11 +334,11 @@ class Grammar:
         That holds when, at every position, exactly one terminal that some number could match
         can really come next: then every number gets that terminal and there is no choice.
         """
-        stack: _Stack | None = (self._start, None)
+        stack: _Stack = (self._start, None)
         lit = self.literals.get(words[0])
         if lit is None or lit not in self._viable(stack):
             return _NOT_GENERIC
-        stack = self._feed(stack, lit)
+        stack = self._shift_viable(stack, lit)
         variants = [set(self._sigs[self._full_signature(v)]) for v in ("1", "-1", "1.5", "-1.5")]
         number_terms = set().union(*variants)
         for _ in words[1:]:
@@ -347,8 +347,14 @@ class Grammar:
                 return _NOT_GENERIC
             if not viable:
                 break
-            stack = self._feed(stack, viable[0])
+            stack = self._shift_viable(stack, viable[0])
         return self._parse_shape(tuple(self.signature(w) for w in words))
+
+    def _shift_viable(self, stack: _Stack, terminal: str) -> _Stack:
+        """`_feed` for a terminal `_viable` listed (other than the end), which always shifts."""
+        fed = self._feed(stack, terminal)
+        assert fed is not None, terminal
+        return fed
 
     # -- an LALR recogniser over Lark's table
     # Lark's interactive parser copies its value stack (a deep copy) for every trial token,

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import difflib
 import re
+from collections.abc import Callable
 from itertools import accumulate, repeat
+from typing import cast
 
 from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix, Rule
 from mgfe_lsp.entities import (
@@ -198,7 +200,10 @@ class Parser:
         grammar = self.grammar
         shape_of = grammar.shape
         sig_get = grammar._word_sig.get
-        verdict_get = grammar._verdicts.get
+        # A word without a cached signature maps to None, and the lookup then misses.
+        verdict_get = cast(
+            "Callable[[tuple[int | None, ...]], Shape | None]", grammar._verdicts.get
+        )
         numeric_get = grammar._numeric.get
         all_numbers = grammar._all_numbers.match
         odd_search = _ODD.search
@@ -222,6 +227,7 @@ class Parser:
         remember = self.line_cache
         nstarts = len(line_starts)
         shared = self._verdict_keys
+        words: list[str] | tuple[str, ...]
         for logical, k in zip(logicals, spans, strict=False):
             seen = cache_get(logical)
             local = no_local
