@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from lintkit import SARIF_SCHEMA, TRIANGLE
 
 from mgfe_lsp.diagnostics import RULES
 from mgfe_lsp.lint.report import GITHUB_CAP, gh_data, gh_property
+from mgfe_lsp.rules import RETIRED
 
 #: `f a b d` uses an undefined vertex `d` on line 7, columns 7-8 (1-based, end exclusive).
 SCENE = TRIANGLE.replace("f a b c", "f a b d")
@@ -112,6 +114,21 @@ def test_sarif_validates_against_the_schema(tree, lint):
     assert fixed["fixes"][0]["artifactChanges"][0]["replacements"][0]["insertedContent"] == {
         "text": " "
     }
+
+
+def test_sarif_rule_index_skips_retired_codes(lint):
+    """Retired codes are not in the driver's rules array, so each result's `ruleIndex` must be
+    its rule's position among the live rules: findings coded above a retired code would point
+    at a neighbour if the index counted the retired ones."""
+    corpus = Path(__file__).resolve().parents[2] / "corpus" / "invalid"
+    run = json.loads(lint("--format", "sarif", str(corpus), cwd=corpus).out)["runs"][0]
+    ids = [x["id"] for x in run["tool"]["driver"]["rules"]]
+    assert not set(ids) & set(RETIRED)
+    assert ids == sorted(set(RULES) - set(RETIRED))
+    results = run["results"]
+    assert any(res["ruleId"] > max(RETIRED) for res in results)
+    for res in results:
+        assert ids[res["ruleIndex"]] == res["ruleId"]
 
 
 def test_github_escaping_rules():
