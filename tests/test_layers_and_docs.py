@@ -21,9 +21,9 @@ LAYERS = {
 }  # fmt: skip
 #: Front ends on one layer do not import each other; the server (above them) may use them.
 FRONT_ENDS = {"lint", "fmt", "api"}
-#: Deliberate exceptions: mgfe-fmt collects files and reads the configuration through the
-#: linter's collector and configuration, so that both tools see the same files and keys.
-SHARED = {("fmt", "mgfe_lsp.lint.config"), ("fmt", "mgfe_lsp.lint.runner")}
+#: Deliberate exception: mgfe-fmt reads the configuration through the linter's, so that both
+#: tools validate the same keys and select the same files (`workspace.collect` walks them).
+SHARED = {("fmt", "mgfe_lsp.lint.config")}
 
 
 #: Modules that import a computed module name, with what they reach (a new computed import

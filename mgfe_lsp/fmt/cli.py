@@ -24,9 +24,9 @@ import mgfe_lsp.lint.config as lint_config
 from mgfe_lsp.fmt import FormatError, FormatOptions, SyntaxErrorsFound, format_range, format_text
 from mgfe_lsp.fmt.config import ConfigCache, ConfigError, options_with
 from mgfe_lsp.fmt.safety import UnsafeFormatError
-from mgfe_lsp.lint.runner import collect
 from mgfe_lsp.syntax.parser import parse, physical_lines
 from mgfe_lsp.util import printable
+from mgfe_lsp.workspace.collect import collect
 
 OK, CHANGED, ERROR, UNSAFE = 0, 1, 2, 3
 BROKEN_PIPE = 128 + 13

@@ -36,8 +36,9 @@ from mgfe_lsp.lint.fixes import (
     unified_diff,
     write_atomic,
 )
-from mgfe_lsp.lint.runner import Inputs, RunOptions, RunResult, collect, run
+from mgfe_lsp.lint.runner import RunOptions, RunResult, run
 from mgfe_lsp.util import norm, package_version, printable
+from mgfe_lsp.workspace.collect import Inputs, collect
 
 OK, FINDINGS, ERROR = 0, 1, 2
 BROKEN_PIPE = 128 + 13  # what a shell reports for a process killed by SIGPIPE

@@ -18,6 +18,7 @@ from typing import Any
 
 from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.lint.catalogue import load_rules
+from mgfe_lsp.util import norm
 from mgfe_lsp.workspace.config import CONFIG_NAMES, ConfigError, Finder, load_table
 
 __all__ = ["CONFIG_NAMES", "ConfigError", "Resolver", "Settings"]
@@ -279,6 +280,13 @@ class Settings:
         return hashlib.blake2b(blob, digest_size=12).hexdigest()
 
 
+def _relative(path: str, base: str) -> str:
+    try:
+        return PurePosixPath(path).relative_to(base).as_posix()
+    except ValueError:
+        return path
+
+
 def _rel(path: str, root: str) -> str:
     try:
         return PurePosixPath(path).relative_to(root).as_posix()
@@ -346,6 +354,28 @@ class Resolver:
             s = Settings(fs, self.cli, rel, ignored)
             self._settings[path] = s
         return s
+
+    # The `workspace.collect.Selection` of mgfe-lint and mgfe-fmt.
+    def prunes(self, directory: str) -> bool:
+        return PurePosixPath(directory).name in DEFAULT_EXCLUDE or self._excluded(directory)
+
+    def collects(self, path: str) -> bool:
+        """Whether a file met in a directory is collected; names match whatever their case
+        (DOS-era scenes are `SCENE.MGF`)."""
+        settings = self.for_file(path)
+        patterns = (
+            settings.cli.include if settings.cli.include is not None else settings.file.include
+        )
+        rel = settings.rel.lower()
+        return any(glob_match(p.lower(), rel) for p in patterns) and not self._excluded(path)
+
+    def _excluded(self, path: str) -> bool:
+        """Config excludes are relative to their file's directory, command-line ones to the cwd."""
+        settings = self.for_file(path)
+        if any(glob_match(p, settings.rel) for p in settings.file.exclude):
+            return True
+        cwd_rel = _relative(path, norm(os.getcwd()))
+        return any(glob_match(p, cwd_rel) for p in settings.cli.exclude)
 
     def scope_settings(self, path: str) -> tuple[str | None, bool]:
         """The workspace root (None: discover it) and the outside opt-in for a top-level file."""

@@ -11,11 +11,11 @@ from __future__ import annotations
 import json
 import os
 import sys
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
-from pathlib import Path, PurePosixPath
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
 
-from mgfe_lsp.lint.config import DEFAULT_EXCLUDE, Overrides, Resolver, glob_match
+from mgfe_lsp.lint.config import Overrides, Resolver
 from mgfe_lsp.lint.engine import (
     ComponentResult,
     Finding,
@@ -23,8 +23,9 @@ from mgfe_lsp.lint.engine import (
     lint_component,
     refused_stamp,
 )
-from mgfe_lsp.util import looks_binary, norm, package_version, sniff_mascot
+from mgfe_lsp.util import package_version
 from mgfe_lsp.workspace import files as safe_files
+from mgfe_lsp.workspace.collect import Inputs
 from mgfe_lsp.workspace.includes import components
 
 SUFFIXES = (".mgf", ".mgfe")
@@ -44,121 +45,6 @@ def code_fingerprint() -> str:
             continue
         h.update(f"{p.relative_to(pkg.parent).as_posix()}:{st.st_size}:{st.st_mtime_ns};".encode())
     return h.hexdigest()
-
-
-# ------------------------------------------------------------------ collecting inputs
-@dataclass
-class Inputs:
-    files: list[str] = field(default_factory=list)  # absolute posix paths, sorted
-    overlays: dict[str, str] = field(default_factory=dict)
-    skipped: list[tuple[str, str]] = field(default_factory=list)  # (path, reason)
-    missing: list[str] = field(default_factory=list)
-
-
-def _excluded(path: str, resolver: Resolver) -> bool:
-    """Config excludes are relative to their file's directory, command-line ones to the cwd."""
-    settings = resolver.for_file(path)
-    if any(glob_match(p, settings.rel) for p in settings.file.exclude):
-        return True
-    cwd_rel = _relative(path, norm(os.getcwd()))
-    return any(glob_match(p, cwd_rel) for p in settings.cli.exclude)
-
-
-def _included(path: str, resolver: Resolver) -> bool:
-    """Whether a file met in a directory is collected; names match whatever their case
-    (DOS-era scenes are `SCENE.MGF`)."""
-    settings = resolver.for_file(path)
-    patterns = settings.cli.include if settings.cli.include is not None else settings.file.include
-    rel = settings.rel.lower()
-    return any(glob_match(p.lower(), rel) for p in patterns)
-
-
-def _relative(path: str, base: str) -> str:
-    try:
-        return PurePosixPath(path).relative_to(base).as_posix()
-    except ValueError:
-        return path
-
-
-def not_a_scene(path: str) -> str | None:
-    """Why a collected file is not checked as a scene (a peak list, a binary file), or None."""
-    head = safe_files.read_head(path, 8192)  # regular files only: a FIFO must not block here
-    if head is None:
-        return None  # the checker reports files it cannot read
-    if path.lower().endswith(".mgf") and sniff_mascot(head):
-        return "Mascot Generic Format peak list, not a scene"
-    if looks_binary(head):
-        return "binary file, not a scene"
-    return None
-
-
-def is_mascot(path: str, text: str | None = None) -> bool:
-    """A `.mgf` that is a Mascot Generic Format peak list (proteomics), not a scene."""
-    if not path.lower().endswith(".mgf"):
-        return False
-    if text is None:
-        head: str | bytes | None = safe_files.read_head(path)  # a FIFO must not block here
-        if head is None:
-            return False
-    else:
-        head = text[:4096]
-    return sniff_mascot(head)
-
-
-def collect(
-    paths: Iterable[str],
-    resolver: Resolver,
-    *,
-    stdin_text: str | None = None,
-    stdin_filename: str | None = None,
-) -> Inputs:
-    out = Inputs()
-    found: set[str] = set()
-    for raw in paths:
-        if raw == "-":
-            name = norm(stdin_filename or "stdin.mgf")
-            text = stdin_text or ""
-            if is_mascot(name, text):
-                out.skipped.append((name, "Mascot Generic Format peak list, not a scene"))
-                continue
-            out.overlays[name] = text
-            found.add(name)
-            continue
-        p = norm(raw)
-        if os.path.isdir(p):
-            for f in _walk(p, resolver):
-                # A symlink out of the tree, a FIFO: skipped, never opened.
-                why = safe_files.refusal(f, safe_files.Scope(p))
-                if why is None:
-                    found.add(f)
-                else:
-                    out.skipped.append((f, why.message))
-        elif os.path.exists(p):
-            # Named explicitly: linted whatever its name and the excludes (a device or FIFO is
-            # reported by the checker, never opened for a blocking read).
-            found.add(p)
-        else:
-            out.missing.append(raw)
-    for f in sorted(found):
-        reason = None if f in out.overlays else not_a_scene(f)
-        if reason:
-            out.skipped.append((f, reason))
-        else:
-            out.files.append(f)
-    return out
-
-
-def _walk(root: str, resolver: Resolver) -> Iterable[str]:
-    for dirpath, dirnames, filenames in os.walk(root):
-        base = Path(dirpath).as_posix()
-        dirnames[:] = sorted(
-            d for d in dirnames
-            if d not in DEFAULT_EXCLUDE and not _excluded(f"{base}/{d}", resolver)
-        )  # fmt: skip
-        for name in sorted(filenames):
-            path = f"{base}/{name}"
-            if _included(path, resolver) and not _excluded(path, resolver):
-                yield path
 
 
 # ------------------------------------------------------------------ cache

@@ -56,7 +56,7 @@ def test_no_scene_file_is_an_error(tmp_path: Path, monkeypatch, capsys) -> None:
 
 def test_collects_what_the_linter_collects(write, monkeypatch) -> None:
     from mgfe_lsp.lint.config import Resolver
-    from mgfe_lsp.lint.runner import collect
+    from mgfe_lsp.workspace.collect import collect
 
     root = write("r/UPPER.MGF", MESSY).parent
     write("r/Lower.Mgfe", "phf x =\ntype Isotropic\n")

@@ -10,9 +10,10 @@ from lintkit import CORPUS, TRIANGLE
 from mgfe_lsp.lint.config import Resolver
 from mgfe_lsp.lint.engine import FindingFix
 from mgfe_lsp.lint.fixes import apply_edits
-from mgfe_lsp.lint.runner import RunOptions, collect, run
+from mgfe_lsp.lint.runner import RunOptions, run
 from mgfe_lsp.syntax.parser import parse
 from mgfe_lsp.syntax.tree import Kind
+from mgfe_lsp.workspace.collect import collect
 
 #: Two safe fixes (MG102 inserts a blank, MG103 inserts `p`) and one error left after them.
 SCENE = "#red wall\nv a =\n  0 0 0\n" + TRIANGLE.replace("v a =\n  p 0 0 0\n", "") + "f a b zz\n"

@@ -19,8 +19,9 @@ from hypothesis import strategies as st
 from lintkit import CORPUS, REPO, TRIANGLE
 
 from mgfe_lsp.lint import report
-from mgfe_lsp.lint.runner import is_mascot, package_version
+from mgfe_lsp.lint.runner import package_version
 from mgfe_lsp.util import norm
+from mgfe_lsp.workspace.collect import is_mascot
 
 HEAVY = ("numpy", "lark", "manifold3d", "colour", "trimesh", "mgfe_lsp.semantics.checker",
          "mgfe_lsp.syntax.parser", "mgfe_lsp.syntax.grammar", "mgfe_lsp.geometry")  # fmt: skip
@@ -122,7 +123,8 @@ def test_dumps_indented_is_json_dumps(value, ascii_only):
 
 def test_render_json_is_json_dumps(tmp_path):
     from mgfe_lsp.lint.config import Resolver
-    from mgfe_lsp.lint.runner import RunOptions, collect, run
+    from mgfe_lsp.lint.runner import RunOptions, run
+    from mgfe_lsp.workspace.collect import collect
 
     root = tmp_path / "corpus"
     shutil.copytree(CORPUS, root)
