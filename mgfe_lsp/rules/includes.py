@@ -5,7 +5,25 @@ Each rule is declared once, here; its constant is named after the rule.
 
 from __future__ import annotations
 
-from mgfe_lsp.diagnostics import Rule, Severity
+from collections.abc import Sequence
+from typing import Protocol
+
+from mgfe_lsp.diagnostics import Related, Rule, Severity
+from mgfe_lsp.rules.host import N, Reporter
+
+
+class FileProblem(Protocol):
+    """One problem a data file's reader found."""
+
+    @property
+    def line(self) -> int: ...
+
+    @property
+    def message(self) -> str: ...
+
+    @property
+    def severity(self) -> str: ...
+
 
 E, W, I, H = Severity.ERROR, Severity.WARNING, Severity.INFO, Severity.HINT  # noqa: E741
 
@@ -59,6 +77,25 @@ INVALID_IES_FILE = Rule(
     bad='ies lamp.ies\n# lamp.ies: TILT=NONE, then a truncated counts line\n',
     good='ies lamp.ies -m 1\n# lamp.ies: a complete LM-63 file\n',
 )  # fmt: skip
+
+
+def invalid_ies_file(
+    at: Reporter[N], node: N, word: str, target: str, problems: Sequence[FileProblem]
+) -> None:
+    """What the IES reader found in the file `target` that the entity names as `word`."""
+    errors = [p for p in problems if p.severity == "error"]
+    if errors:
+        first = errors[0]
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        at.at_word(
+            node,
+            1,
+            INVALID_IES_FILE,
+            f"{word}:{first.line}: {first.message}{more}",
+            related=(Related(target, 0, 0, "the IES file"),),
+        )
+
+
 INCLUDE_DIRECTORY = Rule(
     "MG408", "include-directory", E, "An include names a directory, not a file.",
     "mgflib reads a directory as an empty file and says nothing.", mgflib="accepts (empty)",
@@ -72,6 +109,19 @@ INVALID_GRID_FILE = Rule(
     bad='mpm fog =\n  ktgridfile fog.grd\n# fog.grd: `2 2 2` then only 7 values\n',
     good='mpm fog =\n  ktgridfile fog.grd\n# fog.grd: `2 2 2` then 8 values\n',
 )  # fmt: skip
+
+
+def invalid_grid_file(
+    at: Reporter[N], node: N, word: str, target: str, problems: Sequence[FileProblem]
+) -> None:
+    """What the grid reader found in the file `target` that the entity names as `word`."""
+    errors = [p for p in problems if p.severity == "error"]
+    if errors:
+        first = errors[0]
+        at.at_word(node, 1, INVALID_GRID_FILE, f"{word}:{first.line}: {first.message}",
+                   related=(Related(target, 0, 0, "the grid file"),))  # fmt: skip
+
+
 PATH_OUTSIDE_WORKSPACE = Rule(
     "MG410", "path-outside-workspace", E, "An included or referenced file lies outside the "
     "workspace root (after resolving symlinks), so it is not read.",

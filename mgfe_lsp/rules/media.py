@@ -5,7 +5,10 @@ Each rule is declared once, here; its constant is named after the rule.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from mgfe_lsp.diagnostics import Rule, Severity
+from mgfe_lsp.rules.host import N, Reporter
 
 E, W, I, H = Severity.ERROR, Severity.WARNING, Severity.INFO, Severity.HINT  # noqa: E741
 
@@ -18,6 +21,24 @@ PHASE_PARAMETER_RANGE = Rule(
         ' weight r is a fraction.'
     ),
 )  # fmt: skip
+
+
+def phase_parameter_range(at: Reporter[N], node: N, words: Sequence[str], x: float) -> bool:
+    """`k`, `l` or `r` of a phase function and its value."""
+    kw = words[0]
+    ok = 0 <= x <= 1 if kw == "r" else abs(x) < 1
+    if not ok:
+        at.at_word(
+            node,
+            1,
+            PHASE_PARAMETER_RANGE,
+            f"{kw} {words[1]}: "
+            + ("must be within [0, 1]" if kw == "r" else "|" + kw + "| must be < 1"),
+        )
+        return True
+    return False
+
+
 PHASE_PARAMETER_IGNORED = Rule(
     "MG502", "phase-parameter-ignored", I, "A phase-function parameter is set that its type "
     "ignores.",
@@ -26,6 +47,28 @@ PHASE_PARAMETER_IGNORED = Rule(
     bad='phf p =\n  type Isotropic\n  k .5\nmpm fog =\n  kt .1\nv c =\n  p 0 0 0\nsph c 1\n',
     good='phf p =\n  type Henyey-Greenstein\n  k .5\n',
 )  # fmt: skip
+
+
+_PHF_USES = {"Isotropic": (), "Henyey-Greenstein": ("k",), "Schlick": ("k",),
+             "Schlick2": ("k", "l", "r")}  # fmt: skip
+
+
+def _article(word: str) -> str:
+    return "an" if word[:1] in "AEIOU" else "a"
+
+
+def phase_parameter_ignored(
+    at: Reporter[N], phf_type: str, params: dict[str, tuple[float, str, int, int]]
+) -> None:
+    """A complete phase function: its type and (value, path, start, end) per parameter set."""
+    uses = _PHF_USES.get(phf_type, ())
+    for k, (_, path, s, e) in params.items():
+        if k not in uses:
+            what = f"{_article(phf_type)} {phf_type} phase function"
+            at.report(PHASE_PARAMETER_IGNORED, f"`{k}` is ignored by {what}",
+                      s, e, path=path)  # fmt: skip
+
+
 MEDIUM_VALUE_RANGE = Rule(
     "MG503", "medium-value-range", E, "A participating-medium value is out of range: albedo in "
     "[0,1], em ≥ 0, kt ≥ 0.", bad="albedo 1.3\n", good="albedo .9\n",
@@ -34,6 +77,22 @@ MEDIUM_VALUE_RANGE = Rule(
         'and extinction cannot be negative.'
     ),
 )  # fmt: skip
+
+
+def medium_value_range(at: Reporter[N], node: N, words: Sequence[str], x: float) -> bool:
+    """`albedo`, `em` or `kt` of a medium and its value."""
+    kw = words[0]
+    if x < 0 or kw == "albedo" and x > 1:
+        at.at_word(
+            node,
+            1,
+            MEDIUM_VALUE_RANGE,
+            f"{kw} {words[1]}: " + ("must be within [0, 1]" if kw == "albedo" else "must be ≥ 0"),
+        )
+        return True
+    return False
+
+
 MEDIUM_IN_OPEN_SURFACE = Rule(
     "MG504", "medium-in-open-surface", W, "A participating medium is attached to a surface that "
     "does not enclose a volume.",
@@ -46,6 +105,20 @@ MEDIUM_IN_OPEN_SURFACE = Rule(
         'v b =\n  p 0 0 1\ncyl a 1 b\n'
     ),
 )  # fmt: skip
+
+
+def medium_in_open_surface(at: Reporter[N], node: N, kw: str, closed: bool) -> None:
+    """A surface `kw` drawn while a participating medium is selected."""
+    if not closed:
+        why = " (open in MGF 2.0 files; closed in .mgfe)" if kw in ("cyl", "cone") else ""
+        at.at_word(
+            node,
+            0,
+            MEDIUM_IN_OPEN_SURFACE,
+            f"a participating medium is selected but `{kw}` does not enclose a volume{why}",
+        )
+
+
 RECTPRISM_CORNERS = Rule(
     "MG513", "rectprism-corners", E, "`rectprism` corners are not ordered (pmin < pmax in x, y "
     "and z): a zero or negative extent.", bad="rectprism hi lo\n", good="rectprism lo hi\n",
@@ -54,6 +127,22 @@ RECTPRISM_CORNERS = Rule(
         'every axis.'
     ),
 )  # fmt: skip
+
+
+def rectprism_corners(
+    at: Reporter[N], node: N, words: Sequence[str], lo: Sequence[float], hi: Sequence[float]
+) -> bool:
+    bad = [a for a, x, y in zip("xyz", lo, hi, strict=True) if not x < y]
+    if bad:
+        at.at_node(
+            node,
+            RECTPRISM_CORNERS,
+            f"pmin `{words[1]}` is not below pmax `{words[2]}` in " + ", ".join(bad),
+        )
+        return True
+    return False
+
+
 FULLSPACE_WITHOUT_MEDIUM = Rule(
     "MG515", "fullspace-without-medium", W, "`fullspace` is used while no participating medium "
     "(mpm) is selected.",
@@ -64,3 +153,13 @@ FULLSPACE_WITHOUT_MEDIUM = Rule(
     bad='fullspace\n',
     good='mpm haze =\n  kt .01\nfullspace\n',
 )  # fmt: skip
+
+
+def fullspace_without_medium(at: Reporter[N], node: N, medium_active: bool) -> None:
+    if not medium_active:
+        at.at_word(
+            node,
+            0,
+            FULLSPACE_WITHOUT_MEDIUM,
+            "`fullspace` with no participating medium selected",
+        )

@@ -6,6 +6,7 @@ Each rule is declared once, here; its constant is named after the rule.
 from __future__ import annotations
 
 from mgfe_lsp.diagnostics import Rule, Severity
+from mgfe_lsp.rules.host import N, Reporter
 
 E, W, I, H = Severity.ERROR, Severity.WARNING, Severity.INFO, Severity.HINT  # noqa: E741
 
@@ -72,6 +73,16 @@ RESERVED_NAME = Rule(
     "prisms, and silently overwrites user vertices of those names.",
     bad="v _cv1 =\n", good="v cv1 =\n", mgflib="accepts (and overwrites)",
 )  # fmt: skip
+
+
+def reserved_name(at: Reporter[N], node: N, index: int, name: str) -> bool:
+    """A name defined at word `index`."""
+    if name.startswith("_"):
+        at.at_word(node, index, RESERVED_NAME, f"`{name}`: names starting with `_` are reserved")
+        return True
+    return False
+
+
 REDEFINITION = Rule(
     "MG210", "redefinition", I, "A named context is defined again (`m a =` when `a` exists).",
     "Legal, and common in real files: the context is reset and redefined; copies made earlier "
@@ -102,6 +113,23 @@ FIELD_WITHOUT_CONTEXT = Rule(
         'with none selected they change an unnamed one nothing can refer to.'
     ),
 )  # fmt: skip
+
+
+def field_without_context(at: Reporter[N], node: N, kw: str, space: str, current: bool) -> None:
+    """A curve field `kw` of the `space` name space; `current`: a curve of it is current."""
+    if not current:
+        at.at_word(node, 0, FIELD_WITHOUT_CONTEXT, f"`{kw}` sets a field of the unnamed "
+                   f"{space}: no {space} is current")  # fmt: skip
+
+
+def cvs_without_context(at: Reporter[N], node: N, focus: str) -> bool:
+    """`cvs` and the curve kind it lists points for ("": none is current)."""
+    if not focus:
+        at.at_word(node, 0, FIELD_WITHOUT_CONTEXT, "`cvs` outside a curve or pcurve")
+        return True
+    return False
+
+
 UNNAMED_VERTEX_EDIT = Rule(
     "MG213", "unnamed-vertex-edit", H, "`p` or `n` changes the unnamed vertex, which no entity can "
     "ever reference.", bad="v\np 0 0 0\n", good="v a =\n  p 0 0 0\n", tags=("unnecessary",),

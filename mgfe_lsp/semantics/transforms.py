@@ -16,14 +16,7 @@ from typing import Any
 import numpy as np
 
 from mgfe_lsp.diagnostics import Rule
-from mgfe_lsp.rules.values import (
-    ARRAY_TOO_LARGE,
-    BAD_ARRAY_COUNT,
-    NON_POSITIVE_REPEAT,
-    NUMBER_OUT_OF_RANGE,
-    TOO_MANY_ARRAY_DIMENSIONS,
-    ZERO_SCALE,
-)
+from mgfe_lsp.rules import values as value_rules
 
 #: Magnitudes above this are refused: their squares and products overflow or lose all
 #: precision in tolerances, normals and areas (a scene in metres never needs them).
@@ -96,46 +89,33 @@ def _parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max
         flag = roles[i]
         if flag in ("-i", "-a"):
             count = int(words[i + 1])
-            if flag == "-i" and count > MAX_REPEAT:
-                issues.append(XfIssue(NUMBER_OUT_OF_RANGE, f"`-i {words[i + 1]}`: repeats above "
-                                      f"{MAX_REPEAT:,} are not computed", i + 1))  # fmt: skip
-                count = 1
-            if flag == "-a" and count <= 0:
-                issues.append(
-                    XfIssue(
-                        BAD_ARRAY_COUNT,
-                        f"`-a {words[i + 1]}`: the instance count must be a positive integer",
-                        i + 1,
-                    )
-                )
-                count = 1
-            if flag == "-i" and count <= 0:
-                issues.append(
-                    XfIssue(
-                        NON_POSITIVE_REPEAT,
-                        f"`-i {words[i + 1]}` applies the flags after it zero times",
-                        i + 1,
-                    )
-                )
+            if flag == "-i":
+                issue = value_rules.repeat_too_large(words[i + 1], count, MAX_REPEAT)
+                if issue is not None:
+                    issues.append(XfIssue(*issue, i + 1))
+                    count = 1
+                issue = value_rules.non_positive_repeat(words[i + 1], count)
+            else:
+                issue = value_rules.bad_array_count(words[i + 1], count)
+                if issue is not None:
+                    count = 1
+            if issue is not None:
+                issues.append(XfIssue(*issue, i + 1))
             groups.append([flag, count, i, []])
             i += 2
             continue
         arity = {"-t": 3, "-mx": 0, "-my": 0, "-mz": 0}.get(flag, 1)
         nums = [float(w) for w in words[i + 1 : i + 1 + arity]]
-        if flag == "-s" and nums[0] == 0:
-            issues.append(XfIssue(ZERO_SCALE, "`-s 0` scales the geometry to nothing", i + 1))
+        issue = value_rules.zero_scale(flag, nums)
+        if issue is not None:
+            issues.append(XfIssue(*issue, i + 1))
             nums = [1.0]
         groups[-1][3].append((flag, nums))
         i += 1 + arity
     arrays = [g for g in groups if g[0] == "-a"]
-    if len(arrays) > 8:
-        issues.append(
-            XfIssue(
-                TOO_MANY_ARRAY_DIMENSIONS,
-                f"{len(arrays)} `-a` flags: mgflib allows at most 8 array dimensions per transform",
-                arrays[8][2],
-            )
-        )
+    issue = value_rules.too_many_array_dimensions(len(arrays))
+    if issue is not None:
+        issues.append(XfIssue(*issue, arrays[8][2]))
     # Matrix and scale of each group applied once.
     scale = 1.0
     gm: list[np.ndarray] = []
@@ -155,10 +135,9 @@ def _parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max
     total = 1
     for g in arrays:
         total *= g[1]
-    if total > max_instances:
-        where = arrays[0][2] if arrays else 0
-        issues.append(XfIssue(ARRAY_TOO_LARGE, f"the array makes {total} instances; mgfe expands "
-                              f"the first {max_instances}", where))  # fmt: skip
+    issue = value_rules.array_too_large(total, max_instances)
+    if issue is not None:
+        issues.append(XfIssue(*issue, arrays[0][2] if arrays else 0))
     instances: list[tuple[np.ndarray, tuple[int, ...], bool]] = []
     overflow = not math.isfinite(scale)
     # Powers of each array group's matrix, built incrementally (an index never exceeds the cap).
@@ -187,8 +166,7 @@ def _parse_xform(words: list[str] | tuple[str, ...], roles: tuple[str, ...], max
             m = np.eye(4)
         instances.append((m, index, is_mirroring(m)))
     if overflow:
-        msg = f"the transform overflows (its scale or offsets exceed {MAX_MAGNITUDE:g})"
-        issues.append(XfIssue(NUMBER_OUT_OF_RANGE, msg + "; it is read as no transform", 0))
+        issues.append(XfIssue(*value_rules.transform_overflows(MAX_MAGNITUDE), 0))
         scale = 1.0
     # Mirroring per instance depends on k only through -s/-m powers; mgflib uses the k=0 sign
     # for arrays too, because `sca` is computed from the instance's own flags. Keep the first.

@@ -10,55 +10,26 @@ contexts never see later edits.
 from __future__ import annotations
 
 import math
-import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from typing import Any, Protocol
 
-from mgfe_lsp.diagnostics import Related, Rule, Severity
+from mgfe_lsp.diagnostics import Related
 from mgfe_lsp.entities import ENTITIES
-from mgfe_lsp.rules.animation import (
-    CHANNEL_FORM,
-    CVS_WRONG_KIND,
-    INVALID_CAMERA,
-    KEYFRAMES_NOT_INCREASING,
-    NURBS_DEGREE,
-    NURBS_KNOTS,
-    NURBS_WEIGHT,
-)
-from mgfe_lsp.rules.includes import INVALID_GRID_FILE, INVALID_IES_FILE
-from mgfe_lsp.rules.media import (
-    FULLSPACE_WITHOUT_MEDIUM,
-    MEDIUM_IN_OPEN_SURFACE,
-    MEDIUM_VALUE_RANGE,
-    PHASE_PARAMETER_IGNORED,
-    PHASE_PARAMETER_RANGE,
-    RECTPRISM_CORNERS,
-)
-from mgfe_lsp.rules.references import FIELD_WITHOUT_CONTEXT, RESERVED_NAME
-from mgfe_lsp.rules.values import (
-    CMIX_MIXED_KINDS,
-    CONE_EQUAL_RADII,
-    CSPEC_MGFLIB_BUG,
-    CSPEC_OUTSIDE_VISIBLE,
-    CXY_OUTSIDE_LOCUS,
-    DEGENERATE_FACE,
-    DEGENERATE_PRIMITIVE,
-    ENERGY_NOT_CONSERVED,
-    ILLEGAL_VALUE,
-    MISSING_NORMAL,
-    NON_PLANAR_FACE,
-    UNUSUAL_ROUGHNESS,
-)
+from mgfe_lsp.rules import animation as animation_rules
+from mgfe_lsp.rules import includes as include_rules
+from mgfe_lsp.rules import media as media_rules
+from mgfe_lsp.rules import references as reference_rules
+from mgfe_lsp.rules import values as value_rules
+from mgfe_lsp.rules.host import Reporter
+from mgfe_lsp.rules.values import FTINY
 from mgfe_lsp.semantics import colour
 from mgfe_lsp.semantics.contexts import CamVal, Channel, Contexts, CurveVal, Value
 from mgfe_lsp.semantics.scene import MediumState, Vertex
 from mgfe_lsp.syntax.tree import Node
 
-FTINY = 1e-6
 
-
-class Host(Protocol):
-    """What value checks may use of the checker running them."""
+class Host(Reporter[Node], Protocol):
+    """What value checks may use of the checker running them (reporting: `Reporter`)."""
 
     ctx: Contexts
 
@@ -73,14 +44,6 @@ class Host(Protocol):
 
     @property
     def medium_active(self) -> bool: ...
-
-    def report(self, rule: Rule, message: str, start: int, end: int, *,
-               related: Iterable[Related] = (), severity: Severity | None = None,
-               path: str | None = None) -> None: ...  # fmt: skip
-
-    def at_word(self, node: Node, index: int, rule: Rule, message: str, **kw: Any) -> None: ...
-
-    def at_node(self, node: Node, rule: Rule, message: str, **kw: Any) -> None: ...
 
     def lookup(self, space: str, name: str, node: Node, index: int, *,
                kind: str = "") -> Any | None: ...  # fmt: skip
@@ -109,32 +72,19 @@ def _set_colour(ch: Host, xy: tuple[float, float], spectral: bool) -> None:
 
 def cxy(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     x, y = float(words[1]), float(words[2])
-    if x < 0 or y < 0 or x + y > 1:
-        ch.at_node(node, ILLEGAL_VALUE, f"cxy {words[1]} {words[2]}: x and y must be ≥ 0 with "
-                   "x + y ≤ 1")  # fmt: skip
+    if value_rules.illegal_cxy(ch, node, words, x, y):
         return
-    if y == 0:
-        ch.at_word(node, 2, CXY_OUTSIDE_LOCUS, "y = 0 has no luminance (translators divide by y)")
-    elif not colour.in_spectrum_locus(x, y):
-        ch.at_node(
-            node, CXY_OUTSIDE_LOCUS, f"({words[1]}, {words[2]}) lies outside the spectrum locus"
-        )
+    value_rules.cxy_outside_locus(ch, node, words, x, y, colour.in_spectrum_locus)
     _set_colour(ch, (x, y), False)
 
 
 def cspec(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     lmin, lmax = float(words[1]), float(words[2])
     vals = [float(w) for w in words[3:]]
-    problems = colour.cspec_problems(lmin, lmax, vals)
-    if problems:
-        ch.at_node(node, ILLEGAL_VALUE, "cspec: " + "; ".join(problems))
+    if value_rules.illegal_cspec(ch, node, colour.cspec_problems(lmin, lmax, vals)):
         return
-    if lmin < 380 or lmax > 780:
-        ch.at_node(node, CSPEC_OUTSIDE_VISIBLE, f"cspec {words[1]}–{words[2]} nm reaches outside "
-                   "380–780 nm; those samples are dropped")  # fmt: skip
-    bug = colour.mgflib_cspec_bug(lmin, lmax, vals)
-    if bug:
-        ch.at_node(node, CSPEC_MGFLIB_BUG, bug)
+    value_rules.cspec_outside_visible(ch, node, words, lmin, lmax)
+    value_rules.cspec_mgflib_bug(ch, node, colour.mgflib_cspec_bug(lmin, lmax, vals))
     try:
         _set_colour(ch, colour.cspec_to_xy(lmin, lmax, vals), True)
     except ValueError:
@@ -143,8 +93,7 @@ def cspec(ch: Host, node: Node, words: tuple[str, ...]) -> None:
 
 def cct(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     t = float(words[1])
-    if t < 1000:
-        ch.at_word(node, 1, ILLEGAL_VALUE, f"cct {words[1]}: the temperature must be ≥ 1000 K")
+    if value_rules.illegal_cct(ch, node, words, t):
         return
     _set_colour(ch, colour.cct_to_xy(t), True)
 
@@ -162,16 +111,9 @@ def cmix(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         names.append(name)
         pairs.append((w, d.value.xy, d.value.spectral))
     total = sum(float(words[i]) for i in range(1, len(words), 2))
-    if total <= 0:
-        ch.at_node(node, ILLEGAL_VALUE, f"cmix weights sum to {total:g}; the sum must be > 0")
+    if value_rules.illegal_cmix(ch, node, total):
         return
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        ch.at_node(
-            node, CMIX_MIXED_KINDS, f"colour {', '.join(f'`{n}`' for n in dup)} appears twice"
-        )
-    if len({p[2] for p in pairs}) > 1:
-        ch.at_node(node, CMIX_MIXED_KINDS, "mixes spectral and CIE xy colours")
+    value_rules.cmix_mixed_kinds(ch, node, names, {p[2] for p in pairs})
     if ok:
         try:
             _set_colour(ch, colour.cmix_xy(pairs), any(p[2] for p in pairs))
@@ -181,43 +123,23 @@ def cmix(ch: Host, node: Node, words: tuple[str, ...]) -> None:
 
 # ------------------------------------------------------------------ materials
 
-_UNIT = {"rd", "td", "rs", "ts"}
-
 
 def material_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     kw = words[0]
     mat = ch.ctx.material.writable()
     st = mat.state
+    if value_rules.illegal_material_value(ch, node, words):
+        return
     if kw == "sides":
-        n = int(words[1])
-        if n not in (1, 2):
-            ch.at_word(node, 1, ILLEGAL_VALUE, f"sides {words[1]}: must be 1 or 2")
-            return
-        st.sides = n
+        st.sides = int(words[1])
         return
     a = float(words[1])
     if kw == "ir":
-        if a <= FTINY:
-            ch.at_word(node, 1, ILLEGAL_VALUE, f"ir {words[1]}: the real part must be > 0")
-            return
         st.nr, st.ni = a, float(words[2])
         return
-    if kw in _UNIT and not 0 <= a <= 1:
-        ch.at_word(node, 1, ILLEGAL_VALUE, f"{kw} {words[1]}: must be within [0, 1]")
-        return
-    if kw == "ed" and a < 0:
-        ch.at_word(node, 1, ILLEGAL_VALUE, f"ed {words[1]}: emittance must be ≥ 0")
-        return
     if kw in ("rs", "ts"):
-        rough = float(words[2])
-        if rough < 0:
-            ch.at_word(node, 2, ILLEGAL_VALUE, f"roughness {words[2]} must be ≥ 0")
-            return
-        if rough > 0.2:
-            ch.at_word(
-                node, 2, UNUSUAL_ROUGHNESS, f"roughness {words[2]} is unusually high (> 0.2)"
-            )
-        setattr(st, f"{kw}_a", rough)
+        value_rules.unusual_roughness(ch, node, words)
+        setattr(st, f"{kw}_a", float(words[2]))
     # The current colour is copied into the component (by value, as mgflib does).
     ch.ctx.colour.use_current()
     xy = ch.ctx.colour.value.xy
@@ -239,27 +161,11 @@ def check_material_use(ch: Host, node: Node) -> None:
         return
     mat = ns.writable()
     mat.checked = True
-    st = mat.state
-    total = st.rd + st.td + st.rs + st.ts
-    if total < 1 or st.ed > 0.1 and total <= 1:
-        return
-    where = mat.where
-    last = max((k for k in _UNIT if k in where), key=lambda k: where[k][1], default=None)
-    if last is None:
-        return
-    path, s, e = where[last]
     name = ns.name
     label = f"material `{name}`" if name else "the unnamed material"
-    used = [k for k in ("rd", "td", "rs", "ts") if getattr(st, k)]
-    parts = " + ".join(f"{k} {getattr(st, k):g}" for k in used)
     ws = node.word_spans()
     related = (Related(ch.path, ws[0].start, ws[-1].end, "used here"),)
-    if total > 1:
-        ch.report(ENERGY_NOT_CONSERVED, f"{label}: {parts} = {total:g} > 1 (not energy conserving)",
-                  s, e, path=path, related=related)  # fmt: skip
-    else:
-        ch.report(ENERGY_NOT_CONSERVED, f"{label}: {parts} = 1; the spec asks for a sum below 1",
-                  s, e, path=path, related=related, severity=Severity.WARNING)  # fmt: skip
+    value_rules.energy_not_conserved(ch, mat.state, mat.where, label, related)
 
 
 # ------------------------------------------------------------------ geometry
@@ -343,23 +249,7 @@ def _use_medium(ch: Host, node: Node, closed: bool) -> None:
     ch.ctx.mpm.use_current()
     ch.ctx.phf.use_current()
     check_phf_params(ch)
-    if not closed:
-        kw = node.words[0]
-        why = " (open in MGF 2.0 files; closed in .mgfe)" if kw in ("cyl", "cone") else ""
-        ch.at_word(
-            node,
-            0,
-            MEDIUM_IN_OPEN_SURFACE,
-            f"a participating medium is selected but `{kw}` does not enclose a volume{why}",
-        )
-
-
-_PHF_USES = {"Isotropic": (), "Henyey-Greenstein": ("k",), "Schlick": ("k",),
-             "Schlick2": ("k", "l", "r")}  # fmt: skip
-
-
-def _article(word: str) -> str:
-    return "an" if word[:1] in "AEIOU" else "a"
+    media_rules.medium_in_open_surface(ch, node, node.words[0], closed)
 
 
 def check_phf_params(ch: Host) -> None:
@@ -370,24 +260,13 @@ def check_phf_params(ch: Host) -> None:
         return
     p = ch.ctx.phf.writable()
     p.checked = True
-    uses = _PHF_USES.get(p.type, ())
-    for k, (_, path, s, e) in p.params.items():
-        if k not in uses:
-            what = f"{_article(p.type)} {p.type} phase function"
-            ch.report(PHASE_PARAMETER_IGNORED, f"`{k}` is ignored by {what}",
-                      s, e, path=path)  # fmt: skip
+    media_rules.phase_parameter_ignored(ch, p.type, p.params)
 
 
 def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     kw = words[0]
     if kw == "fullspace":
-        if not _medium_active(ch):
-            ch.at_word(
-                node,
-                0,
-                FULLSPACE_WITHOUT_MEDIUM,
-                "`fullspace` with no participating medium selected",
-            )
+        media_rules.fullspace_without_medium(ch, node, _medium_active(ch))
         _use_medium(ch, node, True)
         ch.emit(node, kw, [], [], True)
         return
@@ -414,14 +293,13 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             _use_medium(ch, node, False)
         if verts is None:
             return
-        if _face_checks(ch, node, verts, holes):
+        if value_rules.face(ch, node, verts, holes):
             ch.emit(node, kw, verts, [], False, holes)
         return
     if kw == "sph":
         verts = _vertices(ch, node, [1])
         r = float(words[2])
-        if _round0(r) == 0:
-            ch.at_word(node, 2, DEGENERATE_PRIMITIVE, "a sphere of radius 0")
+        if value_rules.degenerate_sphere(ch, node, _round0(r)):
             return
         _use_medium(ch, node, closed)
         if verts:
@@ -436,83 +314,40 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             verts = _vertices(ch, node, [1, 3])
             r1, r2 = _round0(float(words[2])), _round0(float(words[4]))
             ri = (2, 4)
-        if r1 == 0 and r2 == 0:
-            ch.at_word(
-                node,
-                ri[0],
-                DEGENERATE_PRIMITIVE,
-                f"a {kw} with zero radius" if kw == "cyl" else "both cone radii are zero",
-            )
-            return
-        if r1 * r2 < 0:
-            ch.at_node(
-                node,
-                DEGENERATE_PRIMITIVE,
-                "cone radii of opposite signs (both must be ≥ 0, or both ≤ 0 for inward normals)",
-            )
+        if value_rules.degenerate_radii(ch, node, kw, r1, r2, ri[0]):
             return
         if verts is None:
             return
-        if _norm(_sub(verts[0].point, verts[1].point)) <= FTINY:
-            ch.at_node(
-                node,
-                DEGENERATE_PRIMITIVE,
-                f"the two ends of the {kw} coincide"
-                + ("; use `ring` for a flat annulus" if kw == "cone" else ""),
-            )
+        axis = _norm(_sub(verts[0].point, verts[1].point))
+        if value_rules.coincident_ends(ch, node, kw, axis):
             return
-        if kw == "cone" and r1 == r2:
-            ch.at_node(node, CONE_EQUAL_RADII, "equal radii: write `cyl "
-                       f"{words[1]} {words[2]} {words[3]}`")  # fmt: skip
+        value_rules.cone_equal_radii(ch, node, words, r1, r2)
         _use_medium(ch, node, closed)
         ch.emit(node, kw, verts, [r1, r2], closed)
         return
     if kw == "prism":
         verts = _vertices(ch, node, list(range(1, len(words) - 1)))
         length = float(words[-1])
-        if abs(length) <= FTINY:
-            ch.at_word(node, len(words) - 1, DEGENERATE_PRIMITIVE, "prism length is zero")
+        if value_rules.degenerate_prism_length(ch, node, words, length):
             return
         _use_medium(ch, node, closed)
         if verts is None:
             return
-        n = _area_normal([v.point for v in verts])
-        if _norm(n) <= FTINY * FTINY:
-            ch.at_node(
-                node,
-                DEGENERATE_PRIMITIVE,
-                "the prism base has no area (collinear, repeated or self-cancelling vertices)",
-            )
+        if value_rules.degenerate_prism_base(
+            ch, node, _norm(_area_normal([v.point for v in verts]))
+        ):
             return
         ch.emit(node, kw, verts, [length], closed)
         return
     if kw in ("ring", "torus"):
         verts = _vertices(ch, node, [1])
         rmin, rmax = _round0(float(words[2])), float(words[3])
-        if verts is not None and verts[0].normal is None:
-            ch.at_word(node, 1, MISSING_NORMAL, f"centre vertex `{words[1]}` of the {kw} has no "
-                       "normal")  # fmt: skip
+        if value_rules.missing_normal(ch, node, words, verts):
             return
-        if kw == "ring":
-            if rmin < 0 or rmax <= rmin:
-                ch.at_node(
-                    node,
-                    DEGENERATE_PRIMITIVE,
-                    f"ring radii {words[2]} {words[3]}: need 0 ≤ rmin < rmax",
-                )
-                return
-            _use_medium(ch, node, closed)
-        else:
-            s = math.copysign(1.0, rmin) if rmin != 0 else math.copysign(1.0, rmax)
-            if rmin == 0 and rmax == 0 or s * (rmax - rmin) <= 0:
-                ch.at_node(
-                    node,
-                    DEGENERATE_PRIMITIVE,
-                    f"torus radii {words[2]} {words[3]}: need 0 ≤ rmin "
-                    "< rmax (outward) or rmax < rmin ≤ 0 (inward)",
-                )
-                return
-            _use_medium(ch, node, closed)
+        degenerate = value_rules.degenerate_ring if kw == "ring" else value_rules.degenerate_torus
+        if degenerate(ch, node, words, rmin, rmax):
+            return
+        _use_medium(ch, node, closed)
         if verts:
             ch.emit(node, kw, verts, [rmin, rmax], closed)
         return
@@ -521,74 +356,9 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         _use_medium(ch, node, closed)
         if verts is None:
             return
-        lo, hi = verts[0].point, verts[1].point
-        bad = [a for a, x, y in zip("xyz", lo, hi, strict=True) if not x < y]
-        if bad:
-            ch.at_node(
-                node,
-                RECTPRISM_CORNERS,
-                f"pmin `{words[1]}` is not below pmax `{words[2]}` in " + ", ".join(bad),
-            )
+        if media_rules.rectprism_corners(ch, node, words, verts[0].point, verts[1].point):
             return
         ch.emit(node, kw, verts, [], closed)
-
-
-def _face_checks(ch: Host, node: Node, verts: list[Vertex], holes: list[int]) -> bool:
-    """Repeats, zero area and planarity of a face (pure Python: faces are the common case).
-
-    False when the face is degenerate: such a face is not passed on to geometry.
-    """
-    bounds = [0, *holes, len(verts)] if holes else (0, len(verts))
-    for a, b in zip(bounds, bounds[1:], strict=False):
-        contour = verts[a:b]
-        prev = contour[-1].name
-        for v in contour:
-            if v.name == prev:
-                ch.at_node(node, DEGENERATE_FACE, f"vertex `{prev}` repeats next to itself")
-                return False
-            prev = v.name
-        # With no adjacent repeats a triangle has three distinct vertices; longer ones may not.
-        if b - a > 3 and len({v.name for v in contour}) < 3:
-            ch.at_node(node, DEGENERATE_FACE, "a face needs at least three distinct vertices")
-            return False
-    outline = verts[: holes[0]] if holes else verts
-    # One pass: Newell's normal of the outline (its length is twice the area) and the box.
-    nx = ny = nz = 0.0
-    x1, y1, z1 = outline[-1].point
-    lox = hix = x1
-    loy = hiy = y1
-    loz = hiz = z1
-    for v in outline:
-        x2, y2, z2 = v.point
-        nx += (y1 - y2) * (z1 + z2)
-        ny += (z1 - z2) * (x1 + x2)
-        nz += (x1 - x2) * (y1 + y2)
-        lox, hix = min(lox, x2), max(hix, x2)
-        loy, hiy = min(loy, y2), max(hiy, y2)
-        loz, hiz = min(loz, z2), max(hiz, z2)
-        x1, y1, z1 = x2, y2, z2
-    size = max(hix - lox, hiy - loy, hiz - loz)
-    ln = math.sqrt(nx * nx + ny * ny + nz * nz)
-    if size == 0 or ln <= 1e-12 * size * size:
-        ch.at_node(node, DEGENERATE_FACE, "the face has zero area (its vertices are collinear)")
-        return False
-    if len(verts) > 3:
-        ox, oy, oz = outline[0].point
-        dev = 0.0
-        for v in verts:
-            x, y, z = v.point
-            d = abs((x - ox) * nx + (y - oy) * ny + (z - oz) * nz)
-            if d > dev:
-                dev = d
-        dev /= ln
-        if dev > 1e-3 * size:
-            ch.at_node(
-                node,
-                NON_PLANAR_FACE,
-                f"the face is not planar: a vertex is {dev:.3g} off its "
-                f"plane ({dev / size:.1%} of its size)",
-            )
-    return True
 
 
 # ------------------------------------------------------------------ includes and files
@@ -602,17 +372,7 @@ def check_ies(ch: Host, node: Node, target: str) -> None:
         return
     result = parse_ies(text)
     if isinstance(result, list):
-        errors = [p for p in result if p.severity == "error"]
-        if errors:
-            first = errors[0]
-            more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-            ch.at_word(
-                node,
-                1,
-                INVALID_IES_FILE,
-                f"{node.words[1]}:{first.line}: {first.message}{more}",
-                related=(Related(target, 0, 0, "the IES file"),),
-            )
+        include_rules.invalid_ies_file(ch, node, node.words[1], target, result)
 
 
 def _grid(ch: Host, node: Node, kind: str) -> str | None:
@@ -626,11 +386,7 @@ def _grid(ch: Host, node: Node, kind: str) -> str | None:
         return None
     result = parse_grid(text, kind)
     if isinstance(result, list):
-        errors = [p for p in result if p.severity == "error"]
-        if errors:
-            first = errors[0]
-            ch.at_word(node, 1, INVALID_GRID_FILE, f"{node.words[1]}:{first.line}: {first.message}",
-                       related=(Related(target, 0, 0, "the grid file"),))  # fmt: skip
+        include_rules.invalid_grid_file(ch, node, node.words[1], target, result)
     return target
 
 
@@ -660,15 +416,7 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             phf.type_where = where
         else:
             x = float(words[1])
-            ok = 0 <= x <= 1 if kw == "r" else abs(x) < 1
-            if not ok:
-                ch.at_word(
-                    node,
-                    1,
-                    PHASE_PARAMETER_RANGE,
-                    f"{kw} {words[1]}: "
-                    + ("must be within [0, 1]" if kw == "r" else "|" + kw + "| must be < 1"),
-                )
+            if media_rules.phase_parameter_range(ch, node, words, x):
                 return
             phf.params[kw] = (x, *where)
         phf.checked = False
@@ -681,14 +429,7 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             setattr(mpm, kw, _grid(ch, node, "kt" if kw == "ktgridfile" else "albedo"))
             return
         x = float(words[1])
-        if x < 0 or kw == "albedo" and x > 1:
-            ch.at_word(
-                node,
-                1,
-                MEDIUM_VALUE_RANGE,
-                f"{kw} {words[1]}: "
-                + ("must be within [0, 1]" if kw == "albedo" else "must be ≥ 0"),
-            )
+        if media_rules.medium_value_range(ch, node, words, x):
             return
         setattr(mpm, kw, x)
         return
@@ -698,26 +439,21 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         setattr(cam, kw, nums)
         cam.where[kw] = where
         if kw == "view":
-            bad = [w for w, x in zip(words[1:], nums, strict=True) if not 0 < x < 180]
-            if bad:
-                ch.at_node(
-                    node, INVALID_CAMERA, f"aperture {', '.join(bad)}: must be within (0°, 180°)"
-                )
+            animation_rules.invalid_aperture(ch, node, words, nums)
         name = ctx.cam.name or ""
         ctx.cameras[name] = cam
         if cam.eye and cam.center and kw in ("eye", "center", "up"):
             _check_camera(ch, node, cam)
         return
     ns = ctx.pcurve if space == "pcurve" else ctx.curve
-    if ns.name is None and ctx.curve_focus != space:
-        ch.at_word(node, 0, FIELD_WITHOUT_CONTEXT, f"`{kw}` sets a field of the unnamed "
-                   f"{space}: no {space} is current")  # fmt: skip
+    reference_rules.field_without_context(
+        ch, node, kw, space, ns.name is not None or ctx.curve_focus == space
+    )
     if kw in ("in", "out"):
         setattr(ctx.pcurve.writable(), "pre" if kw == "in" else "post", words[1])
     elif kw == "deg":
         d = int(words[1])
-        if d < 1:
-            ch.at_word(node, 1, NURBS_DEGREE, f"degree {words[1]}: must be ≥ 1")
+        if animation_rules.nurbs_degree(ch, node, words, d):
             return
         curve = ctx.curve.writable()
         curve.deg = d
@@ -725,11 +461,8 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         _check_nurbs(ch, curve)
     elif kw == "knt":
         knots = [float(w) for w in words[1:]]
-        for i, (a, b) in enumerate(zip(knots, knots[1:], strict=False)):
-            if b < a:
-                ch.at_word(node, i + 2, NURBS_KNOTS, f"knot {words[i + 2]} is below the one "
-                           f"before it ({words[i + 1]}): knots must not decrease")  # fmt: skip
-                return
+        if animation_rules.nurbs_knots_decrease(ch, node, words, knots):
+            return
         curve = ctx.curve.writable()
         curve.knots = knots
         curve.where["knt"] = where
@@ -739,48 +472,24 @@ def mgfe_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
 def _check_camera(ch: Host, node: Node, cam: CamVal) -> None:
     assert cam.center is not None and cam.eye is not None
     d = _sub(cam.center, cam.eye)
-    if _norm(d) <= FTINY:
-        ch.at_node(node, INVALID_CAMERA, "the eye and the centre of interest coincide")
-        return
-    if cam.up is not None:
-        if _norm(cam.up) <= FTINY:
-            ch.at_node(node, INVALID_CAMERA, "the up vector is zero")
-        elif _norm(_cross(d, cam.up)) <= 1e-9 * _norm(d) * _norm(cam.up):
-            ch.at_node(node, INVALID_CAMERA, "the up vector is parallel to the view direction")
+    up = None if cam.up is None else _norm(cam.up)
+    side = None if cam.up is None else _norm(_cross(d, cam.up))
+    animation_rules.invalid_camera(ch, node, _norm(d), up, side)
 
 
 def _check_motion_path(ch: Host, node: Node, val: CurveVal, name: str) -> None:
     """A channel's motion path must be a curve that can be evaluated."""
-    missing = [f for f, v in (("deg", val.deg), ("knt", val.knots), ("cvs", val.cvs)) if not v]
-    if missing:
-        ch.at_word(node, 3, NURBS_DEGREE, f"curve `{name}` has no "
-                   f"{', '.join(f'`{m}`' for m in missing)}: the motion path cannot be "
-                   "evaluated")  # fmt: skip
+    animation_rules.motion_path_incomplete(ch, node, name, val.deg, val.knots, val.cvs)
 
 
 def _check_nurbs(ch: Host, val: CurveVal) -> None:
-    if val.deg is None or val.cvs is None:
-        return
-    if len(val.cvs) < val.deg + 1:
-        path, s, e = val.where.get("cvs") or val.where["deg"]
-        ch.report(NURBS_DEGREE, f"{len(val.cvs)} control point{'s' * (len(val.cvs) != 1)} "
-                  f"for degree {val.deg}: a NURBS curve of degree d needs at least d + 1",
-                  s, e, path=path)  # fmt: skip
-        return
-    if val.knots is None:
-        return
-    need = len(val.cvs) + val.deg + 1
-    if len(val.knots) != need:
-        path, s, e = val.where.get("knt") or val.where["deg"]
-        ch.report(NURBS_KNOTS, f"{len(val.knots)} knots, but {len(val.cvs)} control points of "
-                  f"degree {val.deg} need {need}", s, e, path=path)  # fmt: skip
+    animation_rules.nurbs_counts(ch, val.deg, val.knots, val.cvs, val.where)
 
 
 def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
     ctx = ch.ctx
     focus = ctx.curve_focus
-    if not focus:
-        ch.at_word(node, 0, FIELD_WITHOUT_CONTEXT, "`cvs` outside a curve or pcurve")
+    if reference_rules.cvs_without_context(ch, node, focus):
         return
     want, other = ("pv", "cv") if focus == "pcurve" else ("cv", "pv")
     points, others = (ctx.pv, ctx.cv) if want == "pv" else (ctx.cv, ctx.pv)
@@ -791,10 +500,7 @@ def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         d = points.defs.get(name)
         if d is None:
             complete = False
-            if name in others.defs:
-                ch.at_word(node, i, CVS_WRONG_KIND, f"`{name}` is a {other}; a {focus} lists "
-                           f"{want} points")  # fmt: skip
-            else:
+            if not animation_rules.cvs_wrong_kind(ch, node, i, name, focus, name in others.defs):
                 ch.lookup(want, name, node, i)
             continue
         d = points.use(d)
@@ -803,16 +509,7 @@ def _cvs(ch: Host, node: Node, words: tuple[str, ...]) -> None:
             x = d.value.values[0]
             if isinstance(x, float):
                 xs.append((x, i))
-    for (a, _), (b, i) in zip(xs, xs[1:], strict=False):
-        if not b > a:
-            ch.at_word(
-                node,
-                i,
-                KEYFRAMES_NOT_INCREASING,
-                f"keyframe `{words[i]}` at x = {b:g} does not come "
-                f"after the previous one (x = {a:g})",
-            )
-            break
+    animation_rules.keyframes_not_increasing(ch, node, words, xs)
     if focus == "curve":
         curve = ctx.curve.writable()
         curve.cvs = names
@@ -833,9 +530,7 @@ def point_entity(ch: Host, node: Node, words: tuple[str, ...], space: str) -> No
         values = words[1:]
         target = ns.writable()
     elif len(words) > 4:
-        if words[1].startswith("_"):
-            ch.at_word(node, 1, RESERVED_NAME, f"`{words[1]}`: names starting with `_` are "
-                       "reserved")  # fmt: skip
+        reference_rules.reserved_name(ch, node, 1, words[1])
         target = ch.define(space, words[1], ns.fresh(), node).value
         values = words[3:]
     else:
@@ -843,9 +538,8 @@ def point_entity(ch: Host, node: Node, words: tuple[str, ...], space: str) -> No
         return
     vals = tuple(float(w) if r == "NUMBER" else w for w, r in
                  zip(values, roles[len(words) - len(values):], strict=True))  # fmt: skip
-    w = vals[3] if space == "cv" else 1.0
-    if isinstance(w, float) and w <= 0:
-        ch.at_word(node, len(words) - 1, NURBS_WEIGHT, f"weight {values[3]}: must be > 0")
+    if space == "cv":
+        animation_rules.nurbs_weight(ch, node, words, values[3], vals[3])
     target.values = vals
 
 
@@ -863,12 +557,8 @@ def texture(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         return
     ch.file_ref(node, first, "texture")
     for i in (first + 1, first + 2):
-        if float(words[i]) <= 0:
-            ch.at_word(node, i, ILLEGAL_VALUE, f"texture size {words[i]}: must be > 0")
+        value_rules.illegal_texture_size(ch, node, words, i)
     ns.writable().values = tuple(words[first:])
-
-
-_COORD = re.compile(r"\[.*\]\Z")
 
 
 def channel(ch: Host, node: Node, words: tuple[str, ...]) -> None:
@@ -883,33 +573,16 @@ def channel(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         rest = rest[2:]
     for i in rest:
         word = words[i]
-        if word in ("[X]", "[Y]", "[Z]"):
-            ch.at_word(node, i, CHANNEL_FORM, f"coordinate {word} without a motion-path "
-                       "curve before it")  # fmt: skip
-            continue
-        if _COORD.match(word):
-            ch.at_word(node, i, CHANNEL_FORM, f"coordinate {word}: a motion path's "
-                       "coordinate is [X], [Y] or [Z]")  # fmt: skip
+        if animation_rules.channel_coordinate(ch, node, i, word):
             continue
         if word not in ctx.pcurve.defs and word in ctx.curve.defs:
             # A motion path where a keyframe curve belongs: say so, not "undefined pcurve".
             d = ctx.curve.use(ctx.curve.defs[word])
             nxt = words[i + 1] if i + 1 < len(words) else None
-            if nxt is not None and _COORD.match(nxt):
+            if nxt is not None and animation_rules.COORD.match(nxt):
                 continue  # its bad coordinate is reported next
-            if i == 3:
-                msg = (
-                    f"`{word}` is a curve (a motion path) without its coordinate: write "
-                    f"`{word} [X]` ([X], [Y] or [Z]), then the keyframe curves (pcurves)"
-                )
-            else:
-                msg = (
-                    f"`{word}` is a curve (a motion path), not a pcurve: a motion path comes "
-                    "right after the channel type, followed by its coordinate"
-                )
-            ch.at_word(node, i, CHANNEL_FORM, msg)
+            animation_rules.channel_curve_not_pcurve(ch, node, i, word)
             continue
         ch.lookup("pcurve", word, node, i)
-    if not rest:
-        ch.at_node(node, CHANNEL_FORM, "the channel names no keyframe curve (pcurve)")
+    animation_rules.channel_without_keyframes(ch, node, rest)
     ch.ctx.channels.append(Channel(ch.path, ws[1].start, ws[1].end, words, roles, ch.chain))
