@@ -6,9 +6,9 @@ Each rule is declared once, here; its constant is named after the rule.
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Container, Sequence
 
-from mgfe_lsp.diagnostics import Rule, Severity
+from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
 from mgfe_lsp.rules.host import N, Reporter
 from mgfe_lsp.rules.values import FTINY
 
@@ -151,6 +151,23 @@ CHANNEL_UNKNOWN_OBJECT = Rule(
         ' defined in an included file.'
     ),
 )  # fmt: skip
+
+
+def channel_unknown_object(
+    obj: str,
+    objects: Container[str],
+    start: int,
+    end: int,
+    path: str,
+    chain: tuple[tuple[str, int], ...],
+) -> Diagnostic | None:
+    """A channel (at start:end) animating `obj`, against the scene's `objects` (a container)."""
+    if obj in objects:
+        return None
+    return Diagnostic(CHANNEL_UNKNOWN_OBJECT, f"no object `{obj}` in the scene (define it with "
+                      f"`o {obj}`)", start, end, path, chain=chain)  # fmt: skip
+
+
 CHANNEL_DUPLICATE = Rule(
     "MG510", "channel-duplicate", W, "Two channels animate the same object and component.",
     explanation=(
@@ -168,6 +185,22 @@ CHANNEL_DUPLICATE = Rule(
         'channel car YRotate t\n'
     ),
 )  # fmt: skip
+
+
+def channel_duplicate(
+    obj: str,
+    ctype: str,
+    start: int,
+    end: int,
+    path: str,
+    first: Related,
+    chain: tuple[tuple[str, int], ...],
+) -> Diagnostic:
+    """A second channel of type `ctype` for `obj` (`first`: where the first one is)."""
+    return Diagnostic(CHANNEL_DUPLICATE, f"a second {ctype} channel for `{obj}`", start, end,
+                      path, related=(first,), chain=chain)  # fmt: skip
+
+
 CHANNEL_FORM = Rule(
     "MG511", "channel-form", W, "A channel has a curve without a coordinate, a coordinate without "
     "a curve, or no keyframe curve.",

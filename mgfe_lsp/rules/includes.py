@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Protocol
 
-from mgfe_lsp.diagnostics import Related, Rule, Severity
+from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
 from mgfe_lsp.rules.host import N, Reporter
 
 
@@ -34,11 +34,48 @@ FILE_NOT_FOUND = Rule(
     bad='i lamps/desk.mgf\n',
     good='# after creating lamps/desk.mgf\ni lamps/desk.mgf\n',
 )  # fmt: skip
+
+
+def refused_file(
+    at: Reporter[N], node: N, index: int, what: str, word: str, kind: str, why: str
+) -> None:
+    """A path word the workspace refuses to read: `kind` and `why` are its refusal's
+    (`workspace.files`); `what` names the file's role ("include", "IES", ...)."""
+    rule = _refusal_rule(kind)
+    if kind == "missing":
+        at.at_word(node, index, rule, f"{what} file `{word}` not found")
+    else:
+        at.at_word(node, index, rule, f"{what} file `{word}`: {why}")
+
+
+def unreadable_root(path: str, kind: str | None, why: str | None) -> Diagnostic:
+    """A file to check that cannot be read (`kind`, `why`: its refusal, if it has one)."""
+    rule = _refusal_rule(kind)
+    msg = f"cannot read the file: {why}" if why is not None else "cannot read the file"
+    return Diagnostic(rule, msg, 0, 0, path)
+
+
 ABSOLUTE_INCLUDE_PATH = Rule(
     "MG402", "absolute-include-path", E, "An include or file path is absolute.",
     "The MGF spec forbids absolute paths; Radiance's mgflib accepts them, MGF97 mangles them.",
     bad="i /home/me/lamp.mgf\n", good="i lib/lamp.mgf\n", mgflib="accepts",
 )  # fmt: skip
+
+
+def absolute_include_path(at: Reporter[N], node: N, index: int, word: str, absolute: bool
+                          ) -> bool:  # fmt: skip
+    """A path word; `absolute`: the workspace reads it as an absolute path."""
+    if absolute:
+        at.at_word(
+            node,
+            index,
+            ABSOLUTE_INCLUDE_PATH,
+            f"absolute path `{word}`: MGF paths must be relative to the including file",
+        )
+        return True
+    return False
+
+
 UNBALANCED_INCLUDE = Rule(
     "MG403", "unbalanced-include", E, "An included file leaves `xf` or `o` unbalanced.",
     "mgflib loops for ever on such an include (without a transform), or garbles the stack.",
@@ -46,12 +83,34 @@ UNBALANCED_INCLUDE = Rule(
     bad='# main.mgf\ni part.mgf\n# part.mgf\nxf -t 1 0 0\n',
     good='# part.mgf\nxf -t 1 0 0\nxf\n',
 )  # fmt: skip
+
+
+def unbalanced_close(at: Reporter[N], kind: str, start: int, end: int) -> None:
+    """An end of `kind` in an included file that would close a context its includer opened."""
+    at.report(UNBALANCED_INCLUDE, f"`{kind}` closes no open {kind} context in this file",
+              start, end)  # fmt: skip
+
+
+def unbalanced_open(at: Reporter[N], what: str, start: int, end: int) -> None:
+    """A context (`what`) an included file opens and never closes."""
+    at.report(UNBALANCED_INCLUDE, f"{what} opened here is never closed in this included file "
+              "(mgflib loops for ever on it)", start, end)  # fmt: skip
+
+
 INCLUDE_CYCLE = Rule(
     "MG404", "include-cycle", E, "A file includes itself, directly or through other files.",
     "mgflib recurses until it crashes.", mgflib="segmentation fault",
     bad='# a.mgf\ni b.mgf\n# b.mgf\ni a.mgf\n',
     good='# a.mgf\ni b.mgf\n# b.mgf\n# (no include back)\n',
 )  # fmt: skip
+
+
+def include_cycle(at: Reporter[N], node: N, word: str, names: list[str], target: str) -> None:
+    """`word` names `target`, already being included through the files `names`."""
+    at.at_word(node, 1, INCLUDE_CYCLE, f"`{word}` is already being included "
+               f"({' → '.join(names)} → {target})")  # fmt: skip
+
+
 INCLUDE_TOO_DEEP = Rule(
     "MG405", "include-too-deep", E, "Includes nest deeper than 32 files, or one file reaches "
     "more than 2000 includes.",
@@ -62,6 +121,19 @@ INCLUDE_TOO_DEEP = Rule(
     bad='# f0.mgf includes f1.mgf, which includes f2.mgf, ... f40.mgf\n',
     good='# keep include chains short\n',
 )  # fmt: skip
+
+
+def too_many_includes(at: Reporter[N], node: N, limit: int) -> None:
+    """The include that would exceed `limit` includes read for one root file."""
+    at.at_word(node, 1, INCLUDE_TOO_DEEP, f"more than {limit} includes from one file: the rest "
+               "are not followed")  # fmt: skip
+
+
+def include_too_deep(at: Reporter[N], node: N, limit: int) -> None:
+    """The include that would nest more than `limit` files."""
+    at.at_word(node, 1, INCLUDE_TOO_DEEP, f"includes nest deeper than {limit} files")
+
+
 NON_PORTABLE_PATH = Rule(
     "MG406", "non-portable-path", H, "A path is not portable: backslashes, a drive letter, upper "
     "case, blanks, or names longer than ISO-9660 8.3.",
@@ -70,6 +142,34 @@ NON_PORTABLE_PATH = Rule(
     "(`car.mgfe`) is allowed: the 8.3 rule is MGF's and cannot apply to it.",
     bad="i Lib\\LongLampName.MGF\n", good="i lib/lamp.mgf\n",
 )  # fmt: skip
+
+
+def non_portable_path(at: Reporter[N], node: N, index: int, word: str) -> None:
+    problem = _portability(word)
+    if problem:
+        at.at_word(node, index, NON_PORTABLE_PATH, f"`{word}`: {problem}")
+
+
+def _portability(word: str) -> str:
+    if "\\" in word:
+        return "use `/` as the path separator"
+    if word != word.lower():
+        return "MGF paths should be lower case"
+    parts = [p for p in word.split("/") if p not in ("", ".", "..")]
+    for p in parts[:-1]:
+        if len(p) > 8 or "." in p:
+            return f"directory `{p}` is not an 8-character name without a suffix"
+    if parts:
+        stem, _, suffix = parts[-1].partition(".")
+        # MGFE's own suffix has four letters: the 8.3 rule is MGF's, it cannot apply to it.
+        long_suffix = len(suffix) > 3 and suffix != "mgfe"
+        if len(stem) > 8 or long_suffix or "." in suffix:
+            return f"`{parts[-1]}` is not an ISO-9660 8.3 file name"
+    if len(word) > 95:
+        return "mgflib copies paths into a 96-byte buffer"
+    return ""
+
+
 INVALID_IES_FILE = Rule(
     "MG407", "invalid-ies-file", E, "An `ies` file is not a well-formed IES LM-63 file.",
     "Checked: the header, keyword lines, TILT, the counts line and that the angle and candela "
@@ -102,6 +202,12 @@ INCLUDE_DIRECTORY = Rule(
     bad='i lamps\n',
     good='i lamps/desk.mgf\n',
 )  # fmt: skip
+
+
+def include_directory(at: Reporter[N], node: N, word: str) -> None:
+    at.at_word(node, 1, INCLUDE_DIRECTORY, f"`{word}` is a directory")
+
+
 INVALID_GRID_FILE = Rule(
     "MG409", "invalid-grid-file", E, "A `ktgridfile` or `albedogridfile` is not a valid grid.",
     "The grid format is documented in docs/gridfile.md: `nx ny nz`, then nx·ny·nz "
@@ -147,3 +253,20 @@ FILE_TOO_LARGE = Rule(
     "exhaust memory.",
     bad="i huge.mgf\n# huge.mgf: 100 MB\n", good="# split the scene into includes\n",
 )  # fmt: skip
+
+
+#: The refusal kinds of `workspace.files` (a directory is the caller's to report).
+REFUSAL_KINDS = ("missing", "absolute", "outside", "special", "unreadable", "too-large")
+
+
+def _refusal_rule(kind: str | None) -> Rule:
+    """The rule that reports a refusal of this kind."""
+    if kind == "absolute":
+        return ABSOLUTE_INCLUDE_PATH
+    if kind == "outside":
+        return PATH_OUTSIDE_WORKSPACE
+    if kind in ("special", "unreadable"):
+        return UNREADABLE_FILE
+    if kind == "too-large":
+        return FILE_TOO_LARGE
+    return FILE_NOT_FOUND

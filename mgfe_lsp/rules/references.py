@@ -5,7 +5,9 @@ Each rule is declared once, here; its constant is named after the rule.
 
 from __future__ import annotations
 
-from mgfe_lsp.diagnostics import Rule, Severity
+from collections.abc import Sequence
+
+from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
 from mgfe_lsp.rules.host import N, Reporter
 
 E, W, I, H = Severity.ERROR, Severity.WARNING, Severity.INFO, Severity.HINT  # noqa: E741
@@ -41,6 +43,22 @@ UNDEFINED_NAME = Rule(
         'name` reselects an existing one.'
     ),
 )  # fmt: skip
+
+
+def undefined(at: Reporter[N], node: N, index: int, space: str, label: str, name: str) -> None:
+    """A reference at word `index` to `name`, which `space` does not define (`label`: what
+    the message calls it)."""
+    if space == "vertex":
+        rule = UNDEFINED_VERTEX
+    elif space == "colour":
+        rule = UNDEFINED_COLOUR
+    elif space == "material":
+        rule = UNDEFINED_MATERIAL
+    else:
+        rule = UNDEFINED_NAME
+    at.at_word(node, index, rule, f"undefined {label} `{name}`")
+
+
 UNMATCHED_CONTEXT_CLOSE = Rule(
     "MG205", "unmatched-context-close", E, "A bare `xf` or `o` closes a context that is not open.",
     bad="o\n", good="o lamp\n...\no\n", mgflib="ECNTXT (Unmatched context close)",
@@ -49,30 +67,85 @@ UNMATCHED_CONTEXT_CLOSE = Rule(
         'mgflib stops with `Unmatched context close`.'
     ),
 )  # fmt: skip
+
+
+def unmatched_context_close(at: Reporter[N], kind: str, start: int, end: int) -> None:
+    """An `xf` or `o` end (`kind`) with no open context of its kind to close."""
+    at.report(UNMATCHED_CONTEXT_CLOSE, f"`{kind}` closes no open {kind} context", start, end)
+
+
 UNCLOSED_CONTEXT = Rule(
     "MG206", "unclosed-context", W, "An `xf` or `o` context is still open at the end of its file.",
     "The spec asks every file to balance its own contexts; mgflib does not check the top-level "
     "file, but an unbalanced included file can make it loop for ever (see MG403).",
     bad="xf -t 1 0 0\nsph c 1\n", good="xf -t 1 0 0\nsph c 1\nxf\n", mgflib="accepts",
 )  # fmt: skip
+
+
+def unclosed_context(at: Reporter[N], what: str, start: int, end: int) -> None:
+    """A context (`what`: "`xf`" or "object `name`") still open at the end of the top file."""
+    at.report(UNCLOSED_CONTEXT, f"{what} opened here is still open at the end of the file",
+              start, end)  # fmt: skip
+
+
 OVERLAPPING_CONTEXTS = Rule(
     "MG207", "overlapping-contexts", W, "An `o` and an `xf` context overlap instead of nesting.",
     "mgflib pushes array instance names on the object stack, so an overlap inside an array "
     "pops the wrong name and garbles every later object path (an error there).",
     bad="xf -a 2 -t 1 0 0\no part\nxf\no\n", good="o part\nxf -a 2 -t 1 0 0\nxf\no\n",
 )  # fmt: skip
+
+
+def overlapping_contexts(
+    at: Reporter[N],
+    kind: str,
+    start: int,
+    end: int,
+    top_kind: str,
+    top: Related,
+    inside_array: bool,
+) -> None:
+    """An end of `kind` that closes a context opened before the still-open `top_kind` one
+    (`top`: where that opened)."""
+    at.report(
+        OVERLAPPING_CONTEXTS,
+        f"this `{kind}` closes a context opened before the still-open `{top_kind}`"
+        + (": inside an array this garbles the instance names" if inside_array else ""),
+        start, end, related=(top,), severity=Severity.ERROR if inside_array else None,
+    )  # fmt: skip
+
+
 SELF_TEMPLATE = Rule(
     "MG208", "self-template", E, "`m a = a` (or `v`, `c`, ...) names itself as its template.",
     "When `a` is undefined, Radiance's mgflib copies an uninitialised record and LBNL's rejects "
     "it; when `a` exists it is a no-op (reported as info).",
     bad="m a = a\n", good="m a =\n", mgflib="accepted (uninitialised) / EUNDEF (LBNL)",
 )  # fmt: skip
+
+
+def self_template(at: Reporter[N], node: N, words: Sequence[str], defined: bool) -> None:
+    """`kw name = name`; `defined`: `name` already has a definition."""
+    name = words[1]
+    if not defined:
+        at.at_word(node, 3, SELF_TEMPLATE, f"`{name}` is its own template but is not defined yet")
+        return
+    at.at_word(node, 3, SELF_TEMPLATE, f"`{words[0]} {name} = {name}` changes nothing",
+               severity=Severity.INFO)  # fmt: skip
+
+
 RESERVED_NAME = Rule(
     "MG209", "reserved-name", W, "A name starts with `_`, which is reserved for the parser.",
     "mgflib generates vertices `_cv1`, `_rv3`, `_pv1`, ... while expanding cones, rings and "
     "prisms, and silently overwrites user vertices of those names.",
     bad="v _cv1 =\n", good="v cv1 =\n", mgflib="accepts (and overwrites)",
 )  # fmt: skip
+
+
+def reserved_context_name(at: Reporter[N], node: N, name: str) -> None:
+    """The name a context entity defines or selects (word 1)."""
+    if name.startswith("_"):
+        at.at_word(node, 1, RESERVED_NAME, f"`{name}`: names starting with `_` are reserved for "
+                   "the parser's own vertices")  # fmt: skip
 
 
 def reserved_name(at: Reporter[N], node: N, index: int, name: str) -> bool:
@@ -91,6 +164,23 @@ REDEFINITION = Rule(
     bad='m glass =\n  ts .9 0\nm glass =\n  ts .8 0\n',
     good='m glass =\n  ts .9 0\nm glass2 =\n  ts .8 0\n',
 )  # fmt: skip
+
+
+def redefinition(
+    label: str,
+    name: str,
+    start: int,
+    end: int,
+    path: str,
+    previous: Related,
+    chain: tuple[tuple[str, int], ...],
+) -> Diagnostic:
+    """The finding for `name` defined again at start:end; the checker keeps it only if the new
+    definition ends up different from the `previous` one."""
+    return Diagnostic(REDEFINITION, f"{label} `{name}` is redefined with different values",
+                      start, end, path, related=(previous,), chain=chain)  # fmt: skip
+
+
 UNUSED_DEFINITION = Rule(
     "MG211", "unused-definition", H, "A named vertex, colour, material, phase function, medium, "
     "curve, pcurve, cv or pv is defined but never used.",
@@ -104,6 +194,14 @@ UNUSED_DEFINITION = Rule(
         'f a b c\n'
     ),
 )  # fmt: skip
+
+
+def unused_definition(label: str, name: str, start: int, end: int, path: str) -> Diagnostic:
+    """A definition of the top file that nothing used (the checker decides at the end)."""
+    return Diagnostic(UNUSED_DEFINITION, f"{label} `{name}` is defined but never used",
+                      start, end, path)  # fmt: skip
+
+
 FIELD_WITHOUT_CONTEXT = Rule(
     "MG212", "field-without-context", W, "A field entity (`cvs`, `deg`, `knt`, `in`, `out`) "
     "appears where no curve or pcurve is current.",
@@ -138,3 +236,10 @@ UNNAMED_VERTEX_EDIT = Rule(
         'never be used: changing it has no effect.'
     ),
 )  # fmt: skip
+
+
+def unnamed_vertex_edit(at: Reporter[N], node: N, named: bool) -> None:
+    """A `p` or `n` entity; `named`: a named vertex is current."""
+    if not named:
+        at.at_node(node, UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
+                   "entity can reference")  # fmt: skip

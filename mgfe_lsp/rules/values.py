@@ -112,6 +112,28 @@ ARRAY_TOO_LARGE = Rule(
 )  # fmt: skip
 
 
+def nested_arrays_too_large(at: Reporter[N], start: int, end: int, total: int, cap: int
+                            ) -> bool:  # fmt: skip
+    """The instances nested arrays make, against the instances left to expand (`cap`)."""
+    if total > cap:
+        at.report(ARRAY_TOO_LARGE, f"nested arrays make {total} instances; mgfe expands the "
+                  f"first {cap}", start, end)  # fmt: skip
+        return True
+    return False
+
+
+def array_primitives_exhausted(at: Reporter[N], node: N, limit: int) -> None:
+    """The first primitive copied by an array after the scene's `limit` of array copies."""
+    at.at_node(node, ARRAY_TOO_LARGE, f"arrays make more than {limit:,} primitives in the "
+               "scene; only the first instance of the rest is checked")  # fmt: skip
+
+
+def primitives_exhausted(at: Reporter[N], node: N, limit: int) -> None:
+    """The first primitive past the scene's `limit` of expanded primitives."""
+    at.at_node(node, ARRAY_TOO_LARGE, f"the scene has more than {limit} primitives; the rest "
+               "are not expanded")  # fmt: skip
+
+
 def array_too_large(total: int, max_instances: int) -> Issue | None:
     """The instances one transform's arrays make, against what mgfe expands."""
     if total > max_instances:
@@ -137,6 +159,23 @@ def repeat_too_large(word: str, count: int, limit: int) -> Issue | None:
     if count > limit:
         return NUMBER_OUT_OF_RANGE, f"`-i {word}`: repeats above {limit:,} are not computed"
     return None
+
+
+def number_too_large(
+    at: Reporter[N], node: N, index: int, word: str, x: float, limit: float
+) -> bool:
+    """A number word and its value; the checker reads a refused number as 1."""
+    if not abs(x) <= limit:  # also inf (1e309)
+        at.at_word(node, index, NUMBER_OUT_OF_RANGE, f"`{word}` is too large to compute with "
+                   f"(above {limit:g} in magnitude); read as 1")  # fmt: skip
+        return True
+    return False
+
+
+def nested_transforms_overflow(at: Reporter[N], start: int, end: int, limit: float) -> None:
+    """Transforms whose product has a scale or offset beyond `limit` (or not finite)."""
+    at.report(NUMBER_OUT_OF_RANGE, f"nested transforms overflow (their scale or offsets exceed "
+              f"{limit:g}); this one is read as no transform", start, end)  # fmt: skip
 
 
 def transform_overflows(max_magnitude: float) -> Issue:
@@ -554,3 +593,77 @@ def face(at: Reporter[N], node: N, verts: Sequence[Corner], holes: list[int]) ->
                 f"plane ({dev / size:.1%} of its size)",
             )
     return True
+
+
+# ------------------------------------------------------------------ geometry's primitives
+# Geometry checks primitives built without the checker (the API) with its own wording; on the
+# lint path the checker has rejected these before geometry sees them.
+
+
+_Found = tuple[Rule, str, None]
+
+
+def geometry_degenerate_sphere(r: float) -> _Found | None:
+    if r == 0:
+        return DEGENERATE_PRIMITIVE, "sphere radius is zero", None
+    return None
+
+
+def geometry_degenerate_cone(kw: str, r1: float, r2: float, h: float) -> list[_Found]:
+    """A `cyl` or `cone`'s radii and axis length `h`."""
+    out: list[_Found] = []
+    if r1 == 0 and r2 == 0:
+        msg = f"{kw} radius is zero" if kw == "cyl" else "both cone radii are zero"
+        out.append((DEGENERATE_PRIMITIVE, msg, None))
+    elif r1 * r2 < 0:
+        out.append(
+            (DEGENERATE_PRIMITIVE, f"cone radii {r1:g} and {r2:g} have opposite signs", None)
+        )
+    if h == 0:
+        out.append((DEGENERATE_PRIMITIVE, f"{kw} end points coincide (zero axis length)", None))
+    return out
+
+
+def geometry_degenerate_torus(rmin: float, rmax: float) -> _Found | None:
+    if rmin == 0 and rmax == 0:
+        return DEGENERATE_PRIMITIVE, "torus radii are both zero", None
+    if rmin * rmax < 0:
+        return (
+            DEGENERATE_PRIMITIVE,
+            (
+                f"torus radii {rmin:g}, {rmax:g} have opposite signs "
+                "(a spindle torus cannot be written)"
+            ),
+            None,
+        )
+    s = (1 if rmin > 0 else -1) if rmin != 0 else (1 if rmax > 0 else -1)
+    if s * (rmax - rmin) <= 0:
+        return (
+            DEGENERATE_PRIMITIVE,
+            (f"torus needs |rmax| > |rmin|, got rmin={rmin:g}, rmax={rmax:g}"),
+            None,
+        )
+    return None
+
+
+def geometry_degenerate_ring(rmin: float, rmax: float) -> _Found | None:
+    if rmin < 0 or rmax <= rmin:
+        return (
+            DEGENERATE_PRIMITIVE,
+            (f"ring needs 0 <= rmin < rmax, got rmin={rmin:g}, rmax={rmax:g}"),
+            None,
+        )
+    return None
+
+
+def geometry_degenerate_prism(length: float) -> _Found | None:
+    if length == 0:
+        return DEGENERATE_PRIMITIVE, "prism length is zero", None
+    return None
+
+
+def missing_centre_normal(kw: str, name: str, usable: bool) -> _Found | None:
+    """Geometry's `ring` or `torus` and whether its centre vertex `name` has a usable normal."""
+    if usable:
+        return None
+    return MISSING_NORMAL, f"centre vertex '{name}' of {kw} has no normal", None

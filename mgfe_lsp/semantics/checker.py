@@ -25,34 +25,10 @@ import numpy as np
 from mgfe_lsp import util
 from mgfe_lsp.diagnostics import Diagnostic, Related, Rule, Severity
 from mgfe_lsp.entities import ENTITIES, is_name, is_number
-from mgfe_lsp.rules.animation import CHANNEL_DUPLICATE, CHANNEL_UNKNOWN_OBJECT
-from mgfe_lsp.rules.includes import (
-    ABSOLUTE_INCLUDE_PATH,
-    FILE_NOT_FOUND,
-    FILE_TOO_LARGE,
-    INCLUDE_CYCLE,
-    INCLUDE_DIRECTORY,
-    INCLUDE_TOO_DEEP,
-    NON_PORTABLE_PATH,
-    PATH_OUTSIDE_WORKSPACE,
-    UNBALANCED_INCLUDE,
-    UNREADABLE_FILE,
-)
-from mgfe_lsp.rules.references import (
-    OVERLAPPING_CONTEXTS,
-    REDEFINITION,
-    RESERVED_NAME,
-    SELF_TEMPLATE,
-    UNCLOSED_CONTEXT,
-    UNDEFINED_COLOUR,
-    UNDEFINED_MATERIAL,
-    UNDEFINED_NAME,
-    UNDEFINED_VERTEX,
-    UNMATCHED_CONTEXT_CLOSE,
-    UNNAMED_VERTEX_EDIT,
-    UNUSED_DEFINITION,
-)
-from mgfe_lsp.rules.values import ARRAY_TOO_LARGE, NUMBER_OUT_OF_RANGE
+from mgfe_lsp.rules import animation as animation_rules
+from mgfe_lsp.rules import includes as include_rules
+from mgfe_lsp.rules import references as reference_rules
+from mgfe_lsp.rules import values as value_rules
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.contexts import (
     CamVal,
@@ -93,8 +69,6 @@ SPACES = {
     "v": "vertex", "c": "colour", "m": "material", "phf": "phf", "mpm": "mpm", "cam": "cam",
     "curve": "curve", "pcurve": "pcurve", "cv": "cv", "pv": "pv", "texture": "texture",
 }  # fmt: skip
-_UNDEFINED_RULE = {"vertex": UNDEFINED_VERTEX, "colour": UNDEFINED_COLOUR,
-                   "material": UNDEFINED_MATERIAL}  # fmt: skip
 #: Spaces whose definitions are reported when never used.
 _REPORT_UNUSED = {"vertex", "colour", "material", "phf", "mpm", "curve", "pcurve", "cv", "pv"}
 
@@ -307,9 +281,7 @@ class Checker:
                 x = float(w)
             except ValueError:
                 continue
-            if not abs(x) <= MAX_MAGNITUDE:  # also inf (1e309)
-                msg = f"`{w}` is too large to compute with (above {MAX_MAGNITUDE:g} in magnitude)"
-                self.at_word(node, i, NUMBER_OUT_OF_RANGE, msg + "; read as 1")
+            if value_rules.number_too_large(self, node, i, w, x, MAX_MAGNITUDE):
                 words[i] = "1"
                 changed = True
         if not changed:
@@ -356,16 +328,9 @@ class Checker:
             if fr.path == fs.path:
                 what = "`xf`" if fr.kind == "xf" else f"object `{fr.name}`"
                 if included:
-                    self.report(
-                        UNBALANCED_INCLUDE,
-                        f"{what} opened here is never closed in this "
-                        "included file (mgflib loops for ever on it)",
-                        fr.start,
-                        fr.end,
-                    )
+                    include_rules.unbalanced_open(self, what, fr.start, fr.end)
                 else:
-                    self.report(UNCLOSED_CONTEXT, f"{what} opened here is still open at the end "
-                                "of the file", fr.start, fr.end)  # fmt: skip
+                    reference_rules.unclosed_context(self, what, fr.start, fr.end)
             self._restore_world(fr)
 
     def _finish(self) -> None:
@@ -375,8 +340,9 @@ class Checker:
         V.check_phf_params(self)
         for v in ctx.vertex.defs.values():
             if not v.used and v.in_root:
-                self.diags.append(Diagnostic(UNUSED_DEFINITION, f"vertex `{v.name}` is defined "
-                                             "but never used", v.start, v.end, v.path))  # fmt: skip
+                self.diags.append(
+                    reference_rules.unused_definition("vertex", v.name, v.start, v.end, v.path)
+                )
         for ns in ctx.named:
             if ns.space not in _REPORT_UNUSED:
                 continue
@@ -384,36 +350,23 @@ class Checker:
                 if d.used or not d.in_root:
                     continue
                 self.diags.append(
-                    Diagnostic(
-                        UNUSED_DEFINITION,
-                        f"{ns.label} `{d.name}` is defined but never used",
-                        d.start,
-                        d.end,
-                        d.path,
-                    )
+                    reference_rules.unused_definition(ns.label, d.name, d.start, d.end, d.path)
                 )
         seen: dict[tuple[str, str], tuple[str, int, int]] = {}
         objects = ctx.objects
         for c in ctx.channels:
             path, start, end, words, chain = c.path, c.start, c.end, c.words, c.chain
             obj, ctype = words[1], words[2]
-            if obj not in objects:
-                self.diags.append(
-                    Diagnostic(
-                        CHANNEL_UNKNOWN_OBJECT,
-                        f"no object `{obj}` in the scene (define it with `o " + obj + "`)",
-                        start,
-                        end,
-                        path,
-                        chain=chain,
-                    )
-                )
+            unknown = animation_rules.channel_unknown_object(obj, objects, start, end, path, chain)
+            if unknown is not None:
+                self.diags.append(unknown)
             key = (obj, ctype)
             if key in seen:
                 p0, s0, e0 = seen[key]
-                self.diags.append(Diagnostic(
-                    CHANNEL_DUPLICATE, f"a second {ctype} channel for `{obj}`", start, end, path,
-                    related=(Related(p0, s0, e0, "first channel"),), chain=chain))  # fmt: skip
+                first = Related(p0, s0, e0, "first channel")
+                self.diags.append(
+                    animation_rules.channel_duplicate(obj, ctype, start, end, path, first, chain)
+                )
             else:
                 seen[key] = (path, start, end)
 
@@ -424,9 +377,7 @@ class Checker:
         ns = self.ctx.by_space(space)
         d = ns.defs.get(name)
         if d is None:
-            rule = _UNDEFINED_RULE.get(space, UNDEFINED_NAME)
-            label = kind or ns.label
-            self.at_word(node, index, rule, f"undefined {label} `{name}`")
+            reference_rules.undefined(self, node, index, space, kind or ns.label, name)
             return None
         return ns.use(d)
 
@@ -436,9 +387,7 @@ class Checker:
         n = len(words)
         if n == 3 and kw == "v":
             # `v name =`, by far the most common definition: the shortest path.
-            if words[1][0] == "_":
-                self.at_word(node, 1, RESERVED_NAME, f"`{words[1]}`: names starting with `_` "
-                             "are reserved for the parser's own vertices")  # fmt: skip
+            reference_rules.reserved_context_name(self, node, words[1])
             self._define_vertex(words[1], node, None)
             return
         ns = self._space(kw)
@@ -458,22 +407,16 @@ class Checker:
             if d is not None:
                 ns.select(d)
             return
-        if name.startswith("_"):
-            self.at_word(node, 1, RESERVED_NAME, f"`{name}`: names starting with `_` are "
-                         "reserved for the parser's own vertices")  # fmt: skip
+        reference_rules.reserved_context_name(self, node, name)
         if n == 4:
             tname = words[3]
             if tname == name:
                 prev = ns.defs.get(name)
+                reference_rules.self_template(self, node, words, prev is not None)
                 if prev is None:
-                    self.at_word(node, 3, SELF_TEMPLATE, f"`{name}` is its own template but is "
-                                 "not defined yet")  # fmt: skip
                     self.define(space, name, ns.fresh(), node)
                     return
-                prev = ns.use(prev)
-                self.at_word(node, 3, SELF_TEMPLATE, f"`{words[0]} {name} = {name}` changes "
-                             "nothing", severity=Severity.INFO)  # fmt: skip
-                ns.select(prev)
+                ns.select(ns.use(prev))
                 return
             t = self.lookup(space, tname, node, 3, kind=f"{ns.label} template")
             value = t.value.copy() if t is not None else ns.fresh()
@@ -516,10 +459,10 @@ class Checker:
                 ws = node.word_spans()
                 w = ws[min(word, len(ws) - 1)]
                 fs = self.file_stack[-1]
-                diag = Diagnostic(REDEFINITION, f"{ns.label} `{name}` is redefined with "
-                                  "different values", w.start, w.end, fs.path, related=(
-                                      Related(prev.path, prev.start, prev.end,
-                                              "previous definition"),), chain=fs.chain)  # fmt: skip
+                previous = Related(prev.path, prev.start, prev.end, "previous definition")
+                diag = reference_rules.redefinition(
+                    ns.label, name, w.start, w.end, fs.path, previous, fs.chain
+                )
                 self._redefined[space] = (name, _meaning(prev.value), diag)
         ns.define(d)
         return d
@@ -542,18 +485,14 @@ class Checker:
         v = vs.writable()
         v.point = (float(words[1]), float(words[2]), float(words[3]))
         v.has_point = True
-        if vs.name is None:
-            self.at_node(node, UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
-                         "entity can reference")  # fmt: skip
+        reference_rules.unnamed_vertex_edit(self, node, vs.name is not None)
 
     def _e_n(self, node: Node, words: tuple[str, ...]) -> None:
         vs = self.ctx.vertex
         v = vs.writable()
         n = (float(words[1]), float(words[2]), float(words[3]))
         v.normal = None if n == (0.0, 0.0, 0.0) else n
-        if vs.name is None:
-            self.at_node(node, UNNAMED_VERTEX_EDIT, "this changes the unnamed vertex, which no "
-                         "entity can reference")  # fmt: skip
+        reference_rules.unnamed_vertex_edit(self, node, vs.name is not None)
 
     # ------------------------------------------------------------------ colours and materials
     def _e_cxy(self, node: Node, words: tuple[str, ...]) -> None:
@@ -616,21 +555,12 @@ class Checker:
             world = [(outer @ inner, oi + ii, om != im)
                      for (outer, oi, om), (inner, ii, im) in pairs]  # fmt: skip
         if not all(np.abs(m).max() <= MAX_MAGNITUDE for m, _, _ in world):  # also inf and NaN
-            msg = (f"nested transforms overflow (their scale or offsets exceed {MAX_MAGNITUDE:g}); "
-                   "this one is read as no transform")  # fmt: skip
-            self.report(NUMBER_OUT_OF_RANGE, msg, start, end)
+            value_rules.nested_transforms_overflow(self, start, end, MAX_MAGNITUDE)
             world = list(self.world)
         if len(world) > 1:
             ctx.matrices += len(world)
-        if total > cap:
-            if not ctx.truncated:
-                self.report(
-                    ARRAY_TOO_LARGE,
-                    f"nested arrays make {total} instances; mgfe expands the first {cap}",
-                    start,
-                    end,
-                )
-                ctx.truncated = True
+        if not ctx.truncated and value_rules.nested_arrays_too_large(self, start, end, total, cap):
+            ctx.truncated = True
         ctx.world = world
         ctx.mirrored = ctx.mirrored != xf.mirrored
 
@@ -638,12 +568,10 @@ class Checker:
         ws = node.word_spans()
         fs = self.file_stack[-1]
         if len(self.frames) <= fs.frames_at_entry:
-            where = " in this file" if len(self.file_stack) > 1 and self.frames else ""
-            rule = UNMATCHED_CONTEXT_CLOSE
-            if len(self.file_stack) > 1 and self.frames:
-                rule = UNBALANCED_INCLUDE
-            self.report(rule, f"`{kind}` closes no open {kind} context{where}", ws[0].start,
-                        ws[0].end)  # fmt: skip
+            if len(self.file_stack) > 1 and self.frames:  # its includer's context
+                include_rules.unbalanced_close(self, kind, ws[0].start, ws[0].end)
+            else:
+                reference_rules.unmatched_context_close(self, kind, ws[0].start, ws[0].end)
             return
         top = self.frames[-1]
         if top.kind != kind:
@@ -651,22 +579,13 @@ class Checker:
             match = next((i for i in range(len(self.frames) - 1, fs.frames_at_entry - 1, -1)
                           if self.frames[i].kind == kind), None)  # fmt: skip
             if match is None:
-                self.report(
-                    UNMATCHED_CONTEXT_CLOSE,
-                    f"`{kind}` closes no open {kind} context",
-                    ws[0].start,
-                    ws[0].end,
-                )
+                reference_rules.unmatched_context_close(self, kind, ws[0].start, ws[0].end)
                 return
             inside_array = any(f.is_array for f in self.frames[match:])
-            self.report(
-                OVERLAPPING_CONTEXTS,
-                f"this `{kind}` closes a context opened before the still-open `{top.kind}`"
-                + (": inside an array this garbles the instance names" if inside_array else ""),
-                ws[0].start, ws[0].end,
-                related=(Related(top.path, top.start, top.end, f"`{top.kind}` opened here"),),
-                severity=Severity.ERROR if inside_array else None,
-            )  # fmt: skip
+            opened = Related(top.path, top.start, top.end, f"`{top.kind}` opened here")
+            reference_rules.overlapping_contexts(
+                self, kind, ws[0].start, ws[0].end, top.kind, opened, inside_array
+            )
             fr = self.frames.pop(match)
         else:
             fr = self.frames.pop()
@@ -685,24 +604,21 @@ class Checker:
         if target is None:
             return
         if self.loader.is_dir(target):
-            self.at_word(node, 1, INCLUDE_DIRECTORY, f"`{words[1]}` is a directory")
+            include_rules.include_directory(self, node, words[1])
             return
         if any(fs.path == target for fs in self.file_stack):
-            names = " → ".join(PurePosixPath(fs.path).name for fs in self.file_stack)
-            self.at_word(node, 1, INCLUDE_CYCLE, f"`{words[1]}` is already being included "
-                         f"({names} → {PurePosixPath(target).name})")  # fmt: skip
+            names = [PurePosixPath(fs.path).name for fs in self.file_stack]
+            include_rules.include_cycle(self, node, words[1], names, PurePosixPath(target).name)
             return
         ctx = self.ctx
         if ctx.include_visits >= MAX_INCLUDE_VISITS:
             if not ctx.visits_reported:
                 ctx.visits_reported = True
-                self.at_word(node, 1, INCLUDE_TOO_DEEP, f"more than {MAX_INCLUDE_VISITS} includes "
-                             "from one file: the rest are not followed")  # fmt: skip
+                include_rules.too_many_includes(self, node, MAX_INCLUDE_VISITS)
             return
         ctx.include_visits += 1
         if len(self.file_stack) >= MAX_INCLUDE_DEPTH:
-            self.at_word(node, 1, INCLUDE_TOO_DEEP, f"includes nest deeper than "
-                         f"{MAX_INCLUDE_DEPTH} files")  # fmt: skip
+            include_rules.include_too_deep(self, node, MAX_INCLUDE_DEPTH)
             return
         ws = node.word_spans()
         pushed = len(words) > 2
@@ -725,26 +641,14 @@ class Checker:
         reported and never read (None); a directory is returned for the caller to report.
         """
         word = node.words[index]
-        if is_absolute(word):
-            self.at_word(
-                node,
-                index,
-                ABSOLUTE_INCLUDE_PATH,
-                f"absolute path `{word}`: MGF paths must be relative to the including file",
-            )
+        if include_rules.absolute_include_path(self, node, index, word, is_absolute(word)):
             return None
-        problem = _portability(word)
-        if problem:
-            self.at_word(node, index, NON_PORTABLE_PATH, f"`{word}`: {problem}")
+        include_rules.non_portable_path(self, node, index, word)
         target = resolve(self.path, word)
         why = self.loader.refusal(target, self.scope, word)
         if why is None or why.kind == files.DIRECTORY:
             return target
-        rule = _REFUSAL_RULE.get(why.kind, FILE_NOT_FOUND)
-        if why.kind == files.MISSING:
-            self.at_word(node, index, rule, f"{what} file `{word}` not found")
-        else:
-            self.at_word(node, index, rule, f"{what} file `{word}`: {why.message}")
+        include_rules.refused_file(self, node, index, what, word, why.kind, why.message)
         return None
 
     def _e_ies(self, node: Node, words: tuple[str, ...]) -> None:
@@ -773,9 +677,7 @@ class Checker:
             ctx = self.ctx
             if ctx.array_prims + len(world) > MAX_ARRAY_PRIMITIVES:
                 if not ctx.truncated:
-                    self.at_node(node, ARRAY_TOO_LARGE, f"arrays make more than "
-                                 f"{MAX_ARRAY_PRIMITIVES:,} primitives in the scene; only the "
-                                 "first instance of the rest is checked")  # fmt: skip
+                    value_rules.array_primitives_exhausted(self, node, MAX_ARRAY_PRIMITIVES)
                     ctx.truncated = True
                 world = world[:1]
             else:
@@ -784,12 +686,7 @@ class Checker:
             return
         if len(self.prims) + len(world) > MAX_PRIMITIVES:
             if not self.ctx.truncated:
-                self.at_node(
-                    node,
-                    ARRAY_TOO_LARGE,
-                    f"the scene has more than "
-                    f"{MAX_PRIMITIVES} primitives; the rest are not expanded",
-                )
+                value_rules.primitives_exhausted(self, node, MAX_PRIMITIVES)
                 self.ctx.truncated = True
             return
         objects = tuple(f.name for f in self.frames if f.kind == "o") if self.frames else ()
@@ -825,13 +722,6 @@ class Checker:
         V.channel(self, node, words)
 
 
-_REFUSAL_RULE = {
-    files.MISSING: FILE_NOT_FOUND, files.ABSOLUTE: ABSOLUTE_INCLUDE_PATH,
-    files.OUTSIDE: PATH_OUTSIDE_WORKSPACE, files.SPECIAL: UNREADABLE_FILE,
-    files.UNREADABLE: UNREADABLE_FILE, files.TOO_LARGE: FILE_TOO_LARGE,
-}  # fmt: skip
-
-
 def _ident(keyword: str) -> str:
     return {"#": "comment", "{": "block_open", "}": "block_close"}.get(keyword, keyword)
 
@@ -841,26 +731,6 @@ def _with_chain(d: Diagnostic, chain: tuple[tuple[str, int], ...]) -> Diagnostic
         d = Diagnostic(d.rule, d.message, d.start, d.end, d.path, d.severity, d.related, d.fix,
                        chain)  # fmt: skip
     return d
-
-
-def _portability(word: str) -> str:
-    if "\\" in word:
-        return "use `/` as the path separator"
-    if word != word.lower():
-        return "MGF paths should be lower case"
-    parts = [p for p in word.split("/") if p not in ("", ".", "..")]
-    for p in parts[:-1]:
-        if len(p) > 8 or "." in p:
-            return f"directory `{p}` is not an 8-character name without a suffix"
-    if parts:
-        stem, _, suffix = parts[-1].partition(".")
-        # MGFE's own suffix has four letters: the 8.3 rule is MGF's, it cannot apply to it.
-        long_suffix = len(suffix) > 3 and suffix != "mgfe"
-        if len(stem) > 8 or long_suffix or "." in suffix:
-            return f"`{parts[-1]}` is not an ISO-9660 8.3 file name"
-    if len(word) > 95:
-        return "mgflib copies paths into a 96-byte buffer"
-    return ""
 
 
 # ------------------------------------------------------------------ workspace entry points
@@ -899,9 +769,8 @@ def check_files(
             ch = make() if make is not None else Checker(loader, collect=collect)
             if loader.parse(root) is None:
                 why = loader.refused.get(root)
-                rule = _REFUSAL_RULE.get(why.kind, FILE_NOT_FOUND) if why else FILE_NOT_FOUND
-                msg = f"cannot read the file: {why.message}" if why else "cannot read the file"
-                diags.append(Diagnostic(rule, msg, 0, 0, root))
+                kind, message = (why.kind, why.message) if why else (None, None)
+                diags.append(include_rules.unreadable_root(root, kind, message))
                 reached.add(root)  # reported: never picked again as a root
                 continue
             ch.check_root(root)
