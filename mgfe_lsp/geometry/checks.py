@@ -13,52 +13,28 @@ import math
 
 import numpy as np
 
-from mgfe_lsp.diagnostics import Diagnostic, Rule, Severity
+from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.bigpoly import large_convex_polygon
 from mgfe_lsp.geometry.polygon import analyse_polygon
 from mgfe_lsp.geometry.shapes import Shape, make_axes, rigid
-from mgfe_lsp.rules.geometry import (
-    BELOW_FTINY,
-    DEGENERATE_POLYGON,
-    FLOAT32_PRECISION,
-    HORN_TORUS,
-    INVALID_HOLES,
-    INWARD_NORMALS,
-    NON_FINITE_GEOMETRY,
-    NON_PLANAR_POLYGON,
-    PRECISION_LOSS,
-    REPEATED_VERTEX,
-    SELF_INTERSECTING_POLYGON,
-    SINGULAR_TRANSFORM,
-    SIZE_OUT_OF_RANGE,
-)
-from mgfe_lsp.rules.media import RECTPRISM_CORNERS
-from mgfe_lsp.rules.values import DEGENERATE_PRIMITIVE, MISSING_NORMAL
+from mgfe_lsp.rules import geometry as geometry_rules
+from mgfe_lsp.rules import media as media_rules
+from mgfe_lsp.rules import values as value_rules
+from mgfe_lsp.rules.geometry import CHECKER_FACE_KINDS, FLOAT32_INFO, Found
 from mgfe_lsp.semantics.scene import Primitive
 
-#: mgflib's absolute zero (fvect.h FTINY): `round0` turns |x| <= FTINY into 0.
-FTINY = 1e-6
-#: Smallest feature / largest world coordinate before float64 visibly loses the shape.
-PRECISION_WARN = 1e-8
-PRECISION_ERROR = 1e-13
-#: The same for float32 consumers (GPU rasterisers, embree, manifold3d's float Mesh).
-FLOAT32_INFO = 1e-5
-#: Squares and cubes of sizes outside this range under- or overflow float64.
-SIZE_RANGE = (1e-100, 1e100)
+__all__ = [
+    "CHECKER_FACE_KINDS", "FLOAT32_INFO", "TransformInfo", "add", "analyse",
+    "lint_small_face",
+]  # fmt: skip
 
 
-_POLY_RULES = {
-    "repeated": REPEATED_VERTEX,
-    "degenerate": DEGENERATE_POLYGON,
-    "self-intersecting": SELF_INTERSECTING_POLYGON,
-    "holes": INVALID_HOLES,
-    "hole-direction": INVALID_HOLES,
-    "non-planar": NON_PLANAR_POLYGON,
-}
-
-
-def diag(rule: Rule, prim: Primitive, message: str, severity: Severity | None = None) -> Diagnostic:
-    return Diagnostic(rule, message, prim.start, prim.end, path=prim.path, severity=severity)
+def add(out: list[Diagnostic], prim: Primitive, found: Found | None) -> None:
+    """Place a rule's finding (if any) on the primitive's entity."""
+    if found is not None:
+        rule, message, severity = found
+        out.append(Diagnostic(rule, message, prim.start, prim.end, path=prim.path,
+                              severity=severity))  # fmt: skip
 
 
 def _arity_ok(prim: Primitive) -> bool:
@@ -93,30 +69,18 @@ def _finite(prim: Primitive) -> bool:
 
 
 def _ftiny(prim: Primitive, out: list[Diagnostic], what: str, x: float) -> None:
-    if 0 < abs(x) <= FTINY:
-        out.append(diag(BELOW_FTINY, prim, f"{what} {x:g} is at most 1e-6: mgflib reads it as 0"))
+    add(out, prim, geometry_rules.below_ftiny(what, x))
 
 
 def _normal(prim: Primitive, out: list[Diagnostic]) -> np.ndarray | None:
     n = prim.vertices[0].normal
-    if n is None or float(np.linalg.norm(n)) == 0.0:
-        name = prim.vertices[0].name
-        out.append(
-            diag(MISSING_NORMAL, prim, f"centre vertex '{name}' of {prim.keyword} has no normal")
-        )
-        return None
-    return np.asarray(n, dtype=np.float64)
+    usable = n is not None and float(np.linalg.norm(n)) != 0.0
+    add(out, prim, value_rules.missing_centre_normal(prim.keyword, prim.vertices[0].name, usable))
+    return np.asarray(n, dtype=np.float64) if usable else None
 
 
-def _inward(prim: Primitive, out: list[Diagnostic], what: str) -> None:
-    out.append(diag(INWARD_NORMALS, prim, f"negative {what}: the {prim.keyword} faces inward"))
-
-
-#: Polygon findings of `f`/`fh` that the semantic checker already reports for the same
-#: entity (MG320 degenerate-face: fewer than 3 distinct vertices, repeats, zero area;
-#: MG321 non-planar-face). The checker still hands such faces on, so the lint path
-#: (`checked=True`) leaves these out rather than report one problem twice.
-CHECKER_FACE_KINDS = frozenset({"repeated", "non-planar", "degenerate"})
+def _inward(prim: Primitive, out: list[Diagnostic], what: str, sign: float) -> None:
+    add(out, prim, geometry_rules.inward_normals(prim.keyword, what, sign))
 
 
 class TransformInfo:
@@ -158,17 +122,14 @@ def analyse(
     if not _arity_ok(prim):
         return None, out
     sv, finite_xf, _ = (transforms or TransformInfo()).get(prim.transform)
-    if not finite_xf or not _finite(prim):
-        out.append(diag(NON_FINITE_GEOMETRY, prim, f"{prim.keyword} has a NaN or infinite number"))
-        return None, out
-    if sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
-        out.append(diag(SINGULAR_TRANSFORM, prim, f"the transform flattens this {prim.keyword}"))
+    found = geometry_rules.non_finite_geometry(prim.keyword, finite_xf and _finite(prim))
+    if found is None:
+        found = geometry_rules.singular_transform(prim.keyword, sv.tolist())
+    if found is not None:
+        add(out, prim, found)
         return None, out
     for x in prim.numbers:
-        if x != 0 and not (SIZE_RANGE[0] <= abs(x) <= SIZE_RANGE[1]):
-            out.append(
-                diag(SIZE_OUT_OF_RANGE, prim, f"size {x:g} under- or overflows when squared")
-            )
+        add(out, prim, geometry_rules.size_out_of_range(x))
     shape = _shape(prim, dialect_closed, out, checked)
     if shape is not None and not _precision(prim, shape, sv, out):
         shape = None
@@ -182,51 +143,31 @@ def _shape(
     pts = [np.asarray(v.point, dtype=np.float64) for v in prim.vertices]
     if kw == "sph":
         r = prim.numbers[0]
-        if r == 0:
-            out.append(diag(DEGENERATE_PRIMITIVE, prim, "sphere radius is zero"))
+        found = value_rules.geometry_degenerate_sphere(r)
+        if found is not None:
+            add(out, prim, found)
             return None
         _ftiny(prim, out, "sphere radius", r)
-        if r < 0:
-            _inward(prim, out, "radius")
+        _inward(prim, out, "radius", r)
         sign = 1 if r > 0 else -1
         return Shape("sph", kw, rigid(np.eye(3), pts[0]), sign, True, {"r": abs(r)}, None, [abs(r)])
 
     if kw in ("cyl", "cone"):
         r1, r2 = (prim.numbers[0], prim.numbers[0]) if kw == "cyl" else prim.numbers
         closed = prim.closed if dialect_closed is None else dialect_closed
-        bad = False
-        if r1 == 0 and r2 == 0:
-            out.append(
-                diag(
-                    DEGENERATE_PRIMITIVE,
-                    prim,
-                    f"{kw} radius is zero" if kw == "cyl" else "both cone radii are zero",
-                )
-            )
-            bad = True
-        elif r1 * r2 < 0:
-            out.append(
-                diag(
-                    DEGENERATE_PRIMITIVE, prim, f"cone radii {r1:g} and {r2:g} have opposite signs"
-                )
-            )
-            bad = True
         axis = pts[1] - pts[0]
         h = float(np.linalg.norm(axis))
-        if h == 0:
-            out.append(
-                diag(DEGENERATE_PRIMITIVE, prim, f"{kw} end points coincide (zero axis length)")
-            )
-            bad = True
-        if bad:
+        degenerate = value_rules.geometry_degenerate_cone(kw, r1, r2, h)
+        for found in degenerate:
+            add(out, prim, found)
+        if degenerate:
             return None
         for name, r in (
             (("radius", r1), ("second radius", r2)) if kw == "cone" else (("radius", r1),)
         ):
             _ftiny(prim, out, f"{kw} {name}", r)
         sign = 1 if (r1 > 0 or r2 > 0) else -1
-        if sign < 0:
-            _inward(prim, out, "radius")
+        _inward(prim, out, "radius", sign)
         params = {"r1": abs(r1), "r2": abs(r2), "h": h}
         feats = [h] + [abs(r) for r in (r1, r2) if r != 0]
         return Shape("cone", kw, rigid(make_axes(axis), pts[0]), sign, closed, params, None, feats)
@@ -234,38 +175,19 @@ def _shape(
     if kw == "torus":
         n = _normal(prim, out)
         rmin, rmax = prim.numbers
-        if rmin == 0 and rmax == 0:
-            out.append(diag(DEGENERATE_PRIMITIVE, prim, "torus radii are both zero"))
-            return None
-        if rmin * rmax < 0:
-            out.append(
-                diag(
-                    DEGENERATE_PRIMITIVE,
-                    prim,
-                    f"torus radii {rmin:g}, {rmax:g} have opposite signs "
-                    "(a spindle torus cannot be written)",
-                )
-            )
+        found = value_rules.geometry_degenerate_torus(rmin, rmax)
+        if found is not None:
+            add(out, prim, found)
             return None
         s = (1 if rmin > 0 else -1) if rmin != 0 else (1 if rmax > 0 else -1)
-        if s * (rmax - rmin) <= 0:
-            out.append(
-                diag(
-                    DEGENERATE_PRIMITIVE,
-                    prim,
-                    f"torus needs |rmax| > |rmin|, got rmin={rmin:g}, rmax={rmax:g}",
-                )
-            )
-            return None
         if n is None:
             return None
         _ftiny(prim, out, "torus inner radius", rmin)
-        if s < 0:
-            _inward(prim, out, "radii")
+        _inward(prim, out, "radii", s)
         big, small = abs(rmin + rmax) / 2, abs(rmax - rmin) / 2
         horn = rmin == 0
+        add(out, prim, geometry_rules.horn_torus(rmin))
         if horn:
-            out.append(diag(HORN_TORUS, prim, "rmin = 0: a horn torus, pinched at its centre"))
             big = small  # exactly, so the inner ring lands on the axis
         feats = [small, big] + ([abs(rmin)] if rmin != 0 else [])
         params = {"R": big, "r": small, "horn": float(horn)}
@@ -274,14 +196,9 @@ def _shape(
     if kw == "ring":
         n = _normal(prim, out)
         rmin, rmax = prim.numbers
-        if rmin < 0 or rmax <= rmin:
-            out.append(
-                diag(
-                    DEGENERATE_PRIMITIVE,
-                    prim,
-                    f"ring needs 0 <= rmin < rmax, got rmin={rmin:g}, rmax={rmax:g}",
-                )
-            )
+        found = value_rules.geometry_degenerate_ring(rmin, rmax)
+        if found is not None:
+            add(out, prim, found)
             return None
         if n is None:
             return None
@@ -292,22 +209,10 @@ def _shape(
 
     if kw == "rectprism":
         d = pts[1] - pts[0]
-        if np.any(d == 0):
-            out.append(
-                diag(
-                    RECTPRISM_CORNERS, prim, "rectprism corners share a coordinate: the box is flat"
-                )
-            )
+        found, built = media_rules.geometry_rectprism_corners(d.tolist())
+        add(out, prim, found)
+        if not built:
             return None
-        if np.any(d < 0):
-            axes = "".join("xyz"[i] for i in range(3) if d[i] < 0)
-            out.append(
-                diag(
-                    RECTPRISM_CORNERS,
-                    prim,
-                    f"pmin exceeds pmax in {axes}; the box between them is used",
-                )
-            )
         size = np.abs(d)
         params = {"sx": float(size[0]), "sy": float(size[1]), "sz": float(size[2])}
         centre = 0.5 * (pts[0] + pts[1])
@@ -318,31 +223,23 @@ def _shape(
     # prism, f, fh: polygons.
     solid = kw == "prism"
     length = prim.numbers[0] if solid else 0.0
-    if solid and length == 0:
-        out.append(diag(DEGENERATE_PRIMITIVE, prim, "prism length is zero"))
-        return None
+    if solid:
+        found = value_rules.geometry_degenerate_prism(length)
+        if found is not None:
+            add(out, prim, found)
+            return None
     names = [v.name for v in prim.vertices]
     poly = None if prim.holes else large_convex_polygon(names, np.array(pts))
     if poly is None:
         poly = analyse_polygon(names, np.array(pts), prim.holes if kw == "fh" else None)
     for kind, message in poly.issues:
-        if checked and not solid and kind in CHECKER_FACE_KINDS:
-            continue
-        rule = _POLY_RULES[kind]
-        sev = None
-        if kind == "hole-direction":
-            sev = Severity.INFO
-        elif not solid and rule.severity is Severity.ERROR:
-            sev = Severity.WARNING
-        what = "prism base" if solid else "face"
-        out.append(diag(rule, prim, f"{what}: {message}", sev))
+        add(out, prim, geometry_rules.polygon_issue(kind, message, solid, checked))
     if not poly.ok:
         return None
     frame = rigid(poly.axes.T, poly.origin)
     if solid:
         _ftiny(prim, out, "prism length", length)
-        if length < 0:
-            _inward(prim, out, "length")
+        _inward(prim, out, "length", length)
         feats = [abs(length), poly.min_edge]
         sign = 1 if length > 0 else -1
         return Shape("prism", kw, frame, sign, True, {"length": length}, poly, feats)
@@ -417,14 +314,6 @@ def lint_small_face(
 
 
 def _precision_ratio(prim: Primitive, feature: float, coord: float, out: list[Diagnostic]) -> bool:
-    ratio = feature / coord if coord > 0 else 1.0
-    where = f"a {feature:.3g} feature at coordinates near {coord:.3g} (ratio {ratio:.1e})"
-    if ratio < PRECISION_ERROR:
-        msg = f"{where} cannot be represented in float64; not meshed"
-        out.append(diag(PRECISION_LOSS, prim, msg, Severity.ERROR))
-        return False
-    if ratio < PRECISION_WARN:
-        out.append(diag(PRECISION_LOSS, prim, f"{where} keeps few significant digits"))
-    elif ratio < FLOAT32_INFO:
-        out.append(diag(FLOAT32_PRECISION, prim, f"{where} is lost in float32"))
-    return True
+    found, meshed = geometry_rules.precision(feature, coord)
+    add(out, prim, found)
+    return meshed

@@ -15,10 +15,9 @@ from dataclasses import dataclass, field
 import manifold3d as m3
 import numpy as np
 
-from mgfe_lsp.diagnostics import Rule
 from mgfe_lsp.geometry.shapes import Shape
 from mgfe_lsp.geometry.tessellate import Mesh, Segments, build
-from mgfe_lsp.rules.geometry import NOT_WATERTIGHT, WRONG_ORIENTATION
+from mgfe_lsp.rules.geometry import INSIDE_OUT, LEAKS
 
 #: The smallest counts that show every face type of each construction.
 CONFIRM_SEGMENTS = {
@@ -33,7 +32,8 @@ CONFIRM_SEGMENTS = {
 @dataclass(frozen=True)
 class Confirmation:
     ok: bool
-    rule: Rule | None = None
+    #: What is wrong (`rules.geometry.LEAKS` or `INSIDE_OUT`; "" when ok) and why.
+    fault: str = ""
     reason: str = ""
     triangles: int = 0
     volume: float = 0.0
@@ -57,25 +57,25 @@ def confirm_mesh(mesh: Mesh, sign: int, genus: int) -> Confirmation:
     status = man.status()
     ntri = len(f)
     if status != m3.Error.NoError:
-        return Confirmation(False, NOT_WATERTIGHT, f"manifold3d status {status.name}", ntri)
+        return Confirmation(False, LEAKS, f"manifold3d status {status.name}", ntri)
     if man.is_empty():
-        return Confirmation(False, NOT_WATERTIGHT, "manifold3d collapsed the mesh to nothing", ntri)
+        return Confirmation(False, LEAKS, "manifold3d collapsed the mesh to nothing", ntri)
     if man.num_tri() != ntri:
         lost = f"{ntri} triangles became {man.num_tri()} (degenerate ones collapsed)"
-        return Confirmation(False, NOT_WATERTIGHT, lost, ntri)
+        return Confirmation(False, LEAKS, lost, ntri)
     vol = float(man.volume())
     parts = man.decompose()
     genera = tuple(int(p.genus()) for p in parts)
     if len(parts) != 1:
-        return Confirmation(False, NOT_WATERTIGHT, f"{len(parts)} components", ntri, vol, genera)
+        return Confirmation(False, LEAKS, f"{len(parts)} components", ntri, vol, genera)
     if genera[0] != genus:
         reason = f"genus {genera[0]}, expected {genus}"
-        return Confirmation(False, NOT_WATERTIGHT, reason, ntri, vol, genera)
+        return Confirmation(False, LEAKS, reason, ntri, vol, genera)
     if vol == 0 or (vol > 0) != (sign > 0):
         want = "positive" if sign > 0 else "negative"
         reason = f"volume {vol:.3g}, expected {want}"
-        return Confirmation(False, WRONG_ORIENTATION, reason, ntri, vol, genera)
-    return Confirmation(True, None, "", ntri, vol, genera)
+        return Confirmation(False, INSIDE_OUT, reason, ntri, vol, genera)
+    return Confirmation(True, "", "", ntri, vol, genera)
 
 
 def confirm_shape(shape: Shape) -> Confirmation:

@@ -15,12 +15,13 @@ import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.batch import small_faces
-from mgfe_lsp.geometry.checks import TransformInfo, analyse, diag, lint_small_face
+from mgfe_lsp.geometry.checks import TransformInfo, add, analyse, lint_small_face
 from mgfe_lsp.geometry.confirm import DEFAULT_CACHE, ConfirmCache
 from mgfe_lsp.geometry.plan import Planned, plan
 from mgfe_lsp.geometry.shapes import Shape
 from mgfe_lsp.geometry.tessellate import Mesh, build_local, place
 from mgfe_lsp.geometry.tolerance import Tolerance, as_tolerance
+from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.semantics.scene import MaterialState, Primitive
 
 
@@ -89,7 +90,7 @@ def check_primitives(
     Solids are confirmed watertight once per normalised shape through `cache`.
 
     `checked` (the default, the lint path): the primitives come from the semantic checker,
-    which has already reported its own findings (see `checks.CHECKER_FACE_KINDS`); those
+    which has already reported its own findings (see `rules.geometry.CHECKER_FACE_KINDS`); those
     are left out, small convex faces skip the polygon analysis, and each finding is given
     once per entity. `checked=False` runs every check (primitives built by hand).
     """
@@ -106,8 +107,11 @@ def check_primitives(
             continue
         result = cache.confirm(shape)
         if not result.ok:
-            assert result.rule is not None
-            out.append(diag(result.rule, prim, f"{prim.keyword}: {result.reason}"))
+            add(
+                out,
+                prim,
+                geometry_rules.unconfirmed_solid(prim.keyword, result.fault, result.reason),
+            )
     if checked:
         out = _once_per_entity(out)
     out.sort(key=Diagnostic.sort_key)

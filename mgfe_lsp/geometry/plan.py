@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic
-from mgfe_lsp.geometry.checks import TransformInfo, diag
+from mgfe_lsp.geometry.checks import TransformInfo, add
 from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
 from mgfe_lsp.geometry.tessellate import Segments, predicted_triangles
 from mgfe_lsp.geometry.tolerance import (
@@ -25,7 +25,7 @@ from mgfe_lsp.geometry.tolerance import (
     torus_error,
     torus_segments_for,
 )
-from mgfe_lsp.rules.geometry import TESSELLATION_REFUSED, TOLERANCE_CLAMPED, TRIANGLE_BUDGET
+from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.semantics.scene import Primitive
 
 
@@ -135,25 +135,14 @@ def plan(
         coarse = run(factor)
         worst = max(planned, key=lambda p: p.triangles)
         new_total = sum(p.triangles for p in coarse)
-        out.append(
-            diag(
-                TRIANGLE_BUDGET,
-                worst.prim,
-                f"the scene needs {total:,} triangles at this tolerance (budget {budget:,}); "
-                f"tolerance scaled by {factor:.3g} to {new_total:,} triangles",
-            )
-        )
+        add(out, worst.prim, geometry_rules.triangle_budget(total, budget, factor, new_total))
         planned = coarse
     for p in planned:
         if p.clamped:
-            out.append(
-                diag(
-                    TOLERANCE_CLAMPED,
-                    p.prim,
-                    f"{p.shape.keyword}: clamped to n_max={tol.n_max}; deviation "
-                    f"{p.error_local:.3g} instead of {p.eps_local:.3g} (local units)",
-                )
+            found = geometry_rules.tolerance_clamped(
+                p.shape.keyword, tol.n_max, p.error_local, p.eps_local
             )
+            add(out, p.prim, found)
     kept: list[Planned] = []
     running = fixed_triangles
     refused = 0
@@ -161,14 +150,10 @@ def plan(
         if p.triangles > HARD_TRIANGLE_LIMIT or running + p.triangles > HARD_TRIANGLE_LIMIT:
             refused += 1
             if p.triangles > HARD_TRIANGLE_LIMIT or refused == 1:
-                out.append(
-                    diag(
-                        TESSELLATION_REFUSED,
-                        p.prim,
-                        f"{p.shape.keyword} would need {p.triangles:,} triangles "
-                        f"(scene so far {running:,}; limit {HARD_TRIANGLE_LIMIT:,}): refused",
-                    )
+                found = geometry_rules.tessellation_refused(
+                    p.shape.keyword, p.triangles, running, HARD_TRIANGLE_LIMIT
                 )
+                add(out, p.prim, found)
             continue
         running += p.triangles
         kept.append(p)

@@ -5,7 +5,24 @@ Each rule is declared once, here; its constant is named after the rule.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from mgfe_lsp.diagnostics import Rule, Severity
+
+#: A finding of geometry without its place: the rule, the message and a severity that
+#: replaces the rule's default (None: the default). Geometry reports facts about a primitive;
+#: these checks turn each fact into at most one finding.
+Found = tuple[Rule, str, Severity | None]
+
+#: mgflib's absolute zero (fvect.h FTINY): `round0` turns |x| <= FTINY into 0.
+FTINY = 1e-6
+#: Smallest feature / largest world coordinate before float64 visibly loses the shape.
+PRECISION_WARN = 1e-8
+PRECISION_ERROR = 1e-13
+#: The same for float32 consumers (GPU rasterisers, embree, manifold3d's float Mesh).
+FLOAT32_INFO = 1e-5
+#: Squares and cubes of sizes outside this range under- or overflow float64.
+SIZE_RANGE = (1e-100, 1e100)
 
 NON_FINITE_GEOMETRY = Rule(
     "MG601",
@@ -20,6 +37,15 @@ NON_FINITE_GEOMETRY = Rule(
     bad="v c =\n\tp 0 0 0\nsph c 1e999\n",
     good="v c =\n\tp 0 0 0\nsph c 1\n",
 )
+
+
+def non_finite_geometry(kw: str, finite: bool) -> Found | None:
+    """A primitive and whether its numbers and transform are all finite."""
+    if finite:
+        return None
+    return NON_FINITE_GEOMETRY, f"{kw} has a NaN or infinite number", None
+
+
 SINGULAR_TRANSFORM = Rule(
     "MG603",
     "singular-transform",
@@ -32,6 +58,15 @@ SINGULAR_TRANSFORM = Rule(
     bad="xf -s 0\nsph c 1\nxf\n",
     good="xf -s 0.5\nsph c 1\nxf\n",
 )
+
+
+def singular_transform(kw: str, sv: Sequence[float]) -> Found | None:
+    """A primitive and its transform's singular values, largest first."""
+    if sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
+        return SINGULAR_TRANSFORM, f"the transform flattens this {kw}", None
+    return None
+
+
 DEGENERATE_POLYGON = Rule(
     "MG609",
     "degenerate-polygon",
@@ -100,6 +135,15 @@ BELOW_FTINY = Rule(
     bad="sph c 1e-7\n",
     good="xf -s 1e-7\nsph c 1\nxf\n",
 )
+
+
+def below_ftiny(what: str, x: float) -> Found | None:
+    """A size (`what` names it) that mgflib reads as zero."""
+    if 0 < abs(x) <= FTINY:
+        return BELOW_FTINY, f"{what} {x:g} is at most 1e-6: mgflib reads it as 0", None
+    return None
+
+
 PRECISION_LOSS = Rule(
     "MG614",
     "precision-loss",
@@ -114,6 +158,23 @@ PRECISION_LOSS = Rule(
     bad="v c =\n\tp 1e9 0 0\nsph c 1e-6\n",
     good="xf -t 1e9 0 0\nv c =\n\tp 0 0 0\nsph c 1e-6\nxf\n",
 )
+
+
+def precision(feature: float, coord: float) -> tuple[Found | None, bool]:
+    """The smallest feature (world units) against the largest world coordinate: the finding
+    (MG605 or MG615) and whether the shape can still be meshed."""
+    ratio = feature / coord if coord > 0 else 1.0
+    where = f"a {feature:.3g} feature at coordinates near {coord:.3g} (ratio {ratio:.1e})"
+    if ratio < PRECISION_ERROR:
+        msg = f"{where} cannot be represented in float64; not meshed"
+        return (PRECISION_LOSS, msg, Severity.ERROR), False
+    if ratio < PRECISION_WARN:
+        return (PRECISION_LOSS, f"{where} keeps few significant digits", None), True
+    if ratio < FLOAT32_INFO:
+        return (FLOAT32_PRECISION, f"{where} is lost in float32", None), True
+    return None, True
+
+
 SIZE_OUT_OF_RANGE = Rule(
     "MG615",
     "size-out-of-range",
@@ -126,6 +187,14 @@ SIZE_OUT_OF_RANGE = Rule(
     bad="sph c 1e-300\n",
     good="sph c 0.001\n",
 )
+
+
+def size_out_of_range(x: float) -> Found | None:
+    if x != 0 and not (SIZE_RANGE[0] <= abs(x) <= SIZE_RANGE[1]):
+        return SIZE_OUT_OF_RANGE, f"size {x:g} under- or overflows when squared", None
+    return None
+
+
 HORN_TORUS = Rule(
     "MG616",
     "horn-torus",
@@ -138,6 +207,14 @@ HORN_TORUS = Rule(
     bad="torus nz 0 2\n",
     good="torus c 0.5 2\n",
 )
+
+
+def horn_torus(rmin: float) -> Found | None:
+    if rmin == 0:
+        return HORN_TORUS, "rmin = 0: a horn torus, pinched at its centre", None
+    return None
+
+
 INWARD_NORMALS = Rule(
     "MG617",
     "inward-normals",
@@ -150,6 +227,15 @@ INWARD_NORMALS = Rule(
     bad="sph c -1\n",
     good="sph c 1\n",
 )
+
+
+def inward_normals(kw: str, what: str, sign: float) -> Found | None:
+    """A primitive whose `what` (radius, radii, length) has the sign `sign`."""
+    if sign < 0:
+        return INWARD_NORMALS, f"negative {what}: the {kw} faces inward", None
+    return None
+
+
 INVALID_HOLES = Rule(
     "MG619",
     "invalid-holes",
@@ -163,6 +249,41 @@ INVALID_HOLES = Rule(
     bad="# e f g h lie outside a b c d\nfh a b c d - e f g h\n",
     good="fh a b c d - h g f e\n",
 )
+
+
+#: Polygon facts of `f`/`fh` that the semantic checker already reports for the same entity
+#: (MG320 degenerate-face: fewer than 3 distinct vertices, repeats, zero area; MG321
+#: non-planar-face). The checker still hands such faces on, so the lint path (`checked`)
+#: leaves these out rather than report one problem twice.
+CHECKER_FACE_KINDS = frozenset({"repeated", "non-planar", "degenerate"})
+
+
+def polygon_issue(kind: str, message: str, solid: bool, checked: bool) -> Found | None:
+    """One fact the polygon analysis found (`kind`, with its description) about a prism base
+    (`solid`) or a face; `checked`: the checker has reported its own face findings."""
+    if checked and not solid and kind in CHECKER_FACE_KINDS:
+        return None
+    if kind == "repeated":
+        rule = REPEATED_VERTEX
+    elif kind == "degenerate":
+        rule = DEGENERATE_POLYGON
+    elif kind == "self-intersecting":
+        rule = SELF_INTERSECTING_POLYGON
+    elif kind in ("holes", "hole-direction"):
+        rule = INVALID_HOLES
+    elif kind == "non-planar":
+        rule = NON_PLANAR_POLYGON
+    else:
+        raise KeyError(kind)
+    sev = None
+    if kind == "hole-direction":
+        sev = Severity.INFO
+    elif not solid and rule.severity is Severity.ERROR:
+        sev = Severity.WARNING
+    what = "prism base" if solid else "face"
+    return rule, f"{what}: {message}", sev
+
+
 FLOAT32_PRECISION = Rule(
     "MG620",
     "float32-precision",
@@ -191,6 +312,19 @@ NOT_WATERTIGHT = Rule(
     bad="# a prism base whose seam does not match up\nprism a b c d e f e 1\n",
     good="prism a b c d 1\n",
 )
+
+
+#: What the solid confirmation can find wrong with a mesh.
+LEAKS, INSIDE_OUT = "leaks", "inside-out"
+
+
+def unconfirmed_solid(kw: str, fault: str, reason: str) -> Found:
+    """A solid manifold3d did not confirm: `fault` is LEAKS or INSIDE_OUT, `reason` its
+    explanation."""
+    rule = WRONG_ORIENTATION if fault == INSIDE_OUT else NOT_WATERTIGHT
+    return rule, f"{kw}: {reason}", None
+
+
 WRONG_ORIENTATION = Rule(
     "MG632",
     "wrong-orientation",
@@ -217,6 +351,20 @@ TOLERANCE_CLAMPED = Rule(
     bad="# a 1 km sphere with a 1e-6 absolute tolerance\nsph c 1000\n",
     good="# the same sphere with a relative tolerance (1e-3 of the scene)\nsph c 1000\n",
 )
+
+
+def tolerance_clamped(kw: str, n_max: int, error: float, eps: float) -> Found:
+    """A primitive whose resolution the planner clamped at `n_max` segments."""
+    return (
+        TOLERANCE_CLAMPED,
+        (
+            f"{kw}: clamped to n_max={n_max}; deviation {error:.3g} instead of {eps:.3g} "
+            "(local units)"
+        ),
+        None,
+    )
+
+
 TRIANGLE_BUDGET = Rule(
     "MG642",
     "triangle-budget",
@@ -230,6 +378,20 @@ TRIANGLE_BUDGET = Rule(
     bad="# 10000 spheres meshed for export at a tolerance of 1e-9 of their radius\n",
     good="# the same at 1e-4, or with a larger `budget` in the tolerance\n",
 )
+
+
+def triangle_budget(total: int, budget: int, factor: float, new_total: int) -> Found:
+    """The scene's tessellation exceeded the triangle budget and was coarsened."""
+    return (
+        TRIANGLE_BUDGET,
+        (
+            f"the scene needs {total:,} triangles at this tolerance (budget {budget:,}); "
+            f"tolerance scaled by {factor:.3g} to {new_total:,} triangles"
+        ),
+        None,
+    )
+
+
 TESSELLATION_REFUSED = Rule(
     "MG643",
     "tessellation-refused",
@@ -243,3 +405,15 @@ TESSELLATION_REFUSED = Rule(
     bad="# a 1 km sphere meshed at a 1 nm absolute tolerance\n",
     good="# the same sphere at a 1 mm tolerance\n",
 )
+
+
+def tessellation_refused(kw: str, triangles: int, running: int, limit: int) -> Found:
+    """A primitive the planner refused to tessellate past the hard triangle limit."""
+    return (
+        TESSELLATION_REFUSED,
+        (
+            f"{kw} would need {triangles:,} triangles (scene so far {running:,}; limit {limit:,}): "
+            "refused"
+        ),
+        None,
+    )

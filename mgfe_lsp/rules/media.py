@@ -163,3 +163,17 @@ def fullspace_without_medium(at: Reporter[N], node: N, medium_active: bool) -> N
             FULLSPACE_WITHOUT_MEDIUM,
             "`fullspace` with no participating medium selected",
         )
+
+
+def geometry_rectprism_corners(d: Sequence[float]) -> tuple[tuple[Rule, str, None] | None, bool]:
+    """Geometry's `rectprism` and `d` = pmax − pmin: the finding, and whether the box is
+    still built (from the box between the corners)."""
+    if any(x == 0 for x in d):
+        return (RECTPRISM_CORNERS, "rectprism corners share a coordinate: the box is flat", None), (
+            False
+        )
+    if any(x < 0 for x in d):
+        axes = "".join("xyz"[i] for i in range(3) if d[i] < 0)
+        return (RECTPRISM_CORNERS, f"pmin exceeds pmax in {axes}; the box between them is used",
+                None), True  # fmt: skip
+    return None, True

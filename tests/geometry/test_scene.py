@@ -31,6 +31,7 @@ from mgfe_lsp.geometry import ConfirmCache, Tolerance, check_primitives, mesh_sc
 from mgfe_lsp.geometry.checks import analyse
 from mgfe_lsp.geometry.confirm import confirm_mesh
 from mgfe_lsp.geometry.tessellate import Mesh
+from mgfe_lsp.rules.geometry import INSIDE_OUT, unconfirmed_solid
 from mgfe_lsp.semantics.scene import MaterialState
 
 SOLIDS = [
@@ -165,7 +166,8 @@ def test_confirmation_rejects_broken_meshes():
     )
     assert confirm_mesh(good, 1, 0).ok
     flipped = confirm_mesh(good.flipped(), 1, 0)
-    assert not flipped.ok and flipped.rule is not None and flipped.rule.code == "MG632"
+    assert not flipped.ok and flipped.fault == INSIDE_OUT
+    assert unconfirmed_solid("sph", flipped.fault, flipped.reason)[0].code == "MG632"
     missing = confirm_mesh(Mesh(good.vertices, good.faces[:3]), 1, 0)
     assert not missing.ok and "NotManifold" in missing.reason
     assert "genus" in confirm_mesh(good, 1, 1).reason

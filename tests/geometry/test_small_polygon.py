@@ -10,16 +10,18 @@ import pytest
 from geomkit import prim, vertex
 
 from mgfe_lsp.geometry import ConfirmCache, check_primitives, mesh_scene
-from mgfe_lsp.geometry.checks import (
-    _POLY_RULES,
+from mgfe_lsp.geometry.polygon import analyse_polygon
+from mgfe_lsp.rules.geometry import (
     CHECKER_FACE_KINDS,
     FLOAT32_INFO,
     PRECISION_ERROR,
     PRECISION_WARN,
+    polygon_issue,
 )
-from mgfe_lsp.geometry.polygon import analyse_polygon
 
-CHECKER_CODES = {_POLY_RULES[k].code for k in CHECKER_FACE_KINDS}
+CHECKER_CODES = {
+    found[0].code for k in CHECKER_FACE_KINDS if (found := polygon_issue(k, "", False, False))
+}
 
 
 def _random_polygon(rng: random.Random) -> np.ndarray:
