@@ -18,7 +18,7 @@ from mgfe_lsp.fmt.layout import levels
 from mgfe_lsp.fmt.numbers import normalize_number
 from mgfe_lsp.fmt.options import FormatOptions
 from mgfe_lsp.fmt.safety import SyntaxErrorsFound, assert_equivalent, assert_same_for_mgflib
-from mgfe_lsp.rules.portability import CRLF_CONTINUATION
+from mgfe_lsp.rules import portability as portability_rules
 from mgfe_lsp.syntax.parser import parse, physical_lines
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import to_bytes
@@ -213,7 +213,7 @@ def render(
         raise SyntaxErrorsFound(errors, result)
     keep |= fmt_off_nodes(nodes)
     # mgfe joins `\` + CRLF, mgflib does not: rewrapping would decide between the two readings.
-    keep |= malformed(result, [d for d in result.diagnostics if d.rule is CRLF_CONTINUATION])
+    keep |= malformed(result, portability_rules.crlf_continuations(result.diagnostics))
     keep |= two_readings(nodes, result.text)
     for i, n in enumerate(nodes):
         if i and n.text.startswith("\ufeff"):

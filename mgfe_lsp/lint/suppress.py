@@ -13,12 +13,8 @@ import re
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
-from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix
-from mgfe_lsp.rules.suppressions import (
-    MALFORMED_SUPPRESSION,
-    UNKNOWN_SUPPRESSION_CODE,
-    UNUSED_SUPPRESSION,
-)
+from mgfe_lsp.diagnostics import Diagnostic
+from mgfe_lsp.rules import suppressions as suppression_rules
 from mgfe_lsp.syntax.tree import Kind, ParseResult
 
 _DIRECTIVE = re.compile(r"#[ \t]+mgfe:[ \t]*")
@@ -113,26 +109,25 @@ def scan(parse: ParseResult, path: str) -> FileSuppressions:
             f = _FORM.match(rest)
             if f is None:
                 end = node.start + len(node.text.rstrip("\r\n"))
-                out.problems.append(Diagnostic(
-                    MALFORMED_SUPPRESSION, "not a suppression: write `# mgfe: ignore[CODE]` "
-                    "or `# mgfe: ignore-file[CODE]`", node.start, end, path))  # fmt: skip
+                out.problems.append(suppression_rules.not_a_suppression(node.start, end, path))
                 continue
             cs = node.start + rest_at + f.start("codes")
             tokens = []
             for t in _TOKEN.finditer(f.group("codes")):
                 code = t.group().upper()
                 start, end = cs + t.start(), cs + t.end()
-                if not any(c.startswith(code) for c in known):
-                    out.problems.append(Diagnostic(
-                        UNKNOWN_SUPPRESSION_CODE, f"`{t.group()}` is not a rule code or prefix",
-                        start, end, path))  # fmt: skip
+                problem = suppression_rules.unknown_suppression_code(
+                    t.group(), start, end, path, any(c.startswith(code) for c in known)
+                )
+                if problem is not None:
+                    out.problems.append(problem)
                     continue
                 tokens.append(Token(code, start, end))
-            if not f.group("codes").strip():
-                out.problems.append(Diagnostic(
-                    MALFORMED_SUPPRESSION, "a suppression needs at least one code "
-                    "(blanket suppressions hide too much)", node.start + rest_at,
-                    node.start + rest_at + f.end(), path))  # fmt: skip
+            blanket = suppression_rules.blanket_suppression(
+                f.group("codes"), node.start + rest_at, node.start + rest_at + f.end(), path
+            )
+            if blanket is not None:
+                out.problems.append(blanket)
             s = Suppression(f.group("kind"), node.start, node.end, cs, cs + len(f.group("codes")),
                             tokens)  # fmt: skip
             out.items.append(s)
@@ -153,21 +148,6 @@ def unused(fs: FileSuppressions, active: Callable[[str], bool]) -> Iterable[Diag
         idle = [t for t in s.tokens if not t.used and active(t.code)]
         if not idle:
             continue
-        keep = [t for t in s.tokens if t.used or not active(t.code)]
+        keep = any(t.used or not active(t.code) for t in s.tokens)
         for t in idle:
-            if s.kind == "ignore" and s.target is None:
-                msg = f"`{t.code}`: this suppression is not directly before an entity"
-                fix = Fix("remove the suppression comment", (Edit(s.node_start, s.node_end, ""),),
-                          safe=False)  # fmt: skip
-            else:
-                where = "in this file" if s.kind == "ignore-file" else "on the next entity"
-                msg = f"`{t.code}` silences nothing {where}"
-                if keep:
-                    others = [k for k in s.tokens if k is not t]
-                    fix = Fix(f"remove `{t.code}` from the suppression",
-                              (Edit(s.codes_start, s.codes_end,
-                                    ", ".join(k.code for k in others)),))  # fmt: skip
-                else:
-                    fix = Fix("remove the unused suppression comment",
-                              (Edit(s.node_start, s.node_end, ""),))  # fmt: skip
-            yield Diagnostic(UNUSED_SUPPRESSION, msg, t.start, t.end, fs.path, fix=fix)
+            yield suppression_rules.unused_suppression(s, t, keep, fs.path)

@@ -5,7 +5,9 @@ Each rule is declared once, here; its constant is named after the rule.
 
 from __future__ import annotations
 
-from mgfe_lsp.diagnostics import Rule, Severity
+from mgfe_lsp.diagnostics import Diagnostic, Rule, Severity
+from mgfe_lsp.entities import MGFLIB_MAX_LINE_BYTES, MGFLIB_MAX_WORDS
+from mgfe_lsp.rules.syntax import LineIssue
 
 LINE_TOO_LONG_FOR_MGFLIB = Rule(
     "MG701", "line-too-long-for-mgflib", Severity.WARNING,
@@ -16,6 +18,16 @@ LINE_TOO_LONG_FOR_MGFLIB = Rule(
     bad='# a face with 1200 vertices on one line\n',
     good='# split it into several faces, or continue the line with `\\`\n',
 )  # fmt: skip
+
+
+def line_too_long_for_mgflib(nbytes: int, end: int) -> LineIssue | None:
+    """A logical line of `nbytes` bytes in UTF-8, `end` characters long without its ending."""
+    if nbytes >= MGFLIB_MAX_LINE_BYTES:
+        return (LINE_TOO_LONG_FOR_MGFLIB, f"logical line of {nbytes} bytes (mgflib's limit is "
+                f"{MGFLIB_MAX_LINE_BYTES - 1})", 0, end, None)  # fmt: skip
+    return None
+
+
 TOO_MANY_WORDS_FOR_MGFLIB = Rule(
     "MG702", "too-many-words-for-mgflib", Severity.WARNING,
     "An entity has more than 1023 words, which mgflib rejects.",
@@ -27,6 +39,16 @@ TOO_MANY_WORDS_FOR_MGFLIB = Rule(
     bad='# f v1 v2 ... v1100\n',
     good='# two faces of 550 vertices each\n',
 )  # fmt: skip
+
+
+def too_many_words_for_mgflib(nwords: int, end: int) -> LineIssue | None:
+    """A logical line of `nwords` words, `end` characters long without its ending."""
+    if nwords > MGFLIB_MAX_WORDS:
+        return (TOO_MANY_WORDS_FOR_MGFLIB, f"{nwords} words (mgflib's limit is "
+                f"{MGFLIB_MAX_WORDS})", 0, end, None)  # fmt: skip
+    return None
+
+
 CRLF_CONTINUATION = Rule(
     "MG703", "crlf-continuation", Severity.WARNING,
     "A continuation backslash is followed by CRLF: mgfe joins the lines, mgflib does not.",
@@ -36,6 +58,19 @@ CRLF_CONTINUATION = Rule(
     bad='# f a b \\<CR><LF>  c<CR><LF>  (saved with CRLF line endings)\n',
     good='# the same file saved with LF line endings\n',
 )  # fmt: skip
+
+
+def crlf_continuation(k: int) -> LineIssue:
+    """The backslash at `k` of a line that continues before a CRLF."""
+    return (CRLF_CONTINUATION, "continuation before CRLF: mgflib does not join these lines",
+            k, k + 1, None)  # fmt: skip
+
+
+def crlf_continuations(diags: list[Diagnostic]) -> list[Diagnostic]:
+    """This rule's findings among `diags` (the formatter keeps such lines as written)."""
+    return [d for d in diags if d.rule is CRLF_CONTINUATION]
+
+
 CR_LINE_ENDINGS = Rule(
     "MG704", "cr-line-endings", Severity.WARNING,
     "The file uses bare CR line endings, which mgflib reads as one single line.",
@@ -43,6 +78,14 @@ CR_LINE_ENDINGS = Rule(
     bad='# v a =<CR>p 0 0 0<CR>  (old Mac line endings)\n',
     good='v a =\np 0 0 0\n',
 )  # fmt: skip
+
+
+def cr_line_endings(start: int, path: str) -> Diagnostic:
+    """The first bare CR (at `start`) of a file."""
+    return Diagnostic(CR_LINE_ENDINGS, "bare CR line ending: mgflib reads the whole file as "
+                      "one line", start, start + 1, path)  # fmt: skip
+
+
 BYTE_ORDER_MARK = Rule(
     "MG705", "byte-order-mark", Severity.WARNING,
     "The file starts with a UTF-8 byte order mark.",
@@ -51,3 +94,7 @@ BYTE_ORDER_MARK = Rule(
     bad='\ufeffv a =\n  p 0 0 0\n',
     good='v a =\n  p 0 0 0\n',
 )  # fmt: skip
+
+
+def byte_order_mark(path: str) -> Diagnostic:
+    return Diagnostic(BYTE_ORDER_MARK, "UTF-8 byte order mark", 0, 0, path)

@@ -9,48 +9,24 @@ analyses the lines that changed.
 
 from __future__ import annotations
 
-import difflib
 import re
 from collections.abc import Callable
 from itertools import accumulate, repeat
 from typing import cast
 
-from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix, Rule
+from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix
 from mgfe_lsp.entities import (
     ENTITIES,
-    KEYWORDS,
     MGFLIB_MAX_LINE_BYTES,
     MGFLIB_MAX_WORDS,
-    XF_FLAGS,
-    XF_FOREIGN,
     Arg,
     is_int,
     is_name,
     is_number,
 )
-from mgfe_lsp.rules.portability import (
-    BYTE_ORDER_MARK,
-    CR_LINE_ENDINGS,
-    CRLF_CONTINUATION,
-    LINE_TOO_LONG_FOR_MGFLIB,
-    TOO_MANY_WORDS_FOR_MGFLIB,
-)
-from mgfe_lsp.rules.syntax import (
-    BACKSLASH_NOT_CONTINUATION,
-    COMMENT_WITHOUT_BLANK,
-    CONTINUATION_AT_END_OF_FILE,
-    CONTINUED_COMMENT,
-    INVALID_NAME,
-    MGFE_ENTITY_IN_MGF,
-    MISSING_KEYWORD,
-    NUL_BYTE,
-    UNDECODABLE_BYTES,
-    UNKNOWN_ENTITY,
-    UNMATCHED_BLOCK_COMMENT_END,
-    UNTERMINATED_BLOCK_COMMENT,
-    WRONG_ARGUMENT_COUNT,
-    WRONG_ARGUMENT_TYPE,
-)
+from mgfe_lsp.rules import portability as portability_rules
+from mgfe_lsp.rules import syntax as syntax_rules
+from mgfe_lsp.rules.syntax import LineIssue
 from mgfe_lsp.syntax.grammar import Grammar, Shape, default_grammar
 from mgfe_lsp.syntax.tree import (
     _ODD,
@@ -104,7 +80,7 @@ def physical_lines(text: str) -> list[str]:
 # ------------------------------------------------------------------ per-line analysis
 
 # A local diagnostic: (rule, message, start, end, fix edits) with offsets relative to the line.
-_Local = tuple[Rule, str, int, int, tuple[Edit, ...] | None]
+_Local = LineIssue
 
 
 #: What the careful path (`Parser._analyse`) finds on one logical line: kind, words, shape and
@@ -166,21 +142,15 @@ class Parser:
         with gc_paused():
             nodes = self._assemble(text, lines, path, dialect, diags, line_starts)
         if bom:
-            diags.append(Diagnostic(BYTE_ORDER_MARK, "UTF-8 byte order mark", 0, 0, path))
+            diags.append(portability_rules.byte_order_mark(path))
         if "\r" in text:
             first_cr = next(
                 (i for i, ln in enumerate(lines) if ln.endswith("\r") and not ln.endswith("\r\n")),
                 None,
             )
             if first_cr is not None:
-                s = line_starts[first_cr]
-                diags.append(
-                    Diagnostic(
-                        CR_LINE_ENDINGS,
-                        "bare CR line ending: mgflib reads the whole file as one line",
-                        s + len(lines[first_cr]) - 1, s + len(lines[first_cr]), path,
-                    )
-                )  # fmt: skip
+                cr = line_starts[first_cr] + len(lines[first_cr]) - 1
+                diags.append(portability_rules.cr_line_endings(cr, path))
         diags.sort(key=Diagnostic.sort_key)
         return ParseResult(text, nodes, diags, line_starts, path, dialect, bom, undecodable)
 
@@ -305,23 +275,12 @@ class Parser:
             i += k
         if block is not None:
             ws = block.word_spans()
-            diags.append(
-                Diagnostic(
-                    UNTERMINATED_BLOCK_COMMENT,
-                    "block comment `{` is never closed: the rest of the file is commented out",
-                    ws[0].start, ws[0].end, path,
-                )
-            )  # fmt: skip
+            diags.append(syntax_rules.unterminated_block_comment(ws[0].start, ws[0].end, path))
         if lines and lines[-1].endswith(_CONT_ENDS):
             last = nodes[-1]
             ws = last.word_spans()
-            bs = last.content_end() - 1
-            diags.append(
-                Diagnostic(
-                    CONTINUATION_AT_END_OF_FILE, "continuation backslash on the last line",
-                    bs, bs + 1, path, fix=Fix("remove the backslash", (Edit(bs, bs + 1, ""),)),
-                )
-            ) if ws else None  # fmt: skip
+            if ws:
+                diags.append(syntax_rules.continuation_at_end_of_file(last.content_end() - 1, path))
         return nodes
 
     @staticmethod
@@ -329,7 +288,7 @@ class Parser:
         """A cached line's diagnostics, moved to where the line is now."""
         for rule, msg, s, e, edits in local:
             fix = (
-                Fix(_fix_title(rule), tuple(Edit(e.start + off, e.end + off, e.new_text)
+                Fix(syntax_rules.fix_title(rule), tuple(Edit(e.start + off, e.end + off, e.new_text)
                                             for e in edits))
                 if edits
                 else None
@@ -339,11 +298,7 @@ class Parser:
     def _mgfe_in_mgf(self, off: int, logical: str, path: str) -> Diagnostic:
         kw = split_words(logical)[0]
         s = off + len(logical) - len(logical.lstrip(" \t\f\v"))
-        return Diagnostic(
-            MGFE_ENTITY_IN_MGF,
-            f"`{kw}` is an MGFE entity; MGF 2.0 readers do not know it (use a .mgfe file)",
-            s, s + len(kw), path,
-        )  # fmt: skip
+        return syntax_rules.mgfe_entity_in_mgf(kw, s, path)
 
     def _missing_keyword(
         self, node: Node, prev: Node | None, path: str, diags: list[Diagnostic]
@@ -354,19 +309,11 @@ class Parser:
             return
         ws = node.word_spans()
         for d in diags[::-1]:
-            if d.rule is UNKNOWN_ENTITY and d.start == ws[0].start:
+            if syntax_rules.replaces_unknown_entity(d, ws[0].start):
                 diags.remove(d)
                 break
         in_vertex = prev is not None and prev.keyword == "v" and len(prev.words) >= 3
-        fix = Fix("insert `p`", (Edit(ws[0].start, ws[0].start, "p "),)) if in_vertex else None
-        where = " inside a vertex definition" if in_vertex else ""
-        diags.append(
-            Diagnostic(
-                MISSING_KEYWORD,
-                f"three numbers without a keyword{where}: did you mean `p {' '.join(words)}`?",
-                ws[0].start, ws[-1].end, path, fix=fix,
-            )
-        )  # fmt: skip
+        diags.append(syntax_rules.missing_keyword(words, ws[0].start, ws[-1].end, path, in_vertex))
 
     # -- one logical line
     def _analyse(self, logical: str, nphys: int) -> _LineInfo:
@@ -388,57 +335,34 @@ class Parser:
         else:
             words = body.split()
         if len(logical) >= MGFLIB_MAX_LINE_BYTES:
-            nbytes = len(to_bytes(logical))
-            if nbytes >= MGFLIB_MAX_LINE_BYTES:
-                end = len(logical.rstrip("\r\n"))
-                local.append(
-                    (
-                        LINE_TOO_LONG_FOR_MGFLIB,
-                        f"logical line of {nbytes} bytes (mgflib's limit "
-                        f"is {MGFLIB_MAX_LINE_BYTES - 1})",
-                        0,
-                        end,
-                        None,
-                    )
-                )
+            too_long = portability_rules.line_too_long_for_mgflib(
+                len(to_bytes(logical)), len(logical.rstrip("\r\n"))
+            )
+            if too_long is not None:
+                local.append(too_long)
         if nphys > 1 and "\\\r\n" in logical:
-            k = logical.index("\\\r\n")
-            local.append((CRLF_CONTINUATION, "continuation before CRLF: mgflib does not join "
-                          "these lines", k, k + 1, None))  # fmt: skip
+            local.append(portability_rules.crlf_continuation(logical.index("\\\r\n")))
         if words and words[-1] == "\\" and _BLANK_BACKSLASH.search(logical):
             k = logical.rstrip("\r\n").rstrip(" \t\f\v").rindex("\\")
-            tail = len(logical.rstrip("\r\n"))
-            local.append(
-                (
-                    BACKSLASH_NOT_CONTINUATION,
-                    "blanks after the backslash: it does not continue "
-                    "the line and is read as a word",
-                    k,
-                    tail,
-                    (Edit(k + 1, tail, ""),),
-                )
-            )
+            local.append(syntax_rules.backslash_not_continuation(k, len(logical.rstrip("\r\n"))))
         if not words:
             return (Kind.BLANK, (), None, tuple(local))
         kw = words[0]
         if kw == "#":
             if nphys > 1:
                 first = logical.split("\n", 1)[0].split("\r", 1)[0]
-                k = len(first) - 1
-                local.append((CONTINUED_COMMENT, "this comment ends with `\\`, so the next line "
-                              "is commented out too", k, k + 1, None))  # fmt: skip
+                local.append(syntax_rules.continued_comment(len(first) - 1))
             return (Kind.COMMENT, tuple(words), None, tuple(local))
         if kw in (_BLOCK_OPEN, _BLOCK_CLOSE):
             if kw == _BLOCK_CLOSE:
                 s = len(logical) - len(logical.lstrip(" \t\f\v"))
-                local.append(
-                    (UNMATCHED_BLOCK_COMMENT_END, "`}` closes no block comment", s, s + 1, None)
-                )
+                local.append(syntax_rules.unmatched_block_comment_end(s))
             return (Kind.COMMENT, tuple(words), None, tuple(local))
-        if len(words) > MGFLIB_MAX_WORDS:
-            end = len(logical.rstrip("\r\n"))
-            local.append((TOO_MANY_WORDS_FOR_MGFLIB, f"{len(words)} words (mgflib's limit is "
-                          f"{MGFLIB_MAX_WORDS})", 0, end, None))  # fmt: skip
+        too_many = portability_rules.too_many_words_for_mgflib(
+            len(words), len(logical.rstrip("\r\n"))
+        )
+        if too_many is not None:
+            local.append(too_many)
         shape = self.grammar.shape(words, None if odd else body)
         if shape.ok:
             return (Kind.ENTITY, tuple(words), shape, tuple(local))
@@ -448,12 +372,10 @@ class Parser:
     def _odd_chars(self, logical: str, local: list[_Local]) -> None:
         nul = logical.find("\x00")
         if nul >= 0:
-            local.append((NUL_BYTE, "NUL byte: mgflib ignores the rest of this line", nul,
-                          nul + 1, None))  # fmt: skip
+            local.append(syntax_rules.nul_byte(nul))
         m = re.search("[\ud800-\udfff]+", logical)
         if m:
-            local.append((UNDECODABLE_BYTES, f"{len(m.group())} byte(s) that are not UTF-8",
-                          m.start(), m.end(), None))  # fmt: skip
+            local.append(syntax_rules.undecodable_bytes(m.start(), m.end()))
 
     def _syntax_error(self, logical: str, words: list[str], shape: Shape) -> _Local:
         ws = [
@@ -463,7 +385,7 @@ class Parser:
         g = self.grammar
         k = shape.error_index
         if k == 0:
-            return _unknown_entity(ws[0])
+            return syntax_rules.unknown_entity(ws[0].text, ws[0].start, ws[0].end)
         kw = words[0]
         ent = ENTITIES[kw]
         usage = f"usage: {ent.usage()}"
@@ -472,8 +394,7 @@ class Parser:
             what = _one_of(g, expected)
             arg = _arg_name(kw, k)
             what = f"{arg} ({what})" if arg else what
-            return (WRONG_ARGUMENT_COUNT, f"`{kw}` is missing {what}; {usage}", ws[-1].start,
-                    ws[-1].end, None)  # fmt: skip
+            return syntax_rules.missing_argument(kw, what, usage, ws[-1].start, ws[-1].end)
         word = ws[k]
         if not expected:
             # The count may be right for another form, and one word of the wrong kind made the
@@ -481,40 +402,18 @@ class Parser:
             misfit = _misfit(g, kw, [w.text for w in ws])
             if misfit is not None:
                 i, what, arg = misfit
-                return (WRONG_ARGUMENT_TYPE, f"expected {what} for {arg}, found `{ws[i].text}`; "
-                        f"{usage}", ws[i].start, ws[i].end, None)  # fmt: skip
-            hint = " (MGF has no end-of-line comments)" if word.text.startswith("#") else ""
-            return (
-                WRONG_ARGUMENT_COUNT,
-                f"too many arguments: unexpected `{word.text}`{hint}; {usage}",
-                word.start,
-                ws[-1].end,
-                None,
-            )
+                return syntax_rules.misfit_argument(
+                    what, arg, ws[i].text, usage, ws[i].start, ws[i].end
+                )
+            return syntax_rules.too_many_arguments(word.text, usage, word.start, ws[-1].end)
         if (
             "NAME" in expected
             and not is_name(word.text)
             and not any(e in g.candidates(word.text) for e in expected)
         ):
-            return (INVALID_NAME, f"`{word.text}` is not a valid name: a name is a letter "
-                    "(after any underscores) followed by visible ASCII characters",
-                    word.start, word.end, None)  # fmt: skip
-        extra = ""
-        if kw in ("xf", "i", "ies") and word.text in XF_FOREIGN:
-            extra = f" ({XF_FOREIGN[word.text]})"
-        elif kw in ("xf", "i", "ies") and word.text.startswith("-"):
-            close = difflib.get_close_matches(word.text, list(XF_FLAGS), n=1, cutoff=0.6)
-            extra = f" (did you mean `{close[0]}`?)" if close else ""
-            extra = extra or " (flags are -t -rx -ry -rz -s -mx -my -mz -i -a)"
-        arg = _arg_name(kw, k)
-        found = f"found `{word.text}`"
-        label = f" for {arg}" if arg else ""
-        return (
-            WRONG_ARGUMENT_TYPE,
-            f"expected {_one_of(g, expected)}{label}, {found}{extra}; {usage}",
-            word.start,
-            word.end,
-            None,
+            return syntax_rules.invalid_name(word.text, word.start, word.end)
+        return syntax_rules.wrong_argument_type(
+            kw, _one_of(g, expected), _arg_name(kw, k), word.text, usage, word.start, word.end
         )
 
 
@@ -602,29 +501,6 @@ def _arg_name(keyword: str, index: int) -> str:
                 names.add(a.name)
             pos += 1
     return names.pop() if len(names) == 1 else ""
-
-
-def _unknown_entity(word: Word) -> _Local:
-    w = word.text
-    if w.startswith("#"):
-        return (COMMENT_WITHOUT_BLANK, f"`{w}` is not a comment: `#` must be followed by a blank",
-                word.start, word.end, (Edit(word.start + 1, word.start + 1, " "),))  # fmt: skip
-    lower = [k for k in KEYWORDS if k.lower() == w.lower()]
-    hint = ""
-    if lower:
-        hint = f"; keywords are case-sensitive: did you mean `{lower[0]}`?"
-    else:
-        close = difflib.get_close_matches(w, sorted(KEYWORDS), n=1, cutoff=0.75)
-        if close:
-            hint = f"; did you mean `{close[0]}`?"
-    return (UNKNOWN_ENTITY, f"unknown entity `{w}`{hint}", word.start, word.end, None)
-
-
-def _fix_title(rule: Rule) -> str:
-    return {
-        COMMENT_WITHOUT_BLANK: "insert a blank after `#`",
-        BACKSLASH_NOT_CONTINUATION: "remove the blanks after the backslash",
-    }.get(rule, f"fix {rule.name}")
 
 
 _default: Parser | None = None
