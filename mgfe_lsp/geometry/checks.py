@@ -3,7 +3,8 @@
 `analyse(prim)` applies mgflib's validity rules (sign rules, zero sizes, coincident ends),
 adds the ones mgflib lacks (finiteness, simple and planar prism bases, precision of small
 features at large coordinates) and, when the primitive is sound, returns its canonical
-`Shape`. Every failure is a `Diagnostic` on the entity. These checks decide
+`Shape`. Each fact found goes to the one rule check that turns it into a finding
+(`mgfe_lsp.rules`), placed on the entity. These checks decide
 self-intersection for every primitive: no mesh-level test is needed (or available).
 """
 

@@ -2,9 +2,12 @@
 
 Each family module declares its rules as `Rule` constants named after the rule
 (`UNDEFINED_VERTEX = Rule("MG201", "undefined-vertex", ...)`), with the code, name, default
-severity, summary, explanation and bad/good examples together; the stage that finds the
-problem (parser, checker, geometry, linter) imports the constant and reports it. A code is
-declared in exactly one module (a test says so) and `mgfe-lint --explain CODE` names it.
+severity, summary, explanation and bad/good examples together, and beside each its check: the
+function that decides whether what a stage found is a finding and words it. The stages
+(parser, checker, geometry, linter) read the scene and call the checks with the facts, through
+the narrow protocol of `host` (a `Reporter`, or an `Issue` they place); no other module names
+a rule. A code is declared in exactly one module, only that module reports it (tests say so),
+and `mgfe-lint --explain CODE` names it.
 
 `load()` imports every family; an import error propagates, so a broken module can never
 drop its rules from the catalogue silently. `RETIRED` lists codes that were merged into

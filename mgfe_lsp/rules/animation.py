@@ -1,6 +1,6 @@
 """MG5xx MGFE animation and cameras: curves, keyframes, channels, `cam`.
 
-Each rule is declared once, here; its constant is named after the rule.
+Each rule is declared once, here, followed by its check; its constant is named after the rule.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """MG6xx geometry: what tessellation and the solid checks find (manifold3d).
 
-Each rule is declared once, here; its constant is named after the rule.
+Each rule is declared once, here, followed by its check; its constant is named after the rule.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """MG4xx includes and files: what `i`, `ies`, texture and grid paths point at.
 
-Each rule is declared once, here; its constant is named after the rule.
+Each rule is declared once, here, followed by its check; its constant is named after the rule.
 """
 
 from __future__ import annotations

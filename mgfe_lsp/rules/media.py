@@ -1,6 +1,6 @@
 """MG5xx MGFE media: participating media, phase functions and MGFE primitives.
 
-Each rule is declared once, here; its constant is named after the rule.
+Each rule is declared once, here, followed by its check; its constant is named after the rule.
 """
 
 from __future__ import annotations

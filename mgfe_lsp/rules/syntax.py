@@ -1,6 +1,6 @@
 """MG1xx syntax: what the parser reports about a line's words and the file's bytes.
 
-Each rule is declared once, here; its constant is named after the rule.
+Each rule is declared once, here, followed by its check; its constant is named after the rule.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """MG3xx values: numbers out of range, degenerate primitives, transforms and arrays.
 
-Each rule is declared once, here; its constant is named after the rule.
+Each rule is declared once, here, followed by its check; its constant is named after the rule.
 """
 
 from __future__ import annotations

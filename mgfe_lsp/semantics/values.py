@@ -1,10 +1,11 @@
-"""Value checks of the semantic checker, entity by entity (the rules are in rules.py).
+"""Value handlers of the semantic checker, entity by entity.
 
 Each function takes the running checker as a `Host` (the narrow view below), the entity's node
 and its words. They read and write the host's `Contexts` exactly as mgflib's context handlers
-do (copying the current colour into a material component, resetting on `=`), and report what
-is out of range. A value is changed only through `Namespace.writable()`, so snapshots of the
-contexts never see later edits.
+do (copying the current colour into a material component, resetting on `=`), and hand what
+they read to the rules' checks (`mgfe_lsp.rules`, beside each rule's declaration), which
+report what is out of range. A value is changed only through `Namespace.writable()`, so
+snapshots of the contexts never see later edits.
 """
 
 from __future__ import annotations
