@@ -4,6 +4,7 @@ failures, and every keyword of the entity table handled."""
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -97,3 +98,105 @@ def test_every_entity_keyword_has_a_handler_or_none_on_purpose():
 def test_rules_are_plain_data():
     for r in rules.load().values():
         assert isinstance(r, Rule) and r.code.startswith("MG") and r.summary
+
+
+# ------------------------------------------------------------------ one home per rule
+#: (module, rule constant) pairs where a module other than the rule's declaring module still
+#: names the rule, each with its reason. Everything else reaches a rule through its check.
+NAMED_ELSEWHERE: dict[tuple[str, str], str] = {}
+
+
+def _family_constants() -> dict[str, str]:
+    """Rule constant -> the module that declares it (`mgfe_lsp.rules.<family>`)."""
+    out = {}
+    for path in sorted((PKG / "rules").glob("*.py")):
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if (
+                isinstance(node, ast.Assign) and isinstance(node.value, ast.Call)
+                and getattr(node.value.func, "id", "") == "Rule"
+            ):  # fmt: skip
+                out[node.targets[0].id] = f"mgfe_lsp.rules.{path.stem}"
+    return out
+
+
+def _rule_references(path: Path, consts: dict[str, str]) -> list[tuple[str, int]]:
+    """(constant, line) of every mention of a rule constant that `path` does not declare:
+    a name imported from a rules module, or an attribute of an imported rules module."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    names: dict[str, str] = {}  # local name -> constant
+    modules: set[str] = set()  # local names bound to a rules family module
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mgfe_lsp.rules"):
+            for a in node.names:
+                full = f"{node.module}.{a.name}"
+                if a.name in consts:
+                    names[a.asname or a.name] = a.name
+                elif full.startswith("mgfe_lsp.rules.") or node.module == "mgfe_lsp.rules":
+                    modules.add(a.asname or a.name)
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.startswith("mgfe_lsp.rules"):
+                    modules.add(a.asname or a.name)
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and node.id in names:
+            found.append((names[node.id], node.lineno))
+        elif isinstance(node, ast.Attribute) and node.attr in consts:
+            base = ast.unparse(node.value)
+            if base in modules or base.startswith("mgfe_lsp.rules"):
+                found.append((node.attr, node.lineno))
+    return found
+
+
+def _module(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+    return ".".join(parts)
+
+
+def test_every_rule_is_reported_from_its_declaring_module_only():
+    """A stage reaches a rule through the check beside its declaration (ruff's one home per
+    rule): no other module names the rule's constant, or spells its code."""
+    consts = _family_constants()
+    problems = []
+    for path in sorted(PKG.rglob("*.py")):
+        here = _module(path)
+        for const, line in _rule_references(path, consts):
+            if consts[const] != here and (here, const) not in NAMED_ELSEWHERE:
+                problems.append(f"{path.relative_to(ROOT)}:{line} names {const}")
+        if here.startswith("mgfe_lsp.rules"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str):
+                if re.fullmatch(r"MG\d{3}", node.value):
+                    problems.append(f"{path.relative_to(ROOT)}:{node.lineno} spells {node.value}")
+    assert not problems, "\n".join(problems)
+    assert all(consts[c] != m for m, c in NAMED_ELSEWHERE), "a stale allow-list entry"
+
+
+def test_every_rule_has_its_check_beside_it():
+    """Each rule constant is used by a function of its declaring module: its check."""
+    consts = _family_constants()
+    unchecked = []
+    for path in sorted((PKG / "rules").glob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        used = {
+            n.id for f in tree.body if isinstance(f, ast.FunctionDef)
+            for n in ast.walk(f) if isinstance(n, ast.Name)
+        }  # fmt: skip
+        mine = {c for c, m in consts.items() if m == f"mgfe_lsp.rules.{path.stem}"}
+        unchecked += sorted(mine - used)
+    assert not unchecked, unchecked
+
+
+def test_the_reference_scan_sees_imports_and_attributes(tmp_path: Path):
+    probe = tmp_path / "probe.py"
+    probe.write_text(
+        "from mgfe_lsp.rules.values import ZERO_SCALE as Z\nfrom mgfe_lsp.rules import media\n"
+        "import mgfe_lsp.rules.syntax as syn\nimport mgfe_lsp.rules.references\n"
+        "a = Z\nb = media.RECTPRISM_CORNERS\nc = syn.UNKNOWN_ENTITY\n"
+        "d = mgfe_lsp.rules.references.UNDEFINED_VERTEX\n",
+        encoding="utf-8",
+    )
+    found = {c for c, _ in _rule_references(probe, _family_constants())}
+    assert found == {"ZERO_SCALE", "RECTPRISM_CORNERS", "UNKNOWN_ENTITY", "UNDEFINED_VERTEX"}
