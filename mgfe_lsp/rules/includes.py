@@ -185,15 +185,24 @@ def invalid_ies_file(
     """What the IES reader found in the file `target` that the entity names as `word`."""
     errors = [p for p in problems if p.severity == "error"]
     if errors:
-        first = errors[0]
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-        at.at_word(
-            node,
-            1,
-            INVALID_IES_FILE,
-            f"{word}:{first.line}: {first.message}{more}",
-            related=(Related(target, 0, 0, "the IES file"),),
-        )
+        _data_file(at, node, INVALID_IES_FILE, word, errors[0], more, target, "the IES file")
+
+
+def _data_file(
+    at: Reporter[N],
+    node: N,
+    rule: Rule,
+    word: str,
+    first: FileProblem,
+    more: str,
+    target: str,
+    label: str,
+) -> None:
+    """The first error of a data file named by word 1 (`label`: what the related location
+    calls the file)."""
+    at.at_word(node, 1, rule, f"{word}:{first.line}: {first.message}{more}",
+               related=(Related(target, 0, 0, label),))  # fmt: skip
 
 
 INCLUDE_DIRECTORY = Rule(
@@ -223,9 +232,7 @@ def invalid_grid_file(
     """What the grid reader found in the file `target` that the entity names as `word`."""
     errors = [p for p in problems if p.severity == "error"]
     if errors:
-        first = errors[0]
-        at.at_word(node, 1, INVALID_GRID_FILE, f"{word}:{first.line}: {first.message}",
-                   related=(Related(target, 0, 0, "the grid file"),))  # fmt: skip
+        _data_file(at, node, INVALID_GRID_FILE, word, errors[0], "", target, "the grid file")
 
 
 PATH_OUTSIDE_WORKSPACE = Rule(
