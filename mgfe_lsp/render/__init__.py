@@ -90,6 +90,7 @@ def preview(
         time=time,
         cancel=cancel,
         deadline=start + MAX_PREVIEW_SECONDS,
+        time_limit=MAX_PREVIEW_SECONDS,
     )
     opts.check()
     skey = _scene_key(text, path)

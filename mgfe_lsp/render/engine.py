@@ -44,6 +44,7 @@ class Options:
     method: str = "auto"  # auto (embree when installed, else raster) | raster | embree | analytic
     cancel: Callable[[], bool] | None = None
     deadline: float | None = None  # perf_counter() value after which the render stops
+    time_limit: float | None = None  # the limit the deadline came from (for the message)
     media: bool = True
 
     def check(self) -> None:
@@ -149,11 +150,18 @@ def _near_for(cam: Camera, lo: np.ndarray, hi: np.ndarray) -> float:
     return max(far * 1e-7, 1e-300)
 
 
-def _check_time(opts: Options) -> None:
+def _check_time(opts: Options) -> bool:
+    """Raise when the render is cancelled or past its deadline (polled between stages and
+    between raster batches, so a long stage stops too); False otherwise."""
     if opts.cancel is not None and opts.cancel():
         raise InterruptedError("render cancelled")
     if opts.deadline is not None and _time.perf_counter() > opts.deadline:
-        raise RenderError("the render exceeded its time limit")
+        limit = f" of {opts.time_limit:g} s" if opts.time_limit is not None else ""
+        raise RenderError(
+            f"the render exceeded its time limit{limit}: try a smaller size, a larger "
+            "tolerance or a lower quality"
+        )
+    return False
 
 
 def render_frame(
@@ -202,7 +210,9 @@ def render_frame(
     img[hits.pixel] = radiance
     if np.any(transmit[hits.material]) and resolved_method(opts.method) != "analytic":
         # One layer of see-through: render what lies behind the transmitting surfaces.
-        behind = raster_hits(scene, mesh, cam, exclude=transmit[mesh.material], cancel=opts.cancel)
+        behind = raster_hits(
+            scene, mesh, cam, exclude=transmit[mesh.material], cancel=lambda: _check_time(opts)
+        )
         see = np.zeros(w * h, dtype=bool)
         see[hits.pixel[transmit[hits.material]]] = True
         behind = behind.subset(see[behind.pixel])  # shade only what shows through
@@ -260,7 +270,7 @@ def primary(scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options) -> 
 
         ec = EmbreeCaster(scene, mesh)
         return ec.primary(cam), ec
-    return raster_hits(scene, mesh, cam, cancel=opts.cancel), None
+    return raster_hits(scene, mesh, cam, cancel=lambda: _check_time(opts)), None
 
 
 def make_lighting(

@@ -289,7 +289,11 @@ def wrap_lighting(scene: RenderScene, lighting: object) -> object:
     vols = volumes(scene)
     if not vols or lighting.headlight:
         return lighting
-    full_kt = sum(v.medium.kt for v in vols if v.kind is None)
+    # Light on its way to a point in fullspace fog loses only what the fog absorbs, as in
+    # Radiance's -me/-ma (its shadow rays see kt (1 - albedo)): the light scattered out of
+    # that path is taken as scattered back into it by the unbounded fog. Bounded media keep
+    # strict single scattering (every interaction removes the light), as volpath does.
+    full_kt = sum(v.medium.kt * (1.0 - v.medium.albedo) for v in vols if v.kind is None)
     homog = [v for v in vols if v.kind is not None and v.homogeneous]
     grids = [v for v in vols if v.kind is not None and not v.homogeneous]
     wrapped: list[Callable[[np.ndarray, np.ndarray], np.ndarray]] = []
@@ -375,9 +379,16 @@ def apply_media(
     scene: RenderScene, cam: Camera, img: np.ndarray, dist: np.ndarray, lighting: object, steps: int
 ) -> np.ndarray:
     """Attenuate the surface radiance along each view ray and add in-scatter and emission."""
+    from mgfe_lsp.render.shade import Lighting
+
     vols = volumes(scene)
     if not vols:
         return img
+    # Fullspace fog scatters no light of the sources towards the eye, as Radiance's global
+    # medium (-me/-ma) does: the scattered light is kept on the lights' paths instead (see
+    # wrap_lighting), and what reaches the eye from the fog itself is its ambient radiance,
+    # which direct lighting (rpict -av 0) sets to zero; the headlight's ambient stays.
+    ambient_only = isinstance(lighting, Lighting) and lighting.headlight
     d = cam.directions().reshape(-1, 3)
     o = np.broadcast_to(cam.eye, d.shape)
     lo, hi = scene.bounds()
@@ -420,7 +431,7 @@ def apply_media(
             absorbed = 1.0 - np.exp(-kt * dt)  # = kt * (1 - e^(-kt dt)) / kt
             if np.any(al > 0) or em > 0:
                 src = np.zeros((len(sel), 3))
-                if np.any(al > 0):
+                if np.any(al > 0) and (v.kind is not None or ambient_only):
                     src += al[:, None] * _light_at(lighting, p, ds, v)
                 src += em
                 add += (trans * absorbed)[:, None] * src

@@ -55,11 +55,13 @@ def test_fullspace_fog_matches_rpict_me():
     )
     a = fog_o[lit] / clear_o[lit]
     b = fog_r[lit] / clear_r[lit]
-    dev = np.abs(a / b - 1)
+    dev = np.abs(a / np.where(b > 0, b, np.inf) - 1)
     assert lit.sum() > 200
     assert np.median(dev) < 0.03 and np.percentile(dev, 90) < 0.10
-    # In-scattered light (albedo .5 minus albedo 0) on surface pixels: the same order.
+    # What the albedo adds (albedo .5 minus albedo 0) on surface pixels: light on its way to
+    # a surface loses only the absorbed part, and the fog adds no glow of the sources, as in
+    # Radiance's global medium.
     sc_o, sc_r = _fog(".5")
     surf = clear_r.sum(axis=-1) > 0
     ratio = (sc_o - fog_o)[surf].mean() / (sc_r - fog_r)[surf].mean()
-    assert 0.75 < ratio < 1.25, ratio
+    assert 0.9 < ratio < 1.1, ratio
