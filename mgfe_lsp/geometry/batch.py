@@ -56,20 +56,33 @@ def _decide(keys: list[Key]) -> np.ndarray:
     return np.where(ok, lengths.min(axis=1), -1.0)
 
 
+#: Not a verdict (those are an edge length or -1): the key is not cached.
+_UNKNOWN = -2.0
+
+
 def _verdicts_for(keys: list[Key]) -> list[float]:
-    missing: dict[int, list[Key]] = defaultdict(list)
-    seen: set[Key] = set()
-    for key in keys:
-        if key not in _verdicts and key not in seen:
-            seen.add(key)
-            missing[len(key)].append(key)
-    if len(_verdicts) + len(seen) > _CACHE_LIMIT:
-        _verdicts.clear()
-    for group in missing.values():
-        for key, v in zip(group, _decide(group).tolist(), strict=True):
-            _verdicts[key] = v
+    # A tuple does not keep its hash, and hashing twelve floats is most of the cost here:
+    # each key is hashed once when it is cached, three times when it is not.
     get = _verdicts.get
-    return [get(k, -1.0) for k in keys]
+    found = [get(key, _UNKNOWN) for key in keys]
+    groups: dict[int, dict[Key, int]] = defaultdict(dict)  # arity -> key -> its slot
+    todo: list[tuple[int, int, int]] = []  # (index in keys, arity, slot)
+    for i, v in enumerate(found):
+        if v == _UNKNOWN:
+            key = keys[i]
+            group = groups[len(key)]
+            todo.append((i, len(key), group.setdefault(key, len(group))))
+    if not todo:
+        return found
+    if len(_verdicts) + sum(map(len, groups.values())) > _CACHE_LIMIT:
+        _verdicts.clear()
+    decided: dict[int, list[float]] = {}
+    for arity, group in groups.items():
+        decided[arity] = _decide(list(group)).tolist()
+        _verdicts.update(zip(group, decided[arity], strict=True))
+    for i, arity, slot in todo:
+        found[i] = decided[arity][slot]
+    return found
 
 
 def small_faces(prims: list[Primitive], transforms: TransformInfo) -> tuple[set[int], int]:

@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
-import manifold3d as m3
 import numpy as np
 
 from mgfe_lsp.geometry.shapes import Shape
@@ -51,6 +50,8 @@ def expected_genus(shape: Shape) -> int:
 
 def confirm_mesh(mesh: Mesh, sign: int, genus: int) -> Confirmation:
     """Run manifold3d's checks on one mesh (in double precision)."""
+    import manifold3d as m3  # on first use: a scene without solids never loads it
+
     v = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
     f = np.ascontiguousarray(mesh.faces, dtype=np.uint64)
     man = m3.Manifold(m3.Mesh64(v, f))

@@ -23,6 +23,7 @@ from mgfe_lsp.geometry.tessellate import Mesh, build_local, place
 from mgfe_lsp.geometry.tolerance import Tolerance, as_tolerance
 from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.semantics.scene import MaterialState, Primitive
+from mgfe_lsp.util import gc_paused
 
 
 def _analyse_all(
@@ -94,6 +95,19 @@ def check_primitives(
     are left out, small convex faces skip the polygon analysis, and each finding is given
     once per entity. `checked=False` runs every check (primitives built by hand).
     """
+    # The analysis allocates a few short-lived objects per primitive and forms no cycles:
+    # the collector would only rescan the scene's records (7% of a lint's time).
+    with gc_paused():
+        return _check_primitives(prims, dialect_closed, tolerance, cache, checked)
+
+
+def _check_primitives(
+    prims: Iterable[Primitive],
+    dialect_closed: bool | None,
+    tolerance: Tolerance | float | None,
+    cache: ConfirmCache | None,
+    checked: bool,
+) -> list[Diagnostic]:
     tol = as_tolerance(tolerance)
     cache = DEFAULT_CACHE if cache is None else cache
     transforms = TransformInfo()

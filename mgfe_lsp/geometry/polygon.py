@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import manifold3d as m3
 import numpy as np
 
 #: Relative thresholds (the polygon is scaled to unit extent first).
@@ -159,7 +158,15 @@ def _exact_orient_sign(ax: float, ay: float, bx: float, by: float, cx: float, cy
     all six are integers, and the sign is that of the same expression in Python integers
     (as exact as `Fraction`, without a gcd per operation: the doubtful entries are often many,
     the collinear vertices of axis-aligned walls).
+
+    Those usually share a coordinate, and then one product is exactly zero: a difference of
+    two doubles has the sign of the exact difference, so the other product's sign is exact.
     """
+    ux, uy, vx, vy = bx - ax, by - ay, cx - ax, cy - ay
+    if ux == 0 or vy == 0:
+        return -((uy > 0) - (uy < 0)) * ((vx > 0) - (vx < 0))
+    if uy == 0 or vx == 0:
+        return ((ux > 0) - (ux < 0)) * ((vy > 0) - (vy < 0))
     ratios = [v.as_integer_ratio() for v in (ax, ay, bx, by, cx, cy)]
     k = max(d.bit_length() for _, d in ratios)
     iax, iay, ibx, iby, icx, icy = [n << (k - d.bit_length()) for n, d in ratios]
@@ -224,6 +231,9 @@ def _split_t_junctions(seq: list[int], xy: np.ndarray) -> list[int]:
     """Insert, into each edge, the polygon's vertices that lie on it (sorted along it), so
     that a seam whose two sides only partly coincide cancels edge for edge."""
     pts = sorted(set(seq))
+    # The distance test in Python floats (the same roundings as on numpy scalars) rules out
+    # almost every vertex; `t` stays numpy's dot product (it may fuse its multiply-add).
+    xs, ys = xy[:, 0].tolist(), xy[:, 1].tolist()
     out: list[int] = []
     for i, a in enumerate(seq):
         b = seq[(i + 1) % len(seq)]
@@ -232,13 +242,15 @@ def _split_t_junctions(seq: list[int], xy: np.ndarray) -> list[int]:
         dd = float(d @ d)
         if dd == 0:
             continue
+        ax, ay = xs[a], ys[a]
+        dx, dy = xs[b] - ax, ys[b] - ay
+        near = TOUCH_REL * dd
         inner = []
         for k in pts:
-            if k in (a, b):
+            if k == a or k == b or abs(dx * (ys[k] - ay) - dy * (xs[k] - ax)) > near:
                 continue
-            rel = xy[k] - pa
-            t = float(rel @ d)
-            if 0 < t < dd and abs(float(d[0] * rel[1] - d[1] * rel[0])) <= TOUCH_REL * dd:
+            t = float((xy[k] - pa) @ d)
+            if 0 < t < dd:
                 inner.append((t, k))
         out.extend(k for _, k in sorted(inner))
     return out
@@ -558,6 +570,8 @@ def triangulate(
     if convex and len(contours) == 1:
         c = contours[0]
         return np.stack([np.full(len(c) - 2, c[0]), c[1:-1], c[2:]], axis=1).astype(np.int64)
+    import manifold3d as m3  # only meshing a concave or holed polygon needs it
+
     polys = [np.ascontiguousarray(points2d[c], dtype=np.float64) for c in contours]
     tris = np.asarray(m3.triangulate(polys), dtype=np.int64).reshape(-1, 3)
     lookup = np.concatenate(contours)

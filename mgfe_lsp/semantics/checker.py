@@ -248,13 +248,15 @@ class Checker:
         handlers = self._handlers
         listener = self.listener
         entity, error = Kind.ENTITY, Kind.ERROR
+        # A match never spans a line end, so a file without one has none in any line.
+        huge = _HUGE.search(parse.text) is not None
         for node in parse.nodes:
             kind = node.kind
             if kind is not entity:
                 if kind is error:
                     self._recover(node)
                 continue
-            if _HUGE.search(node.text) is not None:
+            if huge and _HUGE.search(node.text) is not None:
                 node = self._tame_numbers(node)
             words = node.words
             h = handlers.get(words[0])

@@ -58,6 +58,13 @@ def split_words(logical: str) -> list[str]:
     return body.split()
 
 
+#: The node whose words were asked for last, and its words. A check reads one entity's
+#: words several times in a row, and one entry is enough to split each line once (nothing is
+#: kept per node: a document's words would cost more memory than its text).
+_NO_WORDS: tuple[object, tuple[str, ...]] = (None, ())
+_last_words = _NO_WORDS
+
+
 class Node:
     """One logical line (or block comment) of a document: a compact view of its source.
 
@@ -121,21 +128,33 @@ class Node:
     @text.setter
     def text(self, value: str) -> None:
         self._src, self._lo, self._hi = value, 0, len(value)
-        self._spans = None
+        self._forget()
 
     def _extend(self, n: int) -> None:
         """Take in the next `n` characters of the source (a block comment's next line)."""
         self._hi += n
+        self._forget()
+
+    def _forget(self) -> None:
+        global _last_words
         self._spans = None
+        if _last_words[0] is self:
+            _last_words = _NO_WORDS
 
     @property
     def words(self) -> tuple[str, ...]:
         """Words of the logical line (keyword first), continuation backslashes removed."""
+        global _last_words
         if self._words is not None:
             return self._words
+        last = _last_words
+        if last[0] is self:
+            return last[1]
         if self.kind is Kind.BLANK:
             return ()
-        return tuple(split_words(self.text))
+        words = tuple(split_words(self.text))
+        _last_words = (self, words)
+        return words
 
     @property
     def end(self) -> int:

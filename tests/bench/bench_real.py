@@ -6,7 +6,9 @@ Every row is a new process (interpreter start, imports and all, as a user runs i
 beside two references measured in the same run on the same file: Radiance's `mgf2rad` (C,
 mgflib; pyradiance ships it) and a Python process that only reads the file and splits its lines
 into words (`str.split`, the floor for any Python reader). Figures are the median of --repeat
-runs (the minimum in brackets), with the peak RSS of the lint process. Nothing is asserted; the
+runs (the minimum in brackets), with the median CPU time (user + system) and the peak RSS of
+the lint process: on a shared machine under load the wall time also waits for a free core, the
+CPU time much less so. The load average is printed first and last. Nothing is asserted; the
 targets of issue 10 are printed beside the figures.
 
 Rows:
@@ -42,33 +44,39 @@ SPLIT = (
 )
 
 
-def run(cmd: list[str], cwd: Path, env: dict[str, str] | None = None) -> tuple[float, int, int]:
-    """(wall seconds, peak RSS in bytes, exit status) of one child process."""
+def run(
+    cmd: list[str], cwd: Path, env: dict[str, str] | None = None
+) -> tuple[float, float, int, int]:
+    """(wall seconds, CPU seconds, peak RSS in bytes, exit status) of one child process."""
     t = time.perf_counter()
     p = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL,
                          stderr=subprocess.DEVNULL)  # fmt: skip
     _, status, usage = os.wait4(p.pid, 0)
     p.returncode = os.waitstatus_to_exitcode(status)
-    return time.perf_counter() - t, usage.ru_maxrss * 1024, p.returncode
+    cpu = usage.ru_utime + usage.ru_stime
+    return time.perf_counter() - t, cpu, usage.ru_maxrss * 1024, p.returncode
 
 
 class Row:
-    def __init__(self, times: list[float], rss: int, status: int) -> None:
+    def __init__(self, times: list[float], cpus: list[float], rss: int, status: int) -> None:
         self.med, self.min, self.rss, self.status = (
             statistics.median(times),
             min(times),
             rss,
             status,
         )
+        #: CPU time (user + system): on a loaded machine the wall time waits for a core too.
+        self.cpu = statistics.median(cpus)
 
 
 def measure(cmd: list[str], cwd: Path, repeat: int, env: dict[str, str] | None = None) -> Row:
-    times, rss, status = [], 0, 0
+    times, cpus, rss, status = [], [], 0, 0
     for _ in range(repeat):
-        t, r, status = run(cmd, cwd, env)
+        t, c, r, status = run(cmd, cwd, env)
         times.append(t)
+        cpus.append(c)
         rss = max(rss, r)
-    return Row(times, rss, status)
+    return Row(times, cpus, rss, status)
 
 
 def lint_cmd(path: Path) -> list[str]:
@@ -95,11 +103,15 @@ def compare(label: str, path: Path, repeat: int, target: str = "") -> Row:
     ref = "mgf2rad not installed"
     if c is not None:
         failed = "" if c.status == 0 else ", mgf2rad failed"
-        ref = f"mgf2rad {c.med * 1000:7.1f} ms ({ours.med / c.med:5.1f}x{failed})"
+        ref = (
+            f"mgf2rad {c.med * 1000:7.1f} ms cpu {c.cpu * 1000:6.1f} "
+            f"({ours.med / c.med:5.1f}x{failed})"
+        )
     print(
         f"{label:<32} {nlines:>8,} lines {size / 1e6:6.2f} MB  lint {ours.med * 1000:7.1f} ms "
-        f"[{ours.min * 1000:6.1f}] {ours.rss / 2**20:5.0f} MB | split {split.med * 1000:6.1f} ms "
-        f"({ours.med / split.med:4.1f}x) | {ref}{'  target ' + target if target else ''}"
+        f"[{ours.min * 1000:6.1f}] cpu {ours.cpu * 1000:7.1f} {ours.rss / 2**20:5.0f} MB | "
+        f"split {split.med * 1000:6.1f} ms ({ours.med / split.med:4.1f}x) | {ref}"
+        f"{'  target ' + target if target else ''}"
     )
     return ours
 
@@ -143,7 +155,9 @@ def main() -> int:
     ap.add_argument("--huge", action="store_true", help="also a 100 MB scene (minutes)")
     args = ap.parse_args()
 
-    print("cold mgfe-lint --no-cache, new process each run; median [min] wall, peak RSS")
+    print(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    print("cold mgfe-lint --no-cache, new process each run; median [min] wall, median CPU, "
+          "peak RSS")  # fmt: skip
     warm_up = Path(tempfile.mkdtemp(prefix="mgfe-bench-")) / "a.mgf"
     warm_up.write_text("v a =\n  p 0 0 0\n")
     run(lint_cmd(warm_up), warm_up.parent, lint_env())  # writes the bytecode once
@@ -164,8 +178,8 @@ def main() -> int:
         row = compare("synthetic + primitives (100k)", prims, args.repeat)
         n = prims.read_bytes().count(b"\n")
         print(
-            f"{'':<34} pipeline: {n / row.med:,.0f} lines/s (best {n / row.min:,.0f}); "
-            "target >= 167,000 lines/s"
+            f"{'':<34} pipeline: {n / row.med:,.0f} lines/s (best {n / row.min:,.0f}; "
+            f"{n / row.cpu:,.0f} per CPU second); target >= 167,000 lines/s"
         )
 
         long_face_row(args.repeat)
@@ -190,6 +204,7 @@ def main() -> int:
                     f"exit status {row.status}"
                 )
                 big.unlink()
+    print(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
     return 0
 
 

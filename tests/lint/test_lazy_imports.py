@@ -58,6 +58,36 @@ def test_warm_run_imports_no_checker(tmp_path):
     assert _heavy(warm["modules"]) == []
 
 
+_NO_SOLIDS = """m red =
+  c
+    cxy .45 .3
+  rd .5
+xf -rx -20 -a 3 -t 0 .1 0
+v a =
+  p 0 0 0
+v b =
+  p 1 0 0
+v c =
+  p 1 1 0
+v d =
+  p 0 1 .5
+f a b c d
+f a b c
+xf
+"""
+
+
+def test_cold_run_without_solids_imports_no_manifold(tmp_path):
+    """manifold3d confirms solids; faces, colours and arrays never need it (nor its load)."""
+    (tmp_path / "flat.mgf").write_text(_NO_SOLIDS)
+    (tmp_path / "solid.mgf").write_text(_NO_SOLIDS + "sph a 1\n")
+    args = ["--format", "json", "--exit-zero", "--no-cache"]
+    flat = _probe([*args, "flat.mgf"], tmp_path)["modules"]
+    assert "mgfe_lsp.geometry.pipeline" in flat  # the geometry checks did run
+    assert [m for m in flat if m.split(".")[0] == "manifold3d"] == []
+    assert "manifold3d" in _probe([*args, "solid.mgf"], tmp_path)["modules"]
+
+
 @pytest.mark.parametrize("fmt", ["full", "concise", "github", "json"])
 def test_warm_reports_need_no_rule_module(tmp_path, fmt):
     (tmp_path / "s.mgf").write_text(TRIANGLE + "f a b zz\n")
