@@ -366,3 +366,32 @@ def test_a_grammar_without_precomputed_tables_is_built_by_lark():
         words = line.split()
         assert edited.shape(words) == shipped.shape(words), line
     assert edited.literals_by_rule == shipped.literals_by_rule
+
+
+_PIECES = ["v", "p", "f", "a", "1", ".5", "=", "#", "{", "}", "\\", " ", "\t", "\n", "\r\n",
+           "\r", "\x0b", "\x1c", "\x00", "\xa0", "é"]  # fmt: skip
+_WORDY = st.lists(st.sampled_from(_PIECES), max_size=40).map("".join)
+
+
+@settings(max_examples=400, deadline=None)
+@given(_WORDY)
+def test_node_words_are_mgflibs_split_of_the_node(text):
+    """Words read back from a node (the parser marks most lines as split by `str.split`) are
+    the careful split of its text, however the line was written; twice in a row as well."""
+    for node in parse(text, path="s.mgf").nodes:
+        if node.kind is Kind.BLOCK_COMMENT:
+            continue  # a block comment keeps its first line's words
+        expected = tuple(split_words(node.text)) if node.kind is not Kind.BLANK else ()
+        assert node.words == expected
+        assert node.words == expected
+
+
+def test_plain_lines_take_the_short_split():
+    from mgfe_lsp.syntax.tree import PLAIN_WORDS
+
+    # A fresh parser (a line cached from an earlier parse takes the cached path, unmarked).
+    text = "v a =\n  p 0 0 0\n# note\np 1 2 \\\n 3\n"
+    nodes = Parser(line_cache=False).parse(text, path="s.mgf").nodes
+    assert [n._words is PLAIN_WORDS for n in nodes] == [True, True, True, False]
+    assert [n.words for n in nodes] == [("v", "a", "="), ("p", "0", "0", "0"), ("#", "note"),
+                                        ("p", "1", "2", "3")]  # fmt: skip

@@ -201,6 +201,7 @@ class Parser:
         for logical, k in zip(logicals, spans, strict=False):
             seen = cache_get(logical)
             local = no_local
+            plain_words = False  # the words are `logical.split()` (see tree.PLAIN_WORDS)
             # The line index's own int objects serve as the nodes' offsets (one int less each).
             end = line_starts[i + k] if i + k < nstarts else off + len(logical)
             if seen is not None:
@@ -221,6 +222,7 @@ class Parser:
                     kind, kw = BLANK, ""
                 elif (kw := words[0]) == "#":
                     kind = COMMENT
+                    plain_words = True
                 elif kw in not_grammar:
                     kind, words, shape, local = analyse(logical, 1)
                 else:
@@ -234,6 +236,7 @@ class Parser:
                             shape = shape_of(words, logical)
                     if shape.ok:
                         kind = ENTITY
+                        plain_words = True
                     else:
                         kind, words, shape, local = analyse(logical, 1)  # builds the message
             else:
@@ -244,7 +247,7 @@ class Parser:
                 key = (kind, shape, kw)
                 cache[logical] = shared.setdefault(key, key)
             if block is None and kind is ENTITY:
-                node = Node.view(ENTITY, off, end, text, i, k, shape)
+                node = Node.view(ENTITY, off, end, text, i, k, shape, plain_words)
                 append(node)
                 if local:
                     self._add_local(local, off, path, diags)
@@ -264,7 +267,7 @@ class Parser:
                 if mgf:
                     diags.append(self._mgfe_in_mgf(off, logical, path))
             else:
-                node = Node.view(kind, off, end, text, i, k, shape)
+                node = Node.view(kind, off, end, text, i, k, shape, plain_words)
                 append(node)
                 if local:
                     self._add_local(local, off, path, diags)

@@ -58,6 +58,10 @@ def split_words(logical: str) -> list[str]:
     return body.split()
 
 
+#: `Node._words` of a line whose words are its text's `str.split()`: the parser saw one physical
+#: line without backslashes or odd characters, so a read needs neither check (and stores nothing).
+PLAIN_WORDS: tuple[str, ...] = tuple(["<plain>"])
+
 #: The node whose words were asked for last, and its words. A check reads one entity's
 #: words several times in a row, and one entry is enough to split each line once (nothing is
 #: kept per node: a document's words would cost more memory than its text).
@@ -104,13 +108,14 @@ class Node:
     @classmethod
     def view(
         cls, kind: Kind, start: int, end: int, source: str, line: int, nlines: int,
-        shape: Shape | None = None,
+        shape: Shape | None = None, plain: bool = False,
     ) -> Node:  # fmt: skip
-        """The node for `source[start:end]` (the document text itself, not a copy)."""
+        """The node for `source[start:end]` (the document text itself, not a copy); `plain`:
+        its words are the text's `str.split()` (see `PLAIN_WORDS`)."""
         node = cls.__new__(cls)
         node.kind, node.start, node.line, node.nlines, node.shape = kind, start, line, nlines, shape
         node._src, node._lo, node._hi = source, start, end
-        node._words = None
+        node._words = PLAIN_WORDS if plain else None
         node._spans = None
         return node
 
@@ -128,6 +133,8 @@ class Node:
     @text.setter
     def text(self, value: str) -> None:
         self._src, self._lo, self._hi = value, 0, len(value)
+        if self._words is PLAIN_WORDS:
+            self._words = None  # the new text may need the careful split
         self._forget()
 
     def _extend(self, n: int) -> None:
@@ -145,14 +152,18 @@ class Node:
     def words(self) -> tuple[str, ...]:
         """Words of the logical line (keyword first), continuation backslashes removed."""
         global _last_words
-        if self._words is not None:
-            return self._words
+        given = self._words
+        if given is not None and given is not PLAIN_WORDS:
+            return given
         last = _last_words
         if last[0] is self:
             return last[1]
-        if self.kind is Kind.BLANK:
+        if given is not None:
+            words = tuple(self._src[self._lo : self._hi].split())
+        elif self.kind is Kind.BLANK:
             return ()
-        words = tuple(split_words(self.text))
+        else:
+            words = tuple(split_words(self.text))
         _last_words = (self, words)
         return words
 
