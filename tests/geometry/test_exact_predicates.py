@@ -34,26 +34,21 @@ def test_orientation_sign_is_the_rational_one(ax, ay, bx, by, cx, cy):
     assert _exact_orient_sign(ax, ay, bx, by, cx, cy) == _sign(exact)
 
 
+def _on_edge(xy: np.ndarray, a: int, b: int, k: int) -> bool:
+    """Vertex k lies inside edge a-b (the definition, in numpy's arithmetic)."""
+    d, rel = xy[b] - xy[a], xy[k] - xy[a]
+    dd, t = float(d @ d), float(rel @ d)
+    cross = float(d[0] * rel[1] - d[1] * rel[0])
+    return k not in (a, b) and 0 < t < dd and abs(cross) <= TOUCH_REL * dd
+
+
 def _t_junctions_reference(seq: list[int], xy: np.ndarray) -> list[int]:
-    """Every vertex tested against every edge with numpy's arithmetic (the definition)."""
-    pts = sorted(set(seq))
+    """Every vertex tested against every edge, the inner ones sorted along it."""
     out: list[int] = []
-    for i, a in enumerate(seq):
-        b = seq[(i + 1) % len(seq)]
-        out.append(a)
-        pa, d = xy[a], xy[b] - xy[a]
-        dd = float(d @ d)
-        if dd == 0:
-            continue
-        inner = []
-        for k in pts:
-            if k in (a, b):
-                continue
-            rel = xy[k] - pa
-            t = float(rel @ d)
-            if 0 < t < dd and abs(float(d[0] * rel[1] - d[1] * rel[0])) <= TOUCH_REL * dd:
-                inner.append((t, k))
-        out.extend(k for _, k in sorted(inner))
+    for a, b in zip(seq, seq[1:] + seq[:1], strict=True):
+        d = xy[b] - xy[a]
+        inner = [k for k in sorted(set(seq)) if _on_edge(xy, a, b, k)]
+        out += [a, *sorted(inner, key=lambda k: float((xy[k] - xy[a]) @ d))]
     return out
 
 
