@@ -16,8 +16,10 @@ from mgfe_lsp.geometry.checks import TransformInfo, add
 from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
 from mgfe_lsp.geometry.tessellate import Segments, predicted_triangles
 from mgfe_lsp.geometry.tolerance import (
+    _N_CAP,
     HARD_TRIANGLE_LIMIT,
     Tolerance,
+    _ceil_to,
     circle_error,
     segments_for,
     sphere_error,
@@ -76,6 +78,69 @@ def choose_segments(shape: Shape, eps: float, tol: Tolerance) -> tuple[Segments,
     return Segments(), 0.0, False
 
 
+class _Counts:
+    """The scene's triangle count as a function of the common tolerance factor, in arrays.
+
+    The same counts as `choose_segments` and `predicted_triangles` give one shape at a time
+    (tests compare them), computed for all shapes at once: the budget search evaluates the
+    scene some fifty times, and ten thousand array instances must not cost fifty times ten
+    thousand Python calls.
+    """
+
+    def __init__(self, shapes: list[Shape], eps: list[float], tol: Tolerance) -> None:
+        self.lo = float(_ceil_to(tol.n_min, 4))
+        self.hi = max(self.lo, float(4 * (tol.n_max // 4)))
+        sph: list[tuple[float, float]] = []
+        linear: list[tuple[float, float, int]] = []  # (radius, eps, triangles per segment)
+        tori: list[tuple[float, float, float, int]] = []  # (R + r, r, eps, horn)
+        self.fixed = 0
+        for shape, e in zip(shapes, eps, strict=True):
+            p = shape.params
+            if shape.kind == "sph":
+                sph.append((p["r"], e))
+            elif shape.kind == "cone":
+                per = predicted_triangles(shape, Segments(1))
+                linear.append((max(p["r1"], p["r2"]), e, per))
+            elif shape.kind == "ring":
+                linear.append((p["rmax"], e, predicted_triangles(shape, Segments(1))))
+            elif shape.kind == "torus":
+                tori.append((p["R"] + p["r"], p["r"], e, int(bool(p["horn"]))))
+            else:
+                self.fixed += predicted_triangles(shape, Segments())
+        self.sph = np.array(sph, dtype=np.float64).reshape(-1, 2)
+        self.linear = np.array(linear, dtype=np.float64).reshape(-1, 3)
+        self.tori = np.array(tori, dtype=np.float64).reshape(-1, 4)
+
+    def _n(self, r: np.ndarray, tol: np.ndarray, sphere: bool) -> np.ndarray:
+        """`sphere_segments_for` (sphere) or `segments_for`, elementwise."""
+        r = np.abs(r)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            ratio = tol / r
+            s = np.sqrt(np.minimum(ratio, 1.0) if sphere else np.minimum(ratio, 1.0) / 2.0)
+            asin = np.arcsin(s)
+            need = np.pi / asin if sphere else np.pi / (2.0 * asin)
+        floor = 4.0 if sphere else 3.0
+        need = np.where(s == 0, _N_CAP, np.minimum(_N_CAP, need))
+        need = np.where(ratio >= 1.0, floor, np.maximum(need, floor))
+        n = np.clip(4.0 * np.ceil(need / 4.0), self.lo, self.hi)
+        return np.where((r == 0) | ~np.isfinite(r), self.lo, n)
+
+    def total(self, factor: float) -> int:
+        out = self.fixed
+        if len(self.sph):
+            n = self._n(self.sph[:, 0], self.sph[:, 1] * factor, sphere=True)
+            out += int(np.sum(n * n - 2 * n))
+        if len(self.linear):
+            n = self._n(self.linear[:, 0], self.linear[:, 1] * factor, sphere=False)
+            out += int(np.sum(n * self.linear[:, 2]))
+        if len(self.tori):
+            half = self.tori[:, 2] * factor / 2
+            nu = self._n(self.tori[:, 0], half, sphere=False)
+            nv = self._n(self.tori[:, 1], half, sphere=False)
+            out += int(np.sum(2 * nu * nv - 2 * nu * self.tori[:, 3]))
+        return out
+
+
 def plan(
     items: list[tuple[int, Primitive, Shape]],
     tol: Tolerance,
@@ -121,13 +186,15 @@ def plan(
     total = sum(p.triangles for p in planned)
     budget = max(min(tol.budget, HARD_TRIANGLE_LIMIT) - fixed_triangles, 1)
     if total > budget:
-        # Bisect the common factor on a log scale: triangle counts only fall as it grows.
+        # The search evaluates the whole scene at every step: in arrays, so that its cost
+        # is a few numpy operations a step, not a Python call per primitive per step.
+        counts = _Counts([s for _, _, s in items], base_eps, tol)
         lo_f, hi_f = 0.0, 40.0  # log2 of the factor
-        while sum(p.triangles for p in run(2.0**hi_f)) > budget and hi_f < 200:
+        while counts.total(2.0**hi_f) > budget and hi_f < 200:
             hi_f *= 2
         for _ in range(40):
             mid = 0.5 * (lo_f + hi_f)
-            if sum(p.triangles for p in run(2.0**mid)) > budget:
+            if counts.total(2.0**mid) > budget:
                 lo_f = mid
             else:
                 hi_f = mid

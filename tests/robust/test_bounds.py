@@ -89,6 +89,82 @@ def test_nested_arrays_count_before_expanding() -> None:
     assert len(r.primitives) <= checker.MAX_INSTANCES
 
 
+SLOW_ARRAY = """o ob0
+o
+curve
+torus a -2 9.863262
+xf
+v ve0 =
+\tp -1 0.801 1
+xf -s 0.371 -s 4 -a 100000000
+sph ve0 -5
+sph ve0 -3
+cyl ve0 0 ve0
+sph ve0 -1e300
+channel v0 XRotate zz zz a
+xf
+"""
+
+
+@pytest.mark.parametrize("xf", ["xf -s 0.371 -s 4 -a 100000000", "xf -s 1.0001 -a 100000000"])
+def test_triangle_budget_search_is_counted_not_tessellated(
+    xf: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """170 bytes of arrays make 10,000 spheres that need 30 million triangles: the search
+    for the coarser tolerance must cost a fixed number of passes over the primitives, not one
+    per step (it took 43 before), whether the instances are alike or all of different size."""
+    from mgfe_lsp.geometry import plan as planning
+    from mgfe_lsp.geometry.pipeline import check_primitives
+
+    text = SLOW_ARRAY.replace("xf -s 0.371 -s 4 -a 100000000", xf)
+    r = check_text(text, "/scene/bounds/slow.mgfe")
+    calls = 0
+    scalar = planning.choose_segments
+
+    def counted(*args: object, **kw: object) -> object:
+        nonlocal calls
+        calls += 1
+        return scalar(*args, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(planning, "choose_segments", counted)
+    found = [d.message for d in check_primitives(r.primitives) if d.code == "MG642"]
+    assert len(r.primitives) > 10_000
+    assert found and "needs 30,24" in found[0] and "scaled by 19.3" in found[0]
+    assert calls <= 2 * len(r.primitives)  # the plan at the tolerance, and the coarse one
+
+
+def test_budget_counts_match_the_shapes_one_by_one() -> None:
+    """The array form of the budget search counts what `choose_segments` and
+    `predicted_triangles` count for each shape, over radii, tolerances and clamps."""
+    import random
+
+    from mgfe_lsp.geometry import plan as planning
+    from mgfe_lsp.geometry.checks import analyse
+    from mgfe_lsp.geometry.tessellate import predicted_triangles
+    from mgfe_lsp.geometry.tolerance import Tolerance
+
+    rng = random.Random(5)
+    lines = [VERTS.replace("p 0 0 1", "p 0 0 1\n\tn 0 0 1") + "v c =\n\tp 1 1 1"]
+    for _ in range(60):
+        r = f"{rng.choice([-1, 1]) * 10 ** rng.uniform(-4, 4):.6g}"
+        lines.append(rng.choice([f"sph a {r}", f"cyl a {r} b", f"cone a {r} b 0",
+                                 f"ring b 0 {abs(float(r))}", f"torus b {abs(float(r))} "
+                                 f"{abs(float(r)) * 3}", f"torus b 0 {abs(float(r))}",
+                                 "rectprism a c"]))  # fmt: skip
+    prims = check_text("\n".join(lines) + "\n", "/scene/bounds/mix.mgfe").primitives
+    shapes = [s for s in (analyse(p, None)[0] for p in prims) if s is not None]
+    assert {s.kind for s in shapes} == {"sph", "cone", "ring", "torus", "box"}
+    eps = [10 ** rng.uniform(-6, 2) for _ in shapes]
+    for tol in (Tolerance.relative(), Tolerance.relative(n_min=3, n_max=64)):
+        counts = planning._Counts(shapes, eps, tol)
+        for factor in (1e-3, 1.0, 7.5, 1e4, 2.0**300):
+            one_by_one = sum(
+                predicted_triangles(s, planning.choose_segments(s, e * factor, tol)[0])
+                for s, e in zip(shapes, eps, strict=True)
+            )
+            assert counts.total(factor) == one_by_one, (tol, factor)
+
+
 # ------------------------------------------------------------------ numbers (D4)
 
 
