@@ -6,7 +6,8 @@ settings, `.MGF` whatever its case, peak lists and binary files skipped), and th
 is validated as mgfe-lint validates it (an unknown key is an error, exit 2).
 
 Exit codes: 0 fine, 1 `--check` or `--diff` found files to reformat, 2 usage, configuration or
-syntax errors, or no scene file in the named paths, 3 a safety check refused a result (nothing
+syntax errors, a file it cannot format (binary, a FIFO or device, unreadable: never opened for a
+blocking read), or no scene file in the named paths, 3 a safety check refused a result (nothing
 was written).
 """
 
@@ -24,8 +25,10 @@ import mgfe_lsp.lint.config as lint_config
 from mgfe_lsp.fmt import FormatError, FormatOptions, SyntaxErrorsFound, format_range, format_text
 from mgfe_lsp.fmt.config import ConfigCache, ConfigError, options_with
 from mgfe_lsp.fmt.safety import UnsafeFormatError
+from mgfe_lsp.lint.engine import NOT_TEXT
 from mgfe_lsp.syntax.parser import parse, physical_lines
-from mgfe_lsp.util import printable
+from mgfe_lsp.util import looks_binary, norm, printable
+from mgfe_lsp.workspace import files as safe_files
 from mgfe_lsp.workspace.collect import collect
 
 OK, CHANGED, ERROR, UNSAFE = 0, 1, 2, 3
@@ -252,8 +255,11 @@ def _main(argv: list[str] | None) -> int:
     for path in inputs.files:
         resolver.for_file(path)
     named = [p for p in args.paths if p not in inputs.missing]
+    skipped_files = {f for f, _ in inputs.skipped}  # a peak list named on its own: noted
     for p in named:
-        base = Path(p).resolve().as_posix()
+        base = norm(p)
+        if base in skipped_files:
+            continue
         if not any(f == base or f.startswith(base.rstrip("/") + "/") for f in inputs.files):
             _err(f"mgfe-fmt: error: {printable(p)}: no scene file (*.mgf, *.mgfe) found")
             worst = ERROR
@@ -272,13 +278,16 @@ def _main(argv: list[str] | None) -> int:
             worst = max(worst, ERROR)
             skipped += 1
             continue
-        try:
-            text = f.read_bytes().decode("utf-8", "surrogateescape")
-        except OSError as e:
-            _err(f"mgfe-fmt: error: {shown}: {e.strerror}")
+        # Regular files only, size-capped: a FIFO or `/dev/zero` named here must not hang.
+        data = safe_files.read_bytes(f.as_posix())
+        if isinstance(data, bytes) and looks_binary(data[:8192]):
+            data = safe_files.Refusal(safe_files.UNREADABLE, NOT_TEXT)
+        if isinstance(data, safe_files.Refusal):
+            _err(f"mgfe-fmt: error: {shown}: {data.message}")
             worst = max(worst, ERROR)
             skipped += 1
             continue
+        text = data.decode("utf-8", "surrogateescape")
         code, new = _format_one(shown, text, args, options, f.as_posix())
         worst = max(worst, code)
         if code != OK:

@@ -221,6 +221,14 @@ def render(
             # line would make it the file's own mark, which both readers then skip.
             keep.update(range(i))
             break
+    # A comment that is only `#\` continued into the end of the file: the blank that keeps any
+    # other line from continuing would make `#\` one word, which neither reader takes for a
+    # comment. Such a line stays as written.
+    keep.update(
+        i
+        for i, n in enumerate(nodes)
+        if n.kind is Kind.COMMENT and strip_comment_lead(n.text).rstrip("\r\n" + _BLANKS) == "#\\"
+    )
     if result.bom and nodes and not nodes[0].text[:1].strip():
         # mgflib reads the byte order mark as a word of the first line: the blanks after it
         # decide whether it sticks to the keyword, so that line stays as written.

@@ -1,7 +1,10 @@
 """mgfe-lint: lint MGF / MGFE scenes from the command line or CI.
 
 Exit codes: 0 no finding at or above `--fail-on` (default error), 1 findings (or, with `--diff`,
-fixes to apply), 2 usage, configuration or internal errors, or no scene file in the named paths.
+fixes to apply), 2 usage, configuration or internal errors, a named path that does not exist,
+or no scene file in the named directories. Whatever an input file holds is a finding, never 2:
+a binary file, a FIFO or a file that cannot be read is MG411; a peak list named on its own is
+skipped with a note.
 When the reader of the report goes away (`mgfe-lint | head`) the run ends quietly with 141, the
 status of a process stopped by SIGPIPE.
 """
@@ -312,9 +315,13 @@ def _without_scenes(paths: list[str], inputs: Inputs) -> list[str]:
     if "-" in paths:
         return ["-"]
     empty = []
+    # A file named on its own that is not a scene (a peak list) was answered with a note.
+    named_and_skipped = {f for f, _ in inputs.skipped}
     for raw in paths:
         p = norm(raw)
         under = p.rstrip("/") + "/"
+        if p in named_and_skipped:
+            continue
         if not any(f == p or f.startswith(under) for f in inputs.files):
             empty.append(raw)
     return empty

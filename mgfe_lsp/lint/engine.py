@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.lint.config import Resolver, Settings
-from mgfe_lsp.util import to_bytes
+from mgfe_lsp.util import looks_binary, to_bytes
 from mgfe_lsp.workspace import files
 from mgfe_lsp.workspace.includes import is_absolute, resolve
 
@@ -164,6 +164,8 @@ def _lint_loader_class() -> Any:  # a Loader subclass, defined on first use (laz
             #: Files the scene names that were refused (outside, devices): their stamp is
             #: the resolved path, never their content, which is never read.
             self.refused_deps: dict[str, str] = {}
+            #: The files named as inputs: a binary one is refused instead of parsed.
+            self.named: set[str] = set()
 
         def refusal(
             self, path: str, scope: files.Scope | None, word: str | None = None
@@ -189,10 +191,24 @@ def _lint_loader_class() -> Any:  # a Loader subclass, defined on first use (laz
 
         def parse(self, path: str) -> ParseResult | None:
             self.touched.add(path)
+            if path in self.named and path not in self.overlays and _binary(path):
+                # Named on the command line, so reported (MG411), never parsed: its bytes
+                # would only make nonsense findings that quote them.
+                self.refused[path] = files.Refusal(files.UNREADABLE, NOT_TEXT)
+                return None
             self.dialect = self.dialect_of(path)
             return super().parse(path)
 
     return LintLoader
+
+
+#: Why a binary file named as a scene is not checked.
+NOT_TEXT = "a binary file, not a scene: not read"
+
+
+def _binary(path: str) -> bool:
+    head = files.read_head(path, 8192)
+    return head is not None and looks_binary(head)
 
 
 def refused_stamp(path: str) -> str:
@@ -232,6 +248,8 @@ class _Positions:
             parse = self.result.parses.get(path)
             if parse is not None:
                 hit = (parse.text, parse.line_starts)
+            elif path in self.loader.refused:
+                hit = ("", [0])  # refused, so never read: no frame can quote it
             else:
                 text = self.loader.read_text(path) or ""
                 hit = (text, [0, *(m.end() for m in _EOL.finditer(text))])
@@ -284,6 +302,7 @@ def lint_component(
         lambda p: resolver.for_file(p).dialect(),
         files.Scopes(settings=resolver.scope_settings),
     )
+    loader.named = set(inputs)
     result = check_files(inputs, loader=loader)
     raw: list[Diagnostic] = list(result.diagnostics)
     geo_module = _geometry_module() if geometry else None

@@ -38,6 +38,9 @@ class Inputs:
     missing: list[str] = field(default_factory=list)
 
 
+BINARY = "binary file, not a scene"
+
+
 def not_a_scene(path: str) -> str | None:
     """Why a collected file is not checked as a scene (a peak list, a binary file), or None."""
     head = safe_files.read_head(path, 8192)  # regular files only: a FIFO must not block here
@@ -46,7 +49,7 @@ def not_a_scene(path: str) -> str | None:
     if path.lower().endswith(".mgf") and sniff_mascot(head):
         return "Mascot Generic Format peak list, not a scene"
     if looks_binary(head):
-        return "binary file, not a scene"
+        return BINARY
     return None
 
 
@@ -72,6 +75,7 @@ def collect(
 ) -> Inputs:
     out = Inputs()
     found: set[str] = set()
+    named: set[str] = set()
     for raw in paths:
         if raw == "-":
             name = norm(stdin_filename or "stdin.mgf")
@@ -95,10 +99,13 @@ def collect(
             # Named explicitly: linted whatever its name and the excludes (a device or FIFO is
             # reported by the checker, never opened for a blocking read).
             found.add(p)
+            named.add(p)
         else:
             out.missing.append(raw)
     for f in sorted(found):
         reason = None if f in out.overlays else not_a_scene(f)
+        if reason == BINARY and f in named:
+            reason = None  # named: a finding of its own (MG411), not a skipped walk entry
         if reason:
             out.skipped.append((f, reason))
         else:

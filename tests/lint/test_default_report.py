@@ -106,8 +106,12 @@ def test_binary_file_is_reported_as_binary(tree, lint):
     r = lint(".", cwd=root)
     assert "skipped pic.mgf: binary file, not a scene" in r.err
     assert "\x00" not in r.out + r.err and r.code == 0
+    # Named on its own it is an input file: a finding (exit 1), never a usage error (2), and
+    # its bytes are not quoted.
     alone = lint("pic.mgf", cwd=root)
-    assert alone.code == 2 and "pic.mgf: no scene file" in alone.err
+    assert alone.code == 1, alone.err
+    assert "pic.mgf:1:1: MG411 error: cannot read the file: a binary file" in alone.out
+    assert "\\x" not in alone.out and "\x00" not in alone.out + alone.err
 
 
 def test_nul_in_a_scene_is_still_a_scene(lint):
