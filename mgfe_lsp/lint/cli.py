@@ -128,7 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
     cfg.add_argument(
         "--allow-outside-workspace",
         action="store_true",
-        help="let includes and file paths reach outside the workspace root",
+        help="let includes and file paths reach outside the workspace root (also "
+        "MGFE_ALLOW_OUTSIDE_WORKSPACE=1; a project's own configuration cannot)",
     )
     cfg.add_argument(
         "--show-settings",
@@ -242,7 +243,8 @@ def _main(argv: list[str]) -> int:
         fail_on=args.fail_on,
         show_severity=args.show_severity,
         workspace_root=norm(args.workspace_root) if args.workspace_root else None,
-        allow_outside_workspace=args.allow_outside_workspace,
+        allow_outside_workspace=args.allow_outside_workspace
+        or os.environ.get("MGFE_ALLOW_OUTSIDE_WORKSPACE", "") in ("1", "true", "yes"),
     )
     resolver = Resolver(args.config, args.isolated, cli)
     args.resolver = resolver
@@ -277,6 +279,8 @@ def _main(argv: list[str]) -> int:
         progress=sys.stderr.isatty() and not os.environ.get("CI"),
     )
     result = run(inputs, resolver, opts)
+    for warning in resolver.warnings.values():
+        print(f"mgfe-lint: warning: {warning}", file=sys.stderr)
     fixed = 0
     if args.fix or args.diff:
         result, fixed, changes = _fix_loop(inputs, resolver, opts, result, args.unsafe_fixes)

@@ -12,13 +12,14 @@ import fnmatch
 import hashlib
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path, PurePosixPath
 from typing import Any
 
 from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.lint.catalogue import load_rules
 from mgfe_lsp.util import norm
+from mgfe_lsp.workspace import files
 from mgfe_lsp.workspace.config import CONFIG_NAMES, ConfigError, Finder, load_table
 
 __all__ = ["CONFIG_NAMES", "ConfigError", "Resolver", "Settings"]
@@ -123,6 +124,9 @@ class FileSettings:
     #: Where scenes may name files from (absolute; None: discovered) and whether beyond it.
     workspace_root: str | None = None
     allow_outside_workspace: bool = False
+    #: The user's own file (`--config`), not one the scanned tree carries: only such a file
+    #: may widen where scenes read from (see `Resolver.scope_settings`).
+    trusted: bool = False
 
 
 def parse_table(table: dict[str, Any], source: str, root: str) -> FileSettings:
@@ -272,7 +276,8 @@ class Settings:
             "fail-on": c.fail_on or f.fail_on,
             "show-severity": c.show_severity or f.show_severity,
             "workspace-root": c.workspace_root or f.workspace_root,
-            "allow-outside-workspace": c.allow_outside_workspace or f.allow_outside_workspace,
+            "allow-outside-workspace": c.allow_outside_workspace
+            or (f.trusted and f.allow_outside_workspace),
         }
 
     def fingerprint(self) -> str:
@@ -314,7 +319,9 @@ class Resolver:
             fs = self._read(p)
             if fs is None:  # an explicit pyproject.toml without [tool.mgfe]: plain defaults
                 fs = FileSettings(source=p.as_posix(), root=p.parent.resolve().as_posix())
-            self._explicit_settings = fs
+            self._explicit_settings = replace(fs, trusted=True)  # the user named it
+        #: Settings a project's configuration tried and did not get (one message per file).
+        self.warnings: dict[str, str] = {}
 
     def params(self) -> tuple[str | None, bool, Overrides]:
         """What a worker process needs to build the same resolver."""
@@ -378,14 +385,41 @@ class Resolver:
         return any(glob_match(p, cwd_rel) for p in settings.cli.exclude)
 
     def scope_settings(self, path: str) -> tuple[str | None, bool]:
-        """The workspace root (None: discover it) and the outside opt-in for a top-level file."""
+        """The workspace root (None: discover it) and the outside opt-in for a top-level file.
+
+        The scanned tree is untrusted, its configuration files included: a project's own
+        `mgfe.toml` may narrow the root (a `workspace-root` at or below its folder) but not
+        widen it, and cannot set `allow-outside-workspace`. Only the user can: the command
+        line, `MGFE_ALLOW_OUTSIDE_WORKSPACE=1`, a file named with `--config`, or the editor's
+        setting. What a project file tried is kept in `warnings`.
+        """
+        c = self.cli
         try:
-            s = self.for_file(path)
+            f = self.for_file(path).file
         except ConfigError:
-            return self.cli.workspace_root, self.cli.allow_outside_workspace
-        f, c = s.file, s.cli
-        return (c.workspace_root or f.workspace_root,
-                c.allow_outside_workspace or f.allow_outside_workspace)  # fmt: skip
+            return c.workspace_root, c.allow_outside_workspace
+        root = c.workspace_root
+        if root is None and f.workspace_root is not None:
+            if f.trusted or files.inside(f.workspace_root, f.root):
+                root = f.workspace_root
+            else:
+                self._refuse(f, "`workspace-root` outside its own folder is ignored")
+        allow = c.allow_outside_workspace
+        if f.allow_outside_workspace and not allow:
+            if f.trusted:
+                allow = True
+            else:
+                self._refuse(f, "`allow-outside-workspace` is ignored")
+        return root, allow
+
+    def _refuse(self, f: FileSettings, what: str) -> None:
+        key = f"{f.source}: {what}"
+        self.warnings.setdefault(
+            key,
+            f"{key}: a project's configuration cannot let its scenes read outside their "
+            "workspace (the user can: --allow-outside-workspace, "
+            "MGFE_ALLOW_OUTSIDE_WORKSPACE=1, --config FILE or the editor setting)",
+        )
 
     def fail_on(self, cwd: str) -> Severity:
         level = self.cli.fail_on or self.file_settings(cwd).fail_on

@@ -242,8 +242,9 @@ PATH_OUTSIDE_WORKSPACE = Rule(
     "folder holding an mgfe configuration or a version-control root, else the folder of the "
     "file being checked. `../` that climbs out of it, or a symlink that points out of it, is "
     "refused, so a scene cannot make the linter read (and quote) files such as `/etc/passwd`. "
-    "`allow-outside-workspace = true` in the configuration, `--allow-outside-workspace` or the "
-    "server setting `allowOutsideWorkspace` lifts this.",
+    "Only the user lifts this: `--allow-outside-workspace`, `MGFE_ALLOW_OUTSIDE_WORKSPACE=1`, "
+    "`allow-outside-workspace = true` in a configuration named with `--config`, or the server "
+    "setting `allowOutsideWorkspace`; the scanned tree's own configuration cannot.",
     bad="i ../../../../etc/passwd\n", good="i lib/lamp.mgf\n",
 )  # fmt: skip
 UNREADABLE_FILE = Rule(

@@ -9,8 +9,9 @@ quote or hang on anything outside its workspace:
   or a version-control root (`.git`, `.hg`, `.svn`), else the folder of the file itself (the
   file named on the command line or opened in the editor).
 - A path a scene names is admitted only when it is relative and, after resolving every symlink
-  (a symlink counts as its target), lies inside the root; `Scope.allow_outside` (the
-  `allow-outside-workspace` setting) lifts the second condition, never the first.
+  (a symlink counts as its target), lies inside the root; `Scope.allow_outside` (the user's
+  `--allow-outside-workspace`, never the scanned tree's own configuration) lifts the second
+  condition, never the first.
 - Only regular files are ever opened: the type is checked with `os.stat` before opening, and
   again with `fstat` on a non-blocking descriptor, so a FIFO cannot hang a read and a device
   (`/dev/zero`) cannot fill memory.
@@ -143,7 +144,7 @@ def _refusal(path: str, scope: Scope | None, word: str | None) -> Refusal | None
     if scope is not None and not scope.allow_outside and not inside(path, scope.root):
         how = "resolves to a place" if os.path.islink(path) else "is"
         return Refusal(OUTSIDE, f"{how} outside the workspace root: not read "
-                       "(see the `allow-outside-workspace` setting)")  # fmt: skip
+                       "(see `--allow-outside-workspace`)")  # fmt: skip
     try:
         st = os.stat(path)
     except FileNotFoundError:

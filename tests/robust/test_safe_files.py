@@ -124,19 +124,63 @@ def test_outside_allowed_still_refuses_devices(ws: Path) -> None:
     assert "character device" in messages[0]
 
 
-def test_outside_allowed_by_flag_and_config(ws: Path) -> None:
+def _outside_lamp(ws: Path) -> Path:
     (ws.parent / "lib").mkdir()
     (ws.parent / "lib" / "lamp.mgf").write_text("v a =\n\tp 0 0 0\n")
     scene = ws / "scenes" / "a.mgf"
     scene.write_text("i ../../lib/lamp.mgf\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\nf a b c\n")
+    return scene
+
+
+def test_outside_allowed_only_by_the_user(ws: Path) -> None:
+    """The flag, the environment and a configuration the user names with `--config`."""
+    scene = _outside_lamp(ws)
     refused = lint(["--format", "json", "a.mgf"], scene.parent)
     assert "MG410" in _codes(refused.stdout)
     allowed = lint(["--allow-outside-workspace", "--format", "json", "a.mgf"], scene.parent)
     assert allowed.returncode == 0 and _codes(allowed.stdout) == []
-    (ws / "mgfe.toml").write_text("allow-outside-workspace = true\n")
-    assert _codes(lint(["--format", "json", "a.mgf"], scene.parent).stdout) == []
-    (ws / "mgfe.toml").write_text('workspace-root = ".."\n')
-    assert _codes(lint(["--format", "json", "a.mgf"], scene.parent).stdout) == []
+    env = {**os.environ, "PYTHONPATH": str(REPO), "MGFE_ALLOW_OUTSIDE_WORKSPACE": "1"}
+    env.pop("CI", None)
+    p = subprocess.run([sys.executable, "-m", "mgfe_lsp.lint.cli", "--no-cache", "--format",
+                        "json", "a.mgf"], cwd=scene.parent, env=env, capture_output=True,
+                       text=True, timeout=60)  # fmt: skip
+    assert p.returncode == 0 and _codes(p.stdout) == [], p.stderr
+    user = ws.parent / "user.toml"  # the user's own file, outside the scanned tree
+    user.write_text("allow-outside-workspace = true\n")
+    mine = lint(["--config", str(user), "--format", "json", "a.mgf"], scene.parent)
+    assert _codes(mine.stdout) == [] and "warning" not in mine.stderr
+
+
+@pytest.mark.parametrize(
+    "config, key",
+    [("allow-outside-workspace = true\n", "allow-outside-workspace"),
+     ('workspace-root = ".."\n', "workspace-root"),
+     ('workspace-root = "/"\n', "workspace-root")],
+)  # fmt: skip
+def test_project_config_cannot_open_its_own_workspace(ws: Path, config: str, key: str) -> None:
+    """The scanned tree's own mgfe.toml is as untrusted as its scenes: it may not lift the
+    protection for them, and says so."""
+    scene = _outside_lamp(ws)
+    (ws / "mgfe.toml").write_text(config)
+    for fmt in ("json", "github"):
+        p = lint(["--format", fmt, "a.mgf"], scene.parent)
+        assert p.returncode == 1, p.stderr
+        assert "MG410" in p.stdout
+        (warning,) = [ln for ln in p.stderr.splitlines() if "warning" in ln]
+        assert f"mgfe.toml: `{key}`" in warning and "is ignored" in warning
+        assert "--allow-outside-workspace" in warning
+    shown = json.loads(lint(["--show-settings", "a.mgf"], scene.parent).stdout)
+    assert shown["allow-outside-workspace"] is False
+
+
+def test_project_config_may_narrow_the_root(ws: Path) -> None:
+    (ws / "scenes" / "lamp.mgf").write_text("v a =\n\tp 0 0 0\n")
+    (ws / "lib.mgf").write_text("v a =\n\tp 0 0 0\n")
+    (ws / "mgfe.toml").write_text('workspace-root = "scenes"\n')
+    scene = ws / "scenes" / "a.mgf"
+    scene.write_text("i lamp.mgf\ni ../lib.mgf\n")
+    p = lint(["--format", "json", "a.mgf"], scene.parent)
+    assert _codes(p.stdout) == ["MG410"] and "warning" not in p.stderr
 
 
 @needs_posix
