@@ -78,6 +78,13 @@ def choose_segments(shape: Shape, eps: float, tol: Tolerance) -> tuple[Segments,
     return Segments(), 0.0, False
 
 
+def _usable(eps: float) -> float:
+    """A local tolerance the formulas can take: an instance scaled to 1e-320 by an array
+    divides the world tolerance into infinity (and one scaled to 1e300 into zero), which
+    means "as coarse (or as fine) as the clamps allow", not an error."""
+    return min(max(eps, 1e-300), 1e300)
+
+
 class _Counts:
     """The scene's triangle count as a function of the common tolerance factor, in arrays.
 
@@ -172,14 +179,15 @@ def plan(
             lo, hi = world_bounds(prim, shape)
             centre = 0.5 * (lo + hi)
             radius = ellipsoid_radius(shape) * smax
-        base_eps.append(tol.world_eps(diagonal, centre, radius) / smax)
+        base_eps.append(_usable(tol.world_eps(diagonal, centre, radius) / smax))
 
     def run(factor: float) -> list[Planned]:
         res = []
         for (i, prim, shape), eps in zip(items, base_eps, strict=True):
-            seg, err, clamped = choose_segments(shape, eps * factor, tol)
+            e = _usable(eps * factor)
+            seg, err, clamped = choose_segments(shape, e, tol)
             ntri = predicted_triangles(shape, seg)
-            res.append(Planned(i, prim, shape, seg, ntri, eps * factor, err, clamped))
+            res.append(Planned(i, prim, shape, seg, ntri, e, err, clamped))
         return res
 
     planned = run(1.0)

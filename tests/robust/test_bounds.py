@@ -205,6 +205,18 @@ def test_transform_overflow(xf: str, what: str) -> None:
     check_primitives(r.primitives)
 
 
+@pytest.mark.parametrize("scale", ["1e-20", "1e20"])
+def test_array_scale_underflow_is_a_finding_not_a_tolerance_error(scale: str) -> None:
+    """Instance 17 of `xf -a 20 -s 1e-20` is scaled to 1e-340: the local tolerance (the world
+    one divided by the scale) was infinite, and planning raised ValueError."""
+    from mgfe_lsp.geometry.pipeline import check_primitives, mesh_scene
+
+    r = check_text(VERTS + f"xf -a 20 -s {scale}\nsph a 1\nxf\n", "/scene/bounds/under.mgf")
+    found = {d.code for d in r.diagnostics} | {d.code for d in check_primitives(r.primitives)}
+    assert found & {"MG306", "MG603"}, found  # too large to compute with / precision lost
+    mesh_scene(r.primitives)
+
+
 def test_small_exponents_are_not_flagged() -> None:
     assert "MG306" not in codes(VERTS + "sph a 1e10\nxf -t 1e-300 2.5e29 0\nxf\n")
 
