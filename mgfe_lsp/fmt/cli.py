@@ -25,7 +25,6 @@ import mgfe_lsp.lint.config as lint_config
 from mgfe_lsp.fmt import FormatError, FormatOptions, SyntaxErrorsFound, format_range, format_text
 from mgfe_lsp.fmt.config import ConfigCache, ConfigError, options_with
 from mgfe_lsp.fmt.safety import UnsafeFormatError
-from mgfe_lsp.lint.engine import NOT_TEXT
 from mgfe_lsp.syntax.parser import parse, physical_lines
 from mgfe_lsp.util import looks_binary, norm, printable
 from mgfe_lsp.workspace import files as safe_files
@@ -281,7 +280,7 @@ def _main(argv: list[str] | None) -> int:
         # Regular files only, size-capped: a FIFO or `/dev/zero` named here must not hang.
         data = safe_files.read_bytes(f.as_posix())
         if isinstance(data, bytes) and looks_binary(data[:8192]):
-            data = safe_files.Refusal(safe_files.UNREADABLE, NOT_TEXT)
+            data = safe_files.Refusal(safe_files.UNREADABLE, safe_files.NOT_TEXT)
         if isinstance(data, safe_files.Refusal):
             _err(f"mgfe-fmt: error: {shown}: {data.message}")
             worst = max(worst, ERROR)

@@ -194,16 +194,12 @@ def _lint_loader_class() -> Any:  # a Loader subclass, defined on first use (laz
             if path in self.named and path not in self.overlays and _binary(path):
                 # Named on the command line, so reported (MG411), never parsed: its bytes
                 # would only make nonsense findings that quote them.
-                self.refused[path] = files.Refusal(files.UNREADABLE, NOT_TEXT)
+                self.refused[path] = files.Refusal(files.UNREADABLE, files.NOT_TEXT)
                 return None
             self.dialect = self.dialect_of(path)
             return super().parse(path)
 
     return LintLoader
-
-
-#: Why a binary file named as a scene is not checked.
-NOT_TEXT = "a binary file, not a scene: not read"
 
 
 def _binary(path: str) -> bool:

@@ -55,6 +55,8 @@ OUTSIDE = "outside"
 SPECIAL = "special"
 TOO_LARGE = "too-large"
 UNREADABLE = "unreadable"
+#: Why a binary file named as a scene is not checked (an UNREADABLE refusal).
+NOT_TEXT = "a binary file, not a scene: not read"
 
 
 @dataclass(frozen=True, slots=True)
