@@ -115,7 +115,9 @@ def _meaning(value: Any) -> object:
     """What a context value means, comparable with `==` (positions and flags left out)."""
     state = getattr(value, "state", None)
     if state is not None:  # a material: its MaterialState, copied (it is mutable)
-        return tuple(getattr(state, k) for k in type(state).__dataclass_fields__)
+        # Not its name: a collecting check names the state where a surface uses it, which
+        # must not make a redefinition differ (the server does not collect).
+        return tuple(getattr(state, k) for k in type(state).__dataclass_fields__ if k != "name")
     params = getattr(value, "params", None)
     if params is not None:  # a phase function: parameter values without their positions
         return (value.type, tuple(sorted((k, p[0]) for k, p in params.items())))
@@ -151,6 +153,8 @@ class Checker:
         #: space -> (name, what the previous definition meant, its MG210 finding): settled
         #: when the new definition is complete (the next entity of its keyword, the end).
         self._redefined: dict[str, tuple[str, object, Diagnostic]] = {}
+        #: Primitives recorded so far, counted with or without collecting (the scene budget).
+        self.primitive_count = 0
         self._handlers: dict[str, Callable[[Node, tuple[str, ...]], None]] = {}
         for kw in ENTITIES:
             h = getattr(self, f"_e_{_ident(kw)}", None)
@@ -684,12 +688,15 @@ class Checker:
                 world = world[:1]
             else:
                 ctx.array_prims += len(world)
-        if not self.collect:
-            return
-        if len(self.prims) + len(world) > MAX_PRIMITIVES:
+        # Counted without collecting too, so that the server reports the budget as the
+        # linter does.
+        if self.primitive_count + len(world) > MAX_PRIMITIVES:
             if not self.ctx.truncated:
                 value_rules.primitives_exhausted(self, node, MAX_PRIMITIVES)
                 self.ctx.truncated = True
+            return
+        self.primitive_count += len(world)
+        if not self.collect:
             return
         objects = tuple(f.name for f in self.frames if f.kind == "o") if self.frames else ()
         mat = self.ctx.material.value.state

@@ -136,6 +136,8 @@ class Checkpoint:
     #: Vertices whose value differs from `state`'s: a later run changed them, and nothing
     #: after this checkpoint names them, so that run reused this one with these on top.
     patch: dict[str, Any] = field(default_factory=dict)
+    #: Primitives the scene had made before it (the checker's `primitive_count`).
+    prims: int = 0
 
     def same_pending(self, other: Checkpoint, edits: dict[str, list[TextEdit]]) -> bool:
         a, b = self.pending, other.pending
@@ -237,7 +239,8 @@ class ResumableChecker(C.Checker):
 
     def _checkpoint(self, index: int) -> Checkpoint:
         cp = Checkpoint(index, self.ctx.snapshot(), len(self.diags), frozenset(self._files),
-                        tuple(self.parses), dict(self._redefined))  # fmt: skip
+                        tuple(self.parses), dict(self._redefined), {},
+                        self.primitive_count)  # fmt: skip
         self._files = set()
         return cp
 
@@ -251,6 +254,7 @@ class ResumableChecker(C.Checker):
                 vs.value = d
         self.ctx.out.diagnostics = diagnostics
         self._redefined = dict(cp.pending)  # already moved through the edits
+        self.primitive_count = cp.prims
         for p in cp.parses:
             parse = self.loader.parse(p)
             if parse is not None:
@@ -312,7 +316,7 @@ class ResumableChecker(C.Checker):
                         raise Cancelled
                     if old is not None:
                         patch = self._same(cp, old, edits)
-                        if patch is not None:
+                        if patch is not None and self._same_budget(cp, old):
                             converged = old
                             cp.patch = patch
                             break
@@ -333,13 +337,15 @@ class ResumableChecker(C.Checker):
             found = [*self.diags, *(map_diagnostic(d, edits)
                                     for d in prev.diagnostics[converged.found :])]  # fmt: skip
             base = len(self.diags) - converged.found
+            more = cp.prims - converged.prims
             for old in [*prev.checkpoints[k + 1 :], prev.end]:
                 j = self._map_index(old.index)
                 if j is not None:
                     moved = _moved_pending(old.pending, edits)
                     both = {**old.patch, **cp.patch}
                     checkpoints.append(Checkpoint(j, old.state, old.found + base, old.files,
-                                                  old.parses, moved, both))  # fmt: skip
+                                                  old.parses, moved, both,
+                                                  old.prims + more))  # fmt: skip
             end = checkpoints.pop()
             self._restore(end, found, edits)
             self.file_stack[-1:] = [fs]
@@ -379,6 +385,21 @@ class ResumableChecker(C.Checker):
         if not old.patch and old.state == cp.state:
             return {}
         return self._same_but_vertices(cp, old)
+
+    def _same_budget(self, cp: Checkpoint, old: Checkpoint) -> bool:
+        """Whether the rest of the previous run also holds for the scene's primitive budget
+        (`primitive_count` is not part of the compared state: every primitive moves it).
+
+        With equal counts the rest repeats. Otherwise neither run may reach the budget in the
+        rest: the previous one did not if its final count leaves room for the largest single
+        record (an array's instances, at most `MAX_ARRAY_PRIMITIVES`), and this one will not
+        if its final count, moved by the difference, stays within the budget."""
+        more = cp.prims - old.prims
+        if not more:
+            return True
+        assert self.previous is not None and self.previous.end is not None
+        final = self.previous.end.prims
+        return final + max(more, C.MAX_ARRAY_PRIMITIVES) <= C.MAX_PRIMITIVES
 
     def _same_but_vertices(self, cp: Checkpoint, old: Checkpoint) -> dict[str, Any] | None:
         a, b = cp.state, old.state
@@ -497,7 +518,7 @@ class ResumableChecker(C.Checker):
         # A checkpoint just past deleted nodes maps to where they were, which is `lo`: its
         # state holds what they defined, so it is compared, never resumed from.
         resume = [Checkpoint(j, cp.state, cp.found, cp.files, cp.parses,
-                             _moved_pending(cp.pending, edits), cp.patch)
+                             _moved_pending(cp.pending, edits), cp.patch, cp.prims)
                   for j, cp in mapped if j <= lo and id(cp) not in past]  # fmt: skip
         later = {j: cp for j, cp in mapped if j > lo or id(cp) in past}
         return resume, later, max(hi, 0)

@@ -26,7 +26,7 @@ from pygls.protocol.language_server import LanguageServerProtocol, lsp_method
 
 from mgfe_lsp.fmt.config import ConfigCache
 from mgfe_lsp.semantics.resume import Cancelled
-from mgfe_lsp.server import features, formatting, symbols
+from mgfe_lsp.server import features, formatting, preview, symbols
 from mgfe_lsp.server import publish as diag
 from mgfe_lsp.server.base import ServerBase
 from mgfe_lsp.server.documents import Analysis, Document, DocumentStore, uri_to_path
@@ -376,7 +376,10 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=args.log_level.upper(), stream=sys.stderr)
     rpc_out = sys.stdout.buffer  # keep the real stdout for JSON-RPC only ...
     sys.stdout = sys.stderr  # ... so a stray print() cannot corrupt the stream
-    server.start_io(stdin=sys.stdin.buffer, stdout=rpc_out)
+    try:
+        server.start_io(stdin=sys.stdin.buffer, stdout=rpc_out)
+    finally:
+        preview.shutdown()
     return 0
 
 

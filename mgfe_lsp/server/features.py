@@ -64,6 +64,7 @@ class FeatureSettings:
     def update(self, raw: object) -> None:
         if isinstance(raw, dict):
             self.inlay.update(raw.get("inlayHints"))
+            preview.SETTINGS.update(raw.get("preview"))
 
 
 SETTINGS = FeatureSettings()

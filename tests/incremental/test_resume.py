@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mgfe_lsp.semantics import resume
+from mgfe_lsp.semantics import checker, resume
 from mgfe_lsp.semantics.checker import check_files
 from mgfe_lsp.semantics.loader import Loader, norm
 from mgfe_lsp.syntax.incremental import reparse
@@ -111,3 +111,30 @@ def test_incremental_check_equals_fresh_check(case) -> None:  # noqa: ANN001
         assert {s: set(t) for s, t in result.definitions.items()} == {
             s: set(t) for s, t in fresh.definitions.items()
         }
+
+
+#: One primitive more before states converge: the rest of the previous run, which did not
+#: reach the budget, would be reused although this run reaches it at the last line.
+ONE_MORE_PRIMITIVE = ("v a =\n" + "sph a .5\n" * 12, "", [(ROOT, "insert", 1, "sph a .5", "")])
+
+
+def test_a_resumed_check_reports_the_primitive_budget_an_edit_reaches() -> None:
+    test_incremental_check_equals_fresh_check_at_the_primitive_budgets.hypothesis.inner_test(
+        ONE_MORE_PRIMITIVE
+    )
+
+
+@settings(max_examples=60, deadline=None)
+@given(sessions())
+def test_incremental_check_equals_fresh_check_at_the_primitive_budgets(case) -> None:  # noqa: ANN001
+    # Budgets a few lines reach: the scene's primitive count is not part of the compared
+    # state, so a resumed check must still report the budget where a fresh one does.
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(checker, "MAX_PRIMITIVES", 12)
+        mp.setattr(checker, "MAX_ARRAY_PRIMITIVES", 4)
+        test_incremental_check_equals_fresh_check.hypothesis.inner_test(case)
+        root, frag, _ = case
+        texts = {ROOT: root, FRAG: frag}
+        lean = check_files([ROOT, FRAG], loader=Loader(overlays=dict(texts)), collect=False)
+        full = check_files([ROOT, FRAG], loader=Loader(overlays=dict(texts)), collect=True)
+        assert [key(d) for d in lean.diagnostics] == [key(d) for d in full.diagnostics]

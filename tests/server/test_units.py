@@ -119,3 +119,29 @@ def test_symbols_of_an_object_left_open_run_to_the_end(tmp_path: Path) -> None:
     (lamp,) = symbols.document_symbols(store.analyze(), path)
     assert lamp.name == "lamp" and lamp.children == [] and lamp.detail == "object, 1 vertex"
     assert lamp.range.end == p(3, 0)
+
+
+def test_the_scene_primitive_budget_is_reported_as_the_linter_reports_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from mgfe_lsp.semantics import checker
+
+    monkeypatch.setattr(checker, "MAX_PRIMITIVES", 5)  # 500,000 in a real scene
+    text = TRI + "sph a 1\n" * 8
+    store, path = _store(tmp_path, text)
+
+    def budget() -> list[tuple[int, str]]:
+        return [(d.start, d.message) for d, _ in store.analyze().kept[path] if d.code == "MG305"]
+
+    def linted(text: str) -> list[tuple[int, str]]:
+        (tmp_path / "lint.mgf").write_text(text)
+        found = checker.check_files([tmp_path / "lint.mgf"], collect=True).diagnostics
+        return [(d.start, d.message) for d in found if d.code == "MG305"]
+
+    assert budget() == linted(text) == [(len(TRI) + 5 * 8, "the scene has more than 5 "
+                                         "primitives; the rest are not expanded")]  # fmt: skip
+    uri = next(iter(store.docs))
+    top = types.Range(start=p(6, 0), end=p(6, 0))
+    store.change(uri, 2, [types.TextDocumentContentChangePartial(range=top, text="sph a 2\n")])
+    text = TRI + "sph a 2\n" + "sph a 1\n" * 8  # the resumed check moves the budget's line
+    assert budget() == linted(text) == [(len(TRI) + 5 * 8, linted(text)[0][1])]
