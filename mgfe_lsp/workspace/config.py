@@ -13,6 +13,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from mgfe_lsp.workspace import files
+
+#: The largest configuration file read (a real one is a few hundred bytes).
+MAX_CONFIG_BYTES = 1024 * 1024
 #: File names that hold a configuration, in the order one directory is searched.
 CONFIG_NAMES = ("mgfe.toml", "pyproject.toml")
 
@@ -31,9 +35,14 @@ def load_table(path: Path) -> dict[str, Any] | None:
     `[tool.mgfe]`."""
     import tomllib  # most runs find no configuration file: import the parser when one exists
 
+    # The scanned tree holds these files: a regular file of sane size only, so a FIFO or a
+    # `mgfe.toml` of gigabytes cannot hang or exhaust the run.
+    raw = files.read_bytes(str(path), max_bytes=MAX_CONFIG_BYTES)
+    if isinstance(raw, files.Refusal):
+        raise ConfigError(f"{path}: cannot read the configuration: {raw.message}")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
         raise ConfigError(f"{path}: cannot read the configuration: {e}") from e
     if path.name != "pyproject.toml":
         return data

@@ -311,3 +311,13 @@ def test_scope_from_loader_settings(ws: Path) -> None:
     res = check_files([scene], loader=loader)
     assert [d.code for d in res.diagnostics] == []
     assert len(res.parses) == 2
+
+
+def test_configuration_is_read_with_a_cap(ws: Path) -> None:
+    """The scanned tree's mgfe.toml is read like any file it holds: capped before reading."""
+    (ws / "scenes" / "a.mgf").write_text("v a =\n\tp 0 0 0\n")
+    with open(ws / "mgfe.toml", "w") as f:
+        f.write("# padding\n" * 200_000)  # 2 MB of comments
+    p = lint(["a.mgf"], ws / "scenes")
+    assert p.returncode == 2  # a configuration it cannot use: exit 2, before any work
+    assert "mgfe.toml: cannot read the configuration: larger than 1,048,576 bytes" in p.stderr
