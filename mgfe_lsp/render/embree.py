@@ -57,8 +57,26 @@ class EmbreeCaster:
 
         self.primary_scene, self.primary_idx = build(mesh.visible)
         self._shadow: tuple[Any, np.ndarray] | None = None
+        self._all: tuple[Any, np.ndarray] | None = None
         self._shadow_sel = ~emit[mesh.material]
         self._build = build
+
+    def nearest_any(
+        self, o: np.ndarray, d: np.ndarray, eps: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """First hit beyond eps among all triangles, in view or not (secondary rays):
+        (triangle index or -1, distance)."""
+        if self._all is None:
+            self._all = self._build(np.ones(len(self.mesh.tris), dtype=bool))
+        sc, idx = self._all
+        if len(idx) == 0 or len(o) == 0:
+            return np.full(len(o), -1, dtype=np.int64), np.full(len(o), np.inf)
+        start = o + d * eps
+        r = sc.run((start - self.centre).astype(np.float32), d.astype(np.float32), output=1)
+        prim = np.asarray(r["primID"], dtype=np.int64)
+        tri = np.where(prim >= 0, idx[np.maximum(prim, 0)], -1)
+        t = np.where(tri >= 0, np.asarray(r["tfar"], dtype=np.float64) + eps, np.inf)
+        return tri, t
 
     @property
     def shadow_scene(self) -> Any:

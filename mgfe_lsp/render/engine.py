@@ -120,7 +120,17 @@ def choose_camera(
             continue
         return cam
     lo, hi = items_bounds if items_bounds is not None else scene.bounds()
-    return fit(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
+    # The fit searches a few directions and distances: kept per scene, size and bounds.
+    key = ("__fit__", width, height, np.asarray(lo).tobytes(), np.asarray(hi).tobytes())
+    cached = scene.grids.get(key)
+    if cached is None:
+        cached = fit(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
+        fits = [k for k in scene.grids if isinstance(k, tuple) and k[:1] == ("__fit__",)]
+        for k in fits[: max(0, len(fits) - 15)]:  # a few views (animation frames) at most
+            del scene.grids[k]
+        scene.grids[key] = cached
+    assert isinstance(cached, Camera)
+    return cached
 
 
 def _lights_below(scene: RenderScene, z: float) -> bool:
@@ -196,30 +206,36 @@ def render_frame(
     _check_time(opts)
     t2 = _time.perf_counter()
     lighting = make_lighting(scene, mesh, cam, opts, caster)
-    has_media = opts.media and (
-        bool(scene.fullspace) or any(it.medium is not None for it in scene.items)
-    )
+    has_media = opts.media and scene.has_media
     if has_media:
         from mgfe_lsp.render.media import apply_media, wrap_lighting
 
         lighting = wrap_lighting(scene, lighting)  # type: ignore[assignment]
     t3 = _time.perf_counter()
     radiance = shade(scene, hits, lighting, cam.eye)
-    transmit = np.array([m.transmits for m in scene.materials], dtype=bool)
     img = np.zeros((w * h, 3))
     img[hits.pixel] = radiance
-    if np.any(transmit[hits.material]) and resolved_method(opts.method) != "analytic":
-        # One layer of see-through: render what lies behind the transmitting surfaces.
-        behind = raster_hits(
-            scene, mesh, cam, exclude=transmit[mesh.material], cancel=lambda: _check_time(opts)
-        )
-        see = np.zeros(w * h, dtype=bool)
-        see[hits.pixel[transmit[hits.material]]] = True
-        behind = behind.subset(see[behind.pixel])  # shade only what shows through
-        back = np.zeros((w * h, 3))
-        back[behind.pixel] = shade(scene, behind, lighting, cam.eye)
-        ts = np.array([m.ts for m in scene.materials])[hits.material]
-        img[hits.pixel] += ts * back[hits.pixel]
+    bounce: dict[str, float] = {}
+    special = np.array([m.mirror or m.transmits for m in scene.materials], dtype=bool)
+    if np.any(special[hits.material]):
+        from mgfe_lsp.render.specular import specular_bounce
+
+        added, see_w = specular_bounce(scene, mesh, hits, lighting, caster, bounce)
+        img[hits.pixel] += added
+        shows = np.any(see_w > 1e-3, axis=1)
+        if np.any(shows) and resolved_method(opts.method) != "analytic":
+            # One layer of see-through: what lies behind the transmitting surfaces.
+            transmit = np.array([m.transmits for m in scene.materials], dtype=bool)
+            behind = raster_hits(
+                scene, mesh, cam, exclude=transmit[mesh.material], cancel=lambda: _check_time(opts)
+            )
+            see = np.zeros(w * h, dtype=bool)
+            see[hits.pixel[shows]] = True
+            behind = behind.subset(see[behind.pixel])  # shade only what shows through
+            back = np.zeros((w * h, 3))
+            back[behind.pixel] = shade(scene, behind, lighting, cam.eye)
+            img[hits.pixel] += see_w * back[hits.pixel]
+        _check_time(opts)
     surface = np.zeros(w * h, dtype=bool)
     emit = np.array([m.emitter for m in scene.materials], dtype=bool)
     surface[hits.pixel] = ~emit[hits.material]
@@ -245,6 +261,7 @@ def render_frame(
         "shade": t4 - t3,
         "total": t4 - t0,
         "light_samples": float(len(lighting.samples)),
+        **bounce,
     }
     return Frame(image, seen, cam, exposure, stats)
 

@@ -71,68 +71,98 @@ def rasterize(
     nearest triangle (-1 where nothing) and its camera-space z (inf where nothing).
     `cancel`: a callable polled between batches.
     """
+    soa = np.ascontiguousarray(np.asarray(tris, dtype=np.float64).transpose(2, 1, 0))
+    return rasterize_soa(soa, tan_h, tan_v, width, height, near, cull_back, cancel)
+
+
+def rasterize_soa(
+    c: np.ndarray,
+    tan_h: float,
+    tan_v: float,
+    width: int,
+    height: int,
+    near: float,
+    cull_back: np.ndarray | None = None,
+    cancel: object = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """`rasterize` for triangles given as (3 coordinates, 3 corners, T) camera-space arrays:
+    every setup step then runs on contiguous rows, which costs a fraction of the (T, 3, 3)
+    layout's strided reductions on large meshes."""
     npix = width * height
     ids_buf = np.full(npix, -1, dtype=np.int64)
     z_buf = np.full(npix, np.inf)
-    if len(tris) == 0:
+    n_tris = c.shape[2]
+    if n_tris == 0:
         return ids_buf, z_buf
-    tris = np.asarray(tris, dtype=np.float64)
-    ids = np.arange(len(tris))
-    x, y, z = tris[:, :, 0], tris[:, :, 1], tris[:, :, 2]
-    # Side planes through the eye: every vertex outside the same one means out of view.
+    x, y, z = c[0], c[1], c[2]
+    zh, zv = z * tan_h, z * tan_v
+    # Side planes through the eye: every corner outside the same one means out of view.
     out = (
-        np.all(x > z * tan_h, axis=1)
-        | np.all(x < -z * tan_h, axis=1)
-        | np.all(y > z * tan_v, axis=1)
-        | np.all(y < -z * tan_v, axis=1)
-        | np.all(z < near, axis=1)
-        | ~np.all(np.isfinite(tris.reshape(len(tris), -1)), axis=1)
+        ((x[0] > zh[0]) & (x[1] > zh[1]) & (x[2] > zh[2]))
+        | ((x[0] < -zh[0]) & (x[1] < -zh[1]) & (x[2] < -zh[2]))
+        | ((y[0] > zv[0]) & (y[1] > zv[1]) & (y[2] > zv[2]))
+        | ((y[0] < -zv[0]) & (y[1] < -zv[1]) & (y[2] < -zv[2]))
+        | ((z[0] < near) & (z[1] < near) & (z[2] < near))
+        | ~np.isfinite(x.sum(axis=0) + y.sum(axis=0) + z.sum(axis=0))
     )
     if cull_back is not None:
         # Camera space (x right, y up, z forward) is left-handed, so the cross product of a
         # front face's edges points away from the eye there.
-        n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
-        back = np.einsum("ij,ij->i", n, tris[:, 0]) < 0
-        out |= back & cull_back
-    tris, ids = tris[~out], ids[~out]
-    if len(tris) == 0:
+        ax, ay, az = x[1] - x[0], y[1] - y[0], z[1] - z[0]
+        bx, by, bz = x[2] - x[0], y[2] - y[0], z[2] - z[0]
+        facing = (
+            (ay * bz - az * by) * x[0] + (az * bx - ax * bz) * y[0] + (ax * by - ay * bx) * z[0]
+        )
+        out |= (facing < 0) & cull_back
+    keep = np.flatnonzero(~out)
+    if len(keep) == 0:
         return ids_buf, z_buf
-    tris, ids = _clip_near(tris, ids, near)
-    zc = tris[:, :, 2]
-    sx = (tris[:, :, 0] / zc / tan_h + 1.0) * (0.5 * width)
-    sy = (1.0 - tris[:, :, 1] / zc / tan_v) * (0.5 * height)
-    area = (sx[:, 1] - sx[:, 0]) * (sy[:, 2] - sy[:, 0]) - (sx[:, 2] - sx[:, 0]) * (
-        sy[:, 1] - sy[:, 0]
-    )
-    y0 = np.maximum(0, np.ceil(sy.min(axis=1) - 0.5))
-    y1 = np.minimum(height - 1, np.floor(sy.max(axis=1) - 0.5))
-    xmin, xmax = sx.min(axis=1), sx.max(axis=1)
+    ids = keep
+    if len(keep) < n_tris:
+        c = c[:, :, keep]
+    if np.any(c[2] < near):
+        tris, ids = _clip_near(np.ascontiguousarray(c.transpose(2, 1, 0)), ids, near)
+        c = np.ascontiguousarray(tris.transpose(2, 1, 0))
+    zc = c[2]
+    sx = (c[0] / zc / tan_h + 1.0) * (0.5 * width)
+    sy = (1.0 - c[1] / zc / tan_v) * (0.5 * height)
+    ex1, ey1 = sx[1] - sx[0], sy[1] - sy[0]
+    ex2, ey2 = sx[2] - sx[0], sy[2] - sy[0]
+    area = ex1 * ey2 - ex2 * ey1
+    y0 = np.maximum(0, np.ceil(np.minimum(np.minimum(sy[0], sy[1]), sy[2]) - 0.5))
+    y1 = np.minimum(height - 1, np.floor(np.maximum(np.maximum(sy[0], sy[1]), sy[2]) - 0.5))
+    xmin = np.minimum(np.minimum(sx[0], sx[1]), sx[2])
+    xmax = np.maximum(np.maximum(sx[0], sx[1]), sx[2])
     ok = (area != 0) & np.isfinite(area) & (y1 >= y0) & (xmax >= 0.5) & (xmin <= width - 0.5)
-    if not np.any(ok):
+    sel = np.flatnonzero(ok)
+    if len(sel) == 0:
         return ids_buf, z_buf
-    sx, sy, zc, area, ids = sx[ok], sy[ok], zc[ok], area[ok], ids[ok]
-    y0, y1, xmin, xmax = y0[ok].astype(np.int64), y1[ok].astype(np.int64), xmin[ok], xmax[ok]
+    if len(sel) < len(ok):
+        sx, sy, zc = sx[:, sel], sy[:, sel], zc[:, sel]
+        area, ids, xmin, xmax = area[sel], ids[sel], xmin[sel], xmax[sel]
+        y0, y1 = y0[sel], y1[sel]
+        ex1, ey1, ex2, ey2 = ex1[sel], ey1[sel], ex2[sel], ey2[sel]
+    y0, y1 = y0.astype(np.int64), y1.astype(np.int64)
     sgn = np.sign(area)
     # 1/z is affine in screen space: 1/z = A x + B y + C.
     iz = 1.0 / zc
-    ex1, ey1 = sx[:, 1] - sx[:, 0], sy[:, 1] - sy[:, 0]
-    ex2, ey2 = sx[:, 2] - sx[:, 0], sy[:, 2] - sy[:, 0]
-    d1, d2 = iz[:, 1] - iz[:, 0], iz[:, 2] - iz[:, 0]
+    d1, d2 = iz[1] - iz[0], iz[2] - iz[0]
     pa = (d1 * ey2 - d2 * ey1) / area
     pb = (d2 * ex1 - d1 * ex2) / area
-    pc = iz[:, 0] - pa * sx[:, 0] - pb * sy[:, 0]
+    pc = iz[0] - pa * sx[0] - pb * sy[0]
     rows = y1 - y0 + 1
     # Process (triangle, row) spans in batches of about BATCH pixels.
     est = rows * np.minimum(np.ceil(xmax - xmin) + 1, width)
     cum = np.cumsum(est)
     start = 0
+    sxt, syt = np.ascontiguousarray(sx.T), np.ascontiguousarray(sy.T)
     while start < len(rows):
         if callable(cancel) and cancel():
             raise InterruptedError("render cancelled")
         base = cum[start - 1] if start else 0.0
         stop = int(np.searchsorted(cum, base + BATCH, side="right"))
         stop = max(stop, start + 1)
-        _spans(slice(start, stop), sx, sy, sgn, rows, y0, pa, pb, pc, ids, width, z_buf, ids_buf)
+        _spans(slice(start, stop), sxt, syt, sgn, rows, y0, pa, pb, pc, ids, width, z_buf, ids_buf)
         start = stop
     return ids_buf, z_buf
 

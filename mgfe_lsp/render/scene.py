@@ -31,6 +31,9 @@ from mgfe_lsp.semantics.transforms import parse_xform
 from mgfe_lsp.workspace.includes import resolve
 from mgfe_lsp.workspace.loader import Loader, norm
 
+#: Specular reflectance above which a rough surface reflects a traced ray (rpict's -st).
+SPECULAR_RAY_MIN = 0.15
+
 #: Radiance's luminous efficacy of its RGB white (lm/W): mgf2rad writes ed / (pi * 179).
 EFFICACY = 179.0
 
@@ -47,10 +50,34 @@ class Material:
     ts_a: float
     emit: np.ndarray  # emitted radiance (W/sr/m2 in Radiance's units)
     sides: int
+    #: Specular reflectance with its colour (a metal's tint), and the index of refraction.
+    rs_rgb: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    ts_rgb: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    nr: float = 1.0
 
     @property
     def emitter(self) -> bool:
         return bool(np.any(self.emit > 0))
+
+    @property
+    def dielectric(self) -> bool:
+        """Clear glass, as mgf2rad tells it from the other transmitters (its `glass` and
+        `dielectric`): refracting, nearly all specular transmission, smooth."""
+        return (
+            self.nr > 1.1
+            and float(np.max(self.ts)) > 0.25
+            and self.rs <= 0.125
+            and float(np.max(self.td)) <= 0.01
+            and float(np.max(self.rd)) <= 0.01
+            and self.rs_a <= 0.01
+            and self.ts_a <= 0.01
+        )
+
+    @property
+    def mirror(self) -> bool:
+        """Reflects a traced ray: a perfectly smooth specular surface, a specular part that
+        dominates (above rpict's default specular threshold, -st .15), or glass."""
+        return self.rs > 0 and (self.rs_a <= 1e-6 or self.rs >= SPECULAR_RAY_MIN or self.dielectric)
 
     @property
     def transmits(self) -> bool:
@@ -71,6 +98,9 @@ def material_of(m: MaterialState | None) -> Material:
         ts_a=m.ts_a,
         emit=xy_to_rgb(m.ed_xy) * (m.ed / (math.pi * EFFICACY)) if m.ed > 0 else np.zeros(3),
         sides=m.sides,
+        rs_rgb=xy_to_rgb(m.rs_xy) * m.rs,
+        ts_rgb=xy_to_rgb(m.ts_xy) * m.ts,
+        nr=m.nr,
     )
 
 
@@ -112,7 +142,7 @@ class RenderScene:
     curves: dict[str, tuple[int, list[float], list[tuple[float, ...]]]]
     pcurves: dict[str, tuple[str, str, list[tuple[object, ...]]]]
     #: Per-scene caches (volumes, the flat mesh, bounds): derived data, never scene input.
-    grids: dict[str, Any]
+    grids: dict[str | tuple[object, ...], Any]
     root: str
     errors: int = 0
     skipped: int = 0  # primitives the geometry layer could not mesh
@@ -128,6 +158,15 @@ class RenderScene:
                 cached = (bs[:, 0].min(axis=0), bs[:, 1].max(axis=0))
             self.grids["__bounds__"] = cached
         return cached
+
+    @property
+    def has_media(self) -> bool:
+        """Fullspace fog or a medium in some item (computed once)."""
+        cached = self.grids.get("__has_media__")
+        if cached is None:
+            cached = bool(self.fullspace) or any(it.medium is not None for it in self.items)
+            self.grids["__has_media__"] = cached
+        return bool(cached)
 
     @property
     def camera_names(self) -> list[str]:
@@ -281,6 +320,13 @@ class SceneMesh:
     smooth: np.ndarray  # (T,) use the analytic normal of the item (curved surfaces)
     visible: np.ndarray  # (T,) inside the primary view (others only cast shadows)
     placements: dict[int, np.ndarray] = field(default_factory=dict)  # item -> canonical->world
+    _soa: np.ndarray | None = None
+
+    def world_soa(self) -> np.ndarray:
+        """The triangles as (3 coordinates, 3 corners, T) contiguous arrays (kept)."""
+        if self._soa is None:
+            self._soa = np.ascontiguousarray(self.tris.transpose(2, 1, 0))
+        return self._soa
 
 
 def item_sphere(it: Item, transform: np.ndarray) -> tuple[np.ndarray, float]:
@@ -331,7 +377,7 @@ def build_mesh(
     transforms = transforms or {}
     chosen: list[tuple[int, Primitive, Shape]] = []
     coarse: list[tuple[int, Primitive, Shape]] = []
-    flat_tris, flat_items, flat_vis = _flat_mesh(scene, cam, transforms)
+    flat = _flat_part(scene)
     curved = scene.grids.get("__curved__")
     if curved is None:
         curved = [
@@ -341,6 +387,18 @@ def build_mesh(
         ]
         scene.grids["__curved__"] = curved
     moved = [i for i in transforms if scene.items[i].shape.kind in FLAT_KINDS]
+    if not curved and not moved:
+        return flat  # flat shapes do not depend on the view: one mesh per scene
+    if moved and len(flat.item):
+        keep = ~np.isin(flat.item, np.asarray(moved, dtype=np.int64))
+        flat = SceneMesh(
+            flat.tris[keep],
+            flat.item[keep],
+            flat.material[keep],
+            flat.normal[keep],
+            flat.smooth[keep],
+            flat.visible[keep],
+        )
     for i in sorted(set(curved) | set(moved)):
         it = scene.items[i]
         prim = it.prim
@@ -392,36 +450,41 @@ def build_mesh(
             smooth.append(np.zeros(len(t), dtype=bool))
         if kind in ("sph", "torus", "cone"):
             placements[p.index] = np.asarray(p.prim.transform, dtype=np.float64) @ p.shape.frame
-    if len(flat_tris):
-        tris.append(flat_tris)
-        item_ids.append(flat_items)
-        smooth.append(np.zeros(len(flat_tris), dtype=bool))
-        vis.append(flat_vis)
     if not tris:
-        z3 = np.zeros((0, 3))
-        zi = np.zeros(0, dtype=np.int64)
-        zb = np.zeros(0, dtype=bool)
-        return SceneMesh(np.zeros((0, 3, 3)), zi, zi, z3, zb, zb, placements)
-    all_t = np.concatenate(tris)
-    items_arr = np.concatenate(item_ids)
-    mats = np.array([it.material for it in scene.items], dtype=np.int64)[items_arr]
-    n = np.cross(all_t[:, 1] - all_t[:, 0], all_t[:, 2] - all_t[:, 0])
-    ln = np.linalg.norm(n, axis=1, keepdims=True)
-    n = np.divide(n, ln, out=np.zeros_like(n), where=ln > 0)
+        return SceneMesh(
+            flat.tris, flat.item, flat.material, flat.normal, flat.smooth, flat.visible, placements
+        )
+    curved_t = np.concatenate(tris)
+    curved_items = np.concatenate(item_ids)
     return SceneMesh(
-        all_t, items_arr, mats, n, np.concatenate(smooth), np.concatenate(vis), placements
+        np.concatenate([curved_t, flat.tris]),
+        np.concatenate([curved_items, flat.item]),
+        np.concatenate([_materials(scene)[curved_items], flat.material]),
+        np.concatenate([_normals(curved_t), flat.normal]),
+        np.concatenate([*smooth, flat.smooth]),
+        np.concatenate([*vis, flat.visible]),
+        placements,
     )
+
+
+def _materials(scene: RenderScene) -> np.ndarray:
+    return np.array([it.material for it in scene.items], dtype=np.int64)
+
+
+def _normals(t: np.ndarray) -> np.ndarray:
+    """Unit geometric normals (right-hand winding) of (T, 3, 3) triangles, zero if degenerate."""
+    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    ln = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.asarray(np.divide(n, ln, out=np.zeros_like(n), where=ln > 0))
 
 
 #: Shapes whose mesh does not depend on the tolerance: tessellated once per scene.
 FLAT_KINDS = ("face", "prism", "box")
 
 
-def _flat_mesh(
-    scene: RenderScene, cam: Camera, transforms: dict[int, np.ndarray]
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """World triangles of every still flat item (cached on the scene), their items, and
-    whether each lies in the view (its three corners not all outside one side plane)."""
+def _flat_part(scene: RenderScene) -> SceneMesh:
+    """The world triangles of every flat item (cached on the scene). They stay in whatever
+    the view: the z-buffer and Embree cull out-of-view triangles in their own setup."""
     cached = scene.grids.get("__flat__")
     if cached is None:
         items = [
@@ -437,24 +500,17 @@ def _flat_mesh(
             ids = np.concatenate([np.full(len(m.faces), i, dtype=np.int64) for m, i in parts])
         else:
             tris, ids = np.zeros((0, 3, 3)), np.zeros(0, dtype=np.int64)
-        cached = (tris, ids)
+        cached = SceneMesh(
+            tris,
+            ids,
+            _materials(scene)[ids] if len(ids) else ids,
+            _normals(tris),
+            np.zeros(len(ids), dtype=bool),
+            np.ones(len(ids), dtype=bool),
+        )
         scene.grids["__flat__"] = cached
-    tris, ids = cached
-    if transforms and len(ids):
-        keep = ~np.isin(ids, np.fromiter(transforms, dtype=np.int64))
-        tris, ids = tris[keep], ids[keep]
-    if not len(ids):
-        return tris, ids, np.zeros(0, dtype=bool)
-    q = cam.to_camera(tris.reshape(-1, 3)).reshape(-1, 3, 3)
-    x, y, z = q[..., 0], q[..., 1], q[..., 2]
-    out = (
-        np.all(x > z * cam.tan_h, axis=1)
-        | np.all(x < -z * cam.tan_h, axis=1)
-        | np.all(y > z * cam.tan_v, axis=1)
-        | np.all(y < -z * cam.tan_v, axis=1)
-        | np.all(z < 0, axis=1)
-    )
-    return tris, ids, ~out
+    assert isinstance(cached, SceneMesh)
+    return cached
 
 
 def _area_scale(n: int) -> float:

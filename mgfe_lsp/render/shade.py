@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from mgfe_lsp.render.camera import Camera
-from mgfe_lsp.render.linalg import dot, linear
-from mgfe_lsp.render.raster import rasterize
+from mgfe_lsp.render.linalg import affine, dot, linear
+from mgfe_lsp.render.raster import rasterize, rasterize_soa
 from mgfe_lsp.render.scene import Material, RenderScene, SceneMesh
 
 
@@ -99,7 +99,10 @@ def smooth_normals(
         sel = np.flatnonzero(items == i)
         shape = scene.items[int(i)].shape
         inv = np.linalg.inv(place)
-        oc = np.broadcast_to(inv[:3, :3] @ eye + inv[:3, 3], (len(sel), 3))
+        if eye.ndim == 2:  # one origin per ray (secondary rays)
+            oc = affine(eye[sel], inv)
+        else:
+            oc = np.broadcast_to(inv[:3, :3] @ eye + inv[:3, 3], (len(sel), 3))
         dc = linear(dirs[sel], inv[:3, :3])
         best = np.full(len(sel), np.nan)
         for c in canonical_hits(shape.kind, shape.params, shape.closed, oc, dc):
@@ -140,21 +143,29 @@ def raster_hits(
     cancel: Callable[[], bool] | None = None,
 ) -> Hits:
     """Primary visibility with the z-buffer (triangles marked in `exclude` left out)."""
-    sel = mesh.visible.copy()
-    if exclude is not None:
-        sel &= ~exclude
+    sel = mesh.visible if exclude is None else mesh.visible & ~exclude
     idx = np.flatnonzero(sel)
-    tris = mesh.tris[idx]
-    cam_tris = cam.to_camera(tris.reshape(-1, 3)).reshape(-1, 3, 3)
+    world = mesh.world_soa()
+    if len(idx) < len(sel):
+        world = world[:, :, idx]
     cull = culled_back(scene)[mesh.material[idx]] if len(idx) else None
-    ids, depth = rasterize(
-        cam_tris, cam.tan_h, cam.tan_v, cam.width, cam.height, cam.near, cull, cancel
+    ids, depth = rasterize_soa(
+        camera_soa(cam, world), cam.tan_h, cam.tan_v, cam.width, cam.height, cam.near, cull, cancel
     )
     pix = np.flatnonzero(ids >= 0)
     tri = idx[ids[pix]]
     dirs = cam.directions().reshape(-1, 3)[pix]
     dist = depth[pix] / dot(dirs, cam.forward)
     return hits_from(scene, mesh, cam.eye, pix, tri, dirs, dist)
+
+
+def camera_soa(cam: Camera, world: np.ndarray) -> np.ndarray:
+    """World triangles (3 coordinates, 3 corners, T) to camera space in the same layout."""
+    rel = [world[k] - cam.eye[k] for k in range(3)]
+    out = np.empty_like(world)
+    for k, axis in enumerate((cam.right, cam.up, cam.forward)):
+        out[k] = axis[0] * rel[0] + axis[1] * rel[1] + axis[2] * rel[2]
+    return out
 
 
 def hits_from(
@@ -166,7 +177,8 @@ def hits_from(
     dirs: np.ndarray,
     dist: np.ndarray,
 ) -> Hits:
-    """Hits of rays from `eye` given the triangle each pixel's ray hit and how far."""
+    """Hits of rays from `eye` (one point, or one origin per ray) given the triangle each
+    pixel's ray hit and how far."""
     pos = eye + dirs * dist[:, None]
     facet = pos
     flat = mesh.normal[tri]
@@ -179,7 +191,7 @@ def hits_from(
             mesh.item[tri][smooth],
             pos[smooth],
             flat[smooth],
-            eye,
+            eye[smooth] if eye.ndim == 2 else eye,
             dirs[smooth],
             dist[smooth],
         )

@@ -40,6 +40,9 @@ class MaterialState:
     #: CIE xy of the colour copied with rd (base colour for previews and exports).
     rd_xy: tuple[float, float] = (1 / 3, 1 / 3)
     ed_xy: tuple[float, float] = (1 / 3, 1 / 3)
+    #: Colours copied with rs and ts (a metal's tint, a tinted glass).
+    rs_xy: tuple[float, float] = (1 / 3, 1 / 3)
+    ts_xy: tuple[float, float] = (1 / 3, 1 / 3)
 
 
 @dataclass(slots=True)

@@ -149,6 +149,10 @@ def material_field(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         st.rd_xy = xy
     elif kw == "ed":
         st.ed_xy = xy
+    elif kw == "rs":
+        st.rs_xy = xy
+    elif kw == "ts":
+        st.ts_xy = xy
     ws = node.word_spans()
     mat.where[kw] = (ch.path, ws[0].start, ws[-1].end)
     mat.checked = False

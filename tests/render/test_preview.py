@@ -77,7 +77,7 @@ def test_preview_time_limit_stops_inside_the_raster(monkeypatch):
     text = BALL + camera((0, -5, 0), (0, 0, 0)) + "# raster poll\n"
     with pytest.raises(RenderError, match="time limit") as info:
         preview(text, None, width=64, height=64, tolerance_px=0.3)
-    assert any(entry.name == "rasterize" for entry in info.traceback)
+    assert any(entry.name.startswith("rasterize") for entry in info.traceback)
 
 
 @pytest.mark.parametrize("w,h", [(0, 10), (10, 5000), (-3, 3)])
