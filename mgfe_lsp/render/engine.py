@@ -204,6 +204,12 @@ def render_frame(
     t1 = _time.perf_counter()
     hits, caster = primary(scene, mesh, cam, opts)
     _check_time(opts)
+    rays: np.ndarray | None = None  # the subpixels shaded (all when s == 1)
+    edge: np.ndarray | None = None
+    if s > 1:
+        chosen, edge = _subpixels(scene, hits, cam, opts.height, opts.width, s)
+        hits = hits.subset(chosen[hits.pixel])
+        rays = np.flatnonzero(chosen)
     t2 = _time.perf_counter()
     lighting = make_lighting(scene, mesh, cam, opts, caster)
     has_media = opts.media and scene.has_media
@@ -242,14 +248,17 @@ def render_frame(
     dist = np.full(w * h, np.inf)
     dist[hits.pixel] = hits.distance
     if has_media:
-        img = apply_media(scene, cam, img, dist, lighting, 16 * s)
+        img = apply_media(scene, cam, img, dist, lighting, 16 * s, rays)
         surface |= rgb.luminance(img) > 0
     _check_time(opts)
     image: np.ndarray = img.reshape(h, w, 3)
     seen: np.ndarray = surface.reshape(h, w)
-    if s > 1:
-        image = image.reshape(opts.height, s, opts.width, s, 3).mean(axis=(1, 3))
-        seen = np.asarray(seen.reshape(opts.height, s, opts.width, s).any(axis=(1, 3)))
+    if s > 1 and edge is not None:
+        # Edge pixels average their s x s subpixels; the others take their one shaded sample.
+        sub = image.reshape(opts.height, s, opts.width, s, 3)
+        image = np.where(edge[..., None], sub.mean(axis=(1, 3)), sub[:, s // 2, :, s // 2])
+        sub_seen = seen.reshape(opts.height, s, opts.width, s)
+        seen = np.where(edge, sub_seen.any(axis=(1, 3)), sub_seen[:, s // 2, :, s // 2])
         cam = cam.resized(opts.width, opts.height)
     exposure = rgb.auto_exposure(image, seen if seen.any() else None)
     t4 = _time.perf_counter()
@@ -263,7 +272,34 @@ def render_frame(
         "light_samples": float(len(lighting.samples)),
         **bounce,
     }
+    if rays is not None:
+        stats["shaded_subpixels"] = float(len(rays)) / (w * h)
     return Frame(image, seen, cam, exposure, stats)
+
+
+def _subpixels(
+    scene: RenderScene, hits: Hits, cam: Camera, height: int, width: int, s: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Which of the (height s) x (width s) subpixels to shade, and which pixels are edges.
+
+    A pixel is an edge where its subpixels do not all see the same item (silhouettes,
+    creases between items) or do not all cross the same bounded media (a medium's outline):
+    those get every subpixel shaded and averaged. Any other pixel is one surface or one
+    medium at half-pixel accuracy, so its centre subpixel stands for it."""
+    key = np.full(cam.width * cam.height, -1, dtype=np.int64)
+    key[hits.pixel] = hits.item
+    k4 = key.reshape(height, s, width, s)
+    edge = np.asarray(k4.max(axis=(1, 3)) != k4.min(axis=(1, 3)))
+    if scene.has_media:
+        from mgfe_lsp.render.media import media_mask
+
+        for inside in media_mask(scene, cam):
+            m4 = inside.reshape(height, s, width, s)
+            edge |= m4.any(axis=(1, 3)) & ~m4.all(axis=(1, 3))
+    chosen = np.zeros((height, s, width, s), dtype=bool)
+    chosen[:, s // 2, :, s // 2] = True
+    chosen |= edge[:, None, :, None]
+    return chosen.reshape(-1), edge
 
 
 def resolved_method(method: str) -> str:

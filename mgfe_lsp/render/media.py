@@ -375,10 +375,47 @@ def _light_at(lighting: object, medium_pts: np.ndarray, d: np.ndarray, vol: Volu
     return out
 
 
+def media_mask(scene: RenderScene, cam: Camera) -> list[np.ndarray]:
+    """Per bounded medium, which view rays (H*W) pass through it (its silhouette)."""
+    d = cam.directions().reshape(-1, 3)
+    o = np.broadcast_to(cam.eye, d.shape)
+    out = []
+    for v in volumes(scene):
+        if v.kind is not None:
+            t0, t1 = v.interval(o, d)
+            out.append(t1 > t0)
+    return out
+
+
 def apply_media(
-    scene: RenderScene, cam: Camera, img: np.ndarray, dist: np.ndarray, lighting: object, steps: int
+    scene: RenderScene,
+    cam: Camera,
+    img: np.ndarray,
+    dist: np.ndarray,
+    lighting: object,
+    steps: int,
+    rays: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Attenuate the surface radiance along each view ray and add in-scatter and emission."""
+    """Attenuate the surface radiance along each view ray and add in-scatter and emission
+    (only along the view rays `rays`, indices into H*W, when given)."""
+    if rays is not None:
+        out = img.copy()
+        dirs = cam.directions().reshape(-1, 3)[rays]
+        out[rays] = _march(scene, cam.eye, dirs, img[rays], dist[rays], lighting, steps)
+        return out
+    d = cam.directions().reshape(-1, 3)
+    return _march(scene, cam.eye, d, img, dist, lighting, steps)
+
+
+def _march(
+    scene: RenderScene,
+    eye: np.ndarray,
+    d: np.ndarray,
+    img: np.ndarray,
+    dist: np.ndarray,
+    lighting: object,
+    steps: int,
+) -> np.ndarray:
     from mgfe_lsp.render.shade import Lighting
 
     vols = volumes(scene)
@@ -389,10 +426,9 @@ def apply_media(
     # wrap_lighting), and what reaches the eye from the fog itself is its ambient radiance,
     # which direct lighting (rpict -av 0) sets to zero; the headlight's ambient stays.
     ambient_only = isinstance(lighting, Lighting) and lighting.headlight
-    d = cam.directions().reshape(-1, 3)
-    o = np.broadcast_to(cam.eye, d.shape)
+    o = np.broadcast_to(eye, d.shape)
     lo, hi = scene.bounds()
-    far = float(np.max(np.linalg.norm(np.array([lo, hi]) - cam.eye, axis=1))) * 2.0
+    far = float(np.max(np.linalg.norm(np.array([lo, hi]) - eye, axis=1))) * 2.0
     t_end = np.where(np.isfinite(dist), dist, far)
     out = img.copy()
     # Each medium attenuates what lies behind it along the ray; media are taken in order of

@@ -246,3 +246,55 @@ def test_embree_and_raster_see_the_same_surfaces():
     da = dict(zip(a.pixel, a.distance, strict=True))
     db = dict(zip(b.pixel, b.distance, strict=True))
     assert max(abs(da[p] - db[p]) / da[p] for p in common) < 1e-6
+
+
+def test_supersampling_only_at_edges_matches_full_supersampling():
+    """Quality s shades all s x s subpixels only where a pixel's subpixels see different
+    items or media outlines; elsewhere the centre sample stands for the pixel. On a lit ball
+    the result matches shading every subpixel, for a fraction of the shading."""
+    text = SPHERE + camera((0, -5, 0), (0, 0, 0), (30, 30))
+    sc = scene(text)
+    adaptive = render_frame(sc, Options(width=40, height=40, quality=4, method="raster"))
+    full = render_frame(sc, Options(width=160, height=160, quality=1, method="raster"))
+    boxed = full.linear.reshape(40, 4, 40, 4, 3).mean(axis=(1, 3))
+    edge = (boxed.sum(axis=-1) > 0) & (boxed.sum(axis=-1) < 0.99 * boxed.max(axis=(0, 1)).sum())
+    err = np.abs(adaptive.linear - boxed)
+    assert err.max() < 0.05 * boxed.max()  # half-pixel accuracy inside: 1/8 px off centre
+    # Silhouette coverage (the edge pixels' mean) as the full supersampling gives it.
+    assert adaptive.linear[edge].sum() == pytest.approx(boxed[edge].sum(), rel=0.02)
+    assert adaptive.stats["shaded_subpixels"] < 0.3
+
+
+def test_media_outlines_are_edges():
+    box = """
+mpm smoke =
+  kt 2
+  albedo 0
+mpm smoke
+v a =
+  p -1 -1 -1
+v b =
+  p 1 1 1
+rectprism a b
+mpm
+m white =
+  c
+  rd .8
+v f1 =
+  p -5 5 -5
+v f2 =
+  p 5 5 -5
+v f3 =
+  p 5 5 5
+v f4 =
+  p -5 5 5
+f f1 f2 f3 f4
+"""
+    sc = scene(box + camera((0.3, -6, 0.2), (0, 0, 0), (40, 40)))
+    adaptive = render_frame(sc, Options(width=32, height=32, quality=3, method="raster"))
+    full = render_frame(sc, Options(width=96, height=96, quality=1, method="raster"))
+    boxed = full.linear.reshape(32, 3, 32, 3, 3).mean(axis=(1, 3))
+    assert boxed[16, 16].sum() < 0.1 * boxed[2, 2].sum()  # the medium darkens its middle
+    rel = np.abs(adaptive.linear - boxed).mean() / boxed.mean()
+    assert rel < 0.01, rel
+    assert adaptive.stats["shaded_subpixels"] < 0.5
