@@ -321,7 +321,12 @@ def primary(scene: RenderScene, mesh: SceneMesh, cam: Camera, opts: Options) -> 
     if method == "embree":
         from mgfe_lsp.render.embree import EmbreeCaster
 
-        ec = EmbreeCaster(scene, mesh)
+        # Kept on the mesh: a scene's flat mesh is reused from frame to frame, and so is
+        # its acceleration structure.
+        ec = mesh.caches.get("embree")
+        if not isinstance(ec, EmbreeCaster):
+            ec = EmbreeCaster(scene, mesh)
+            mesh.caches["embree"] = ec
         return ec.primary(cam), ec
     return raster_hits(scene, mesh, cam, cancel=lambda: _check_time(opts)), None
 

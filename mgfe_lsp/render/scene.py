@@ -321,6 +321,8 @@ class SceneMesh:
     visible: np.ndarray  # (T,) inside the primary view (others only cast shadows)
     placements: dict[int, np.ndarray] = field(default_factory=dict)  # item -> canonical->world
     _soa: np.ndarray | None = None
+    #: Derived per-mesh structures (the Embree scene), built on first use.
+    caches: dict[str, object] = field(default_factory=dict)
 
     def world_soa(self) -> np.ndarray:
         """The triangles as (3 coordinates, 3 corners, T) contiguous arrays (kept)."""

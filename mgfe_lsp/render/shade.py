@@ -161,11 +161,10 @@ def raster_hits(
 
 def camera_soa(cam: Camera, world: np.ndarray) -> np.ndarray:
     """World triangles (3 coordinates, 3 corners, T) to camera space in the same layout."""
-    rel = [world[k] - cam.eye[k] for k in range(3)]
-    out = np.empty_like(world)
-    for k, axis in enumerate((cam.right, cam.up, cam.forward)):
-        out[k] = axis[0] * rel[0] + axis[1] * rel[1] + axis[2] * rel[2]
-    return out
+    basis = np.stack([cam.right, cam.up, cam.forward])
+    # One (3, 3) @ (3, 9T) product: BLAS is fast in this shape (unlike (N, 3) @ (3, 3)).
+    rel = world.reshape(3, -1) - cam.eye[:, None]
+    return np.asarray((basis @ rel).reshape(world.shape))
 
 
 def hits_from(

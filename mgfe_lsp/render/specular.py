@@ -179,7 +179,7 @@ def _chord(scene: RenderScene, mesh: SceneMesh, hits: Hits) -> np.ndarray:
         oc = affine(origin[sel], inv)
         dc = linear(hits.direction[sel], inv[:3, :3])
         roots = np.stack(canonical_hits(shape.kind, shape.params, shape.closed, oc, dc), axis=1)
-        far = np.nanmax(np.where(np.isfinite(roots), roots, np.nan), axis=1)
+        far = np.where(np.isfinite(roots), roots, -np.inf).max(axis=1)
         out[sel] = np.where(np.isfinite(far), np.maximum(far - hits.distance[sel], 0.0), 0.0)
     return out
 

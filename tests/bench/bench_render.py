@@ -21,6 +21,7 @@ Charts: docs/render-quality.png (quality against time), docs/render-stability.pn
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -56,6 +57,12 @@ def best_of(fn, n: int = 3) -> tuple[float, object]:  # type: ignore[no-untyped-
     return min(times), out
 
 
+def load() -> str:
+    """The machine's load average (figures from a shared machine need it beside them)."""
+    one, five, _ = os.getloadavg()
+    return f"load {one:.1f} / {five:.1f} (1 / 5 min)"
+
+
 def display(img: np.ndarray, exposure: float) -> np.ndarray:
     return rgb.to_display(img, exposure) / 255.0
 
@@ -77,7 +84,7 @@ def check_ssim_implementation() -> str:
 
 
 def surfaces(size: int, rows: list[dict]) -> None:
-    print(f"\n## 1. Lit surfaces against rpict -ab 0 ({size}x{size})")
+    print(f"\n## 1. Lit surfaces against rpict -ab 0 ({size}x{size}); {load()}")
     print(f"{'scene':14} {'method':9} {'tol px':>6} {'q':>2} {'ms':>8} {'SSIM':>7} {'relRMSE':>8}")
     methods = ["raster"] + (["embree"] if embree_available() else [])
     for name, path in (("lit.mgf", SCENES / "lit.mgf"), ("cornell.mgf", CORPUS / "cornell.mgf")):
@@ -152,7 +159,7 @@ def preview_speed(size: int) -> list[str]:
     frame, tone mapping and the PNG, for each method."""
     from mgfe_lsp.render.png import encode_png
 
-    print(f"\n## 2. Warm {size}x{size} preview against Radiance's whole pipeline")
+    print(f"\n## 2. Warm {size}x{size} preview against Radiance's whole pipeline; {load()}")
     notes = []
     methods = ["raster"] + (["embree"] if embree_available() else [])
     heights = SCENES / "heightfield.mgf"
@@ -197,10 +204,10 @@ def preview_speed(size: int) -> list[str]:
 
 
 def media(size: int, spp: int, rows: list[dict]) -> None:
-    print(f"\n## 3. Media ({size}x{size})")
+    print(f"\n## 3. Media ({size}x{size}); {load()}")
     path = SCENES / "lit.mgf"
     base = path.read_text()
-    for albedo, g in (("0", "0"), (".5", "0"), (".5", ".6")):
+    for albedo, g in (("0", "0"), (".5", "0"), (".5", ".6"), (".9", "0")):
         fog = f"\nmpm air =\n  albedo {albedo}\n  kt .08\nmpm air\n"
         if g != "0":
             fog += f"phf h =\n  type Henyey-Greenstein\n  k {g}\nphf h\n"
@@ -253,8 +260,10 @@ def media(size: int, spp: int, rows: list[dict]) -> None:
     }
     for name, text in cases.items():
         sc = load_scene(text, str(SCENES / "mediabox.mgfe"))
+        # Quality 4: 4x4 subpixels where a pixel straddles an outline (Mitsuba's pixels
+        # integrate their area), one sample elsewhere.
         t, f = best_of(
-            lambda sc=sc: render_frame(sc, Options(width=size, height=size, quality=2)), 1
+            lambda sc=sc: render_frame(sc, Options(width=size, height=size, quality=4)), 1
         )
         cam = f.camera  # type: ignore[attr-defined]
         t0 = time.perf_counter()
@@ -418,7 +427,7 @@ def main() -> None:
     if not args.no_charts:
         charts(rows, stab)
         thumbnails()
-    print("\n## Summary")
+    print(f"\n## Summary ({load()} at the end)")
     for scene in ("lit.mgf", "cornell.mgf"):
         best = [
             r
