@@ -46,6 +46,8 @@ class Options:
     deadline: float | None = None  # perf_counter() value after which the render stops
     time_limit: float | None = None  # the limit the deadline came from (for the message)
     media: bool = True
+    #: Supersample (quality > 1) only at edges and sharp bends; False shades every subpixel.
+    adaptive: bool = True
 
     def check(self) -> None:
         for what, v in (("width", self.width), ("height", self.height)):
@@ -206,50 +208,52 @@ def render_frame(
     _check_time(opts)
     rays: np.ndarray | None = None  # the subpixels shaded (all when s == 1)
     edge: np.ndarray | None = None
+    all_hits = hits
     if s > 1:
         chosen, edge = _subpixels(scene, hits, cam, opts.height, opts.width, s)
+        if not opts.adaptive:
+            edge[:] = True
+            chosen[:] = True
         hits = hits.subset(chosen[hits.pixel])
         rays = np.flatnonzero(chosen)
     t2 = _time.perf_counter()
     lighting = make_lighting(scene, mesh, cam, opts, caster)
     has_media = opts.media and scene.has_media
     if has_media:
-        from mgfe_lsp.render.media import apply_media, wrap_lighting
+        from mgfe_lsp.render.media import wrap_lighting
 
         lighting = wrap_lighting(scene, lighting)  # type: ignore[assignment]
     t3 = _time.perf_counter()
-    radiance = shade(scene, hits, lighting, cam.eye)
-    img = np.zeros((w * h, 3))
-    img[hits.pixel] = radiance
     bounce: dict[str, float] = {}
-    special = np.array([m.mirror or m.transmits for m in scene.materials], dtype=bool)
-    if np.any(special[hits.material]):
-        from mgfe_lsp.render.specular import specular_bounce
-
-        added, see_w = specular_bounce(scene, mesh, hits, lighting, caster, bounce)
-        img[hits.pixel] += added
-        shows = np.any(see_w > 1e-3, axis=1)
-        if np.any(shows) and resolved_method(opts.method) != "analytic":
-            # One layer of see-through: what lies behind the transmitting surfaces.
-            transmit = np.array([m.transmits for m in scene.materials], dtype=bool)
-            behind = raster_hits(
-                scene, mesh, cam, exclude=transmit[mesh.material], cancel=lambda: _check_time(opts)
+    stats_refined = 0.0
+    img, surface = _radiance(scene, mesh, cam, opts, hits, lighting, caster, bounce, rays)
+    if s > 1 and edge is not None:
+        # Then pixels where the shaded centres bend sharply (shadow edges, reflections,
+        # media in front of the background, at about rpict's default contrast -pt .05):
+        # they are shaded at every subpixel too.
+        centre = rgb.luminance(img).reshape(opts.height, s, opts.width, s)[:, s // 2, :, s // 2]
+        more = _contrasty(centre) & ~edge
+        stats_refined = float(np.count_nonzero(more))
+        if np.any(more):
+            extra = np.zeros((opts.height, s, opts.width, s), dtype=bool)
+            extra |= more[:, None, :, None]
+            extra[:, s // 2, :, s // 2] = False  # shaded already
+            flat_extra = extra.reshape(-1)
+            img2, surface2 = _radiance(
+                scene,
+                mesh,
+                cam,
+                opts,
+                all_hits.subset(flat_extra[all_hits.pixel]),
+                lighting,
+                caster,
+                bounce,
+                np.flatnonzero(flat_extra),
             )
-            see = np.zeros(w * h, dtype=bool)
-            see[hits.pixel[shows]] = True
-            behind = behind.subset(see[behind.pixel])  # shade only what shows through
-            back = np.zeros((w * h, 3))
-            back[behind.pixel] = shade(scene, behind, lighting, cam.eye)
-            img[hits.pixel] += see_w * back[hits.pixel]
-        _check_time(opts)
-    surface = np.zeros(w * h, dtype=bool)
-    emit = np.array([m.emitter for m in scene.materials], dtype=bool)
-    surface[hits.pixel] = ~emit[hits.material]
-    dist = np.full(w * h, np.inf)
-    dist[hits.pixel] = hits.distance
-    if has_media:
-        img = apply_media(scene, cam, img, dist, lighting, 16 * s, rays)
-        surface |= rgb.luminance(img) > 0
+            img += img2
+            surface |= surface2
+            edge |= more
+            rays = np.concatenate([rays, np.flatnonzero(flat_extra)])
     _check_time(opts)
     image: np.ndarray = img.reshape(h, w, 3)
     seen: np.ndarray = surface.reshape(h, w)
@@ -274,7 +278,76 @@ def render_frame(
     }
     if rays is not None:
         stats["shaded_subpixels"] = float(len(rays)) / (w * h)
+        stats["refined_pixels"] = stats_refined
     return Frame(image, seen, cam, exposure, stats)
+
+
+def _radiance(
+    scene: RenderScene,
+    mesh: SceneMesh,
+    cam: Camera,
+    opts: Options,
+    hits: Hits,
+    lighting: Lighting,
+    caster: object,
+    bounce: dict[str, float],
+    rays: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Radiance (H*W, 3) along the view rays `rays` (all when None) whose first hits are
+    `hits`, and which of them show a surface that does not emit (what exposure reads);
+    zero elsewhere."""
+    w, h = cam.width, cam.height
+    img = np.zeros((w * h, 3))
+    img[hits.pixel] = shade(scene, hits, lighting, cam.eye)
+    special = np.array([m.mirror or m.transmits for m in scene.materials], dtype=bool)
+    if np.any(special[hits.material]):
+        from mgfe_lsp.render.specular import specular_bounce
+
+        added, see_w = specular_bounce(scene, mesh, hits, lighting, caster, bounce)
+        img[hits.pixel] += added
+        shows = np.any(see_w > 1e-3, axis=1)
+        if np.any(shows) and resolved_method(opts.method) != "analytic":
+            # One layer of see-through: what lies behind the transmitting surfaces.
+            transmit = np.array([m.transmits for m in scene.materials], dtype=bool)
+            behind = raster_hits(
+                scene, mesh, cam, exclude=transmit[mesh.material], cancel=lambda: _check_time(opts)
+            )
+            see = np.zeros(w * h, dtype=bool)
+            see[hits.pixel[shows]] = True
+            behind = behind.subset(see[behind.pixel])  # shade only what shows through
+            back = np.zeros((w * h, 3))
+            back[behind.pixel] = shade(scene, behind, lighting, cam.eye)
+            img[hits.pixel] += see_w * back[hits.pixel]
+        _check_time(opts)
+    surface = np.zeros(w * h, dtype=bool)
+    emit = np.array([m.emitter for m in scene.materials], dtype=bool)
+    surface[hits.pixel] = ~emit[hits.material]
+    if opts.media and scene.has_media:
+        from mgfe_lsp.render.media import apply_media
+
+        dist = np.full(w * h, np.inf)
+        dist[hits.pixel] = hits.distance
+        img = apply_media(scene, cam, img, dist, lighting, 16 * opts.quality, rays)
+        lit = rgb.luminance(img) > 0
+        if rays is not None:
+            keep = np.zeros(w * h, dtype=bool)
+            keep[rays] = True
+            lit &= keep
+        surface |= lit
+    return img, surface
+
+
+def _contrasty(lum: np.ndarray, threshold: float = 0.05) -> np.ndarray:
+    """Pixels where the image bends sharply: the second difference across a pixel, along a
+    row or a column, exceeds `threshold` of the three values' sum. A step (a shadow edge, a
+    reflection's outline) trips it; a smooth gradient, which one centre sample already
+    averages right, does not."""
+    out = np.zeros(lum.shape, dtype=bool)
+    a, b, c = lum[:, :-2], lum[:, 1:-1], lum[:, 2:]
+    out[:, 1:-1] |= np.abs(a + c - 2 * b) > threshold * (a + b + c + 1e-300)
+    a, b, c = lum[:-2, :], lum[1:-1, :], lum[2:, :]
+    out[1:-1, :] |= np.abs(a + c - 2 * b) > threshold * (a + b + c + 1e-300)
+    return out
 
 
 def _subpixels(

@@ -1,9 +1,9 @@
 """A numpy z-buffer: triangles in camera coordinates to a nearest-triangle id per pixel.
 
 Triangles are clipped against the near plane (so a camera inside a room or a solid works),
-culled against the four side planes, projected, and grouped by the size class of their
-pixel bounding box; each group's candidate pixels are tested with edge functions in float64,
-depth is interpolated as 1/z (perspective-correct) and the nearest candidate wins.
+culled against the four side planes and projected; per triangle and pixel row the edge
+functions bound the span of covered pixel centres (in float64, batches of spans), depth is
+interpolated as 1/z (perspective-correct) and the nearest candidate wins.
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def _clip_near(tris: np.ndarray, ids: np.ndarray, near: float) -> tuple[np.ndarr
 
 
 def rasterize(
-    tris: np.ndarray,
+    c: np.ndarray,
     tan_h: float,
     tan_v: float,
     width: int,
@@ -65,29 +65,13 @@ def rasterize(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Nearest triangle per pixel.
 
-    `tris`: (T, 3, 3) float64 camera-space triangles (x right, y up, z forward). `cull_back`:
-    per-triangle flags; those triangles are dropped when seen from behind (one-sided
-    materials). Returns (ids, depth), both (H*W,) in row-major order: the input index of the
-    nearest triangle (-1 where nothing) and its camera-space z (inf where nothing).
-    `cancel`: a callable polled between batches.
-    """
-    soa = np.ascontiguousarray(np.asarray(tris, dtype=np.float64).transpose(2, 1, 0))
-    return rasterize_soa(soa, tan_h, tan_v, width, height, near, cull_back, cancel)
-
-
-def rasterize_soa(
-    c: np.ndarray,
-    tan_h: float,
-    tan_v: float,
-    width: int,
-    height: int,
-    near: float,
-    cull_back: np.ndarray | None = None,
-    cancel: object = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """`rasterize` for triangles given as (3 coordinates, 3 corners, T) camera-space arrays:
-    every setup step then runs on contiguous rows, which costs a fraction of the (T, 3, 3)
-    layout's strided reductions on large meshes."""
+    `c`: camera-space triangles (x right, y up, z forward) as (3 coordinates, 3 corners, T)
+    float64 arrays: every setup step then runs on contiguous rows, a fraction of the cost of
+    the (T, 3, 3) layout's strided reductions on large meshes. `cull_back`: per-triangle
+    flags; those triangles are dropped when seen from behind (one-sided materials). Returns
+    (ids, depth), both (H*W,) in row-major order: the index of the nearest triangle (-1 where
+    nothing) and its camera-space z (inf where nothing). `cancel`: a callable polled between
+    batches."""
     npix = width * height
     ids_buf = np.full(npix, -1, dtype=np.int64)
     z_buf = np.full(npix, np.inf)

@@ -16,7 +16,7 @@ import numpy as np
 
 from mgfe_lsp.render.camera import Camera
 from mgfe_lsp.render.linalg import affine, dot, linear
-from mgfe_lsp.render.raster import rasterize, rasterize_soa
+from mgfe_lsp.render.raster import rasterize
 from mgfe_lsp.render.scene import Material, RenderScene, SceneMesh
 
 
@@ -149,7 +149,7 @@ def raster_hits(
     if len(idx) < len(sel):
         world = world[:, :, idx]
     cull = culled_back(scene)[mesh.material[idx]] if len(idx) else None
-    ids, depth = rasterize_soa(
+    ids, depth = rasterize(
         camera_soa(cam, world), cam.tan_h, cam.tan_v, cam.width, cam.height, cam.near, cull, cancel
     )
     pix = np.flatnonzero(ids >= 0)
@@ -291,9 +291,8 @@ class ShadowMap:
         self.origin = origin
         self.res = res
         self.views: list[tuple[Camera, np.ndarray, float]] = []
-        sel = np.ones(len(mesh.tris), dtype=bool) if skip is None else ~skip
-        tris = mesh.tris[sel]
-        cull = one_sided[mesh.material[sel]]
+        world = mesh.world_soa() if skip is None else mesh.world_soa()[:, :, ~skip]
+        cull = one_sided[mesh.material if skip is None else mesh.material[~skip]]
         if normal is not None:
             ax = np.asarray(normal, dtype=np.float64)
             up = np.eye(3)[int(np.argmin(np.abs(ax)))]
@@ -302,8 +301,7 @@ class ShadowMap:
             views = [(a, u, 1.0, res) for a, u in _FACES]
         for axis, up, tan, r in views:
             cam = Camera.look_at(origin, origin + axis, up, (90.0, 90.0), r, r).with_near(near)
-            ct = cam.to_camera(tris.reshape(-1, 3)).reshape(-1, 3, 3)
-            _, depth = rasterize(ct, tan, tan, r, r, near, cull)
+            _, depth = rasterize(camera_soa(cam, world), tan, tan, r, r, near, cull)
             self.views.append((cam, depth.reshape(r, r), tan))
 
     def lit(self, points: np.ndarray, normals: np.ndarray) -> np.ndarray:

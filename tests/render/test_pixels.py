@@ -298,3 +298,19 @@ f f1 f2 f3 f4
     rel = np.abs(adaptive.linear - boxed).mean() / boxed.mean()
     assert rel < 0.01, rel
     assert adaptive.stats["shaded_subpixels"] < 0.5
+
+
+def test_shadow_edges_are_refined_like_full_supersampling():
+    """Inside one surface, pixels where the shaded image bends sharply (a shadow's edge) get
+    all their subpixels too: the lit scene at quality 3 matches shading every subpixel."""
+    from renderkit import SCENES
+
+    sc = scene((SCENES / "lit.mgf").read_text(), "lit.mgf")
+    fast = render_frame(sc, Options(width=48, height=48, quality=3, method="raster"))
+    full = render_frame(
+        sc, Options(width=48, height=48, quality=3, method="raster", adaptive=False)
+    )
+    assert fast.stats["refined_pixels"] > 20  # the shadows' outlines
+    assert fast.stats["shaded_subpixels"] < 0.6 * full.stats["shaded_subpixels"]
+    err = np.abs(fast.linear - full.linear).mean() / full.linear.mean()
+    assert err < 0.01, err
