@@ -306,8 +306,18 @@ def _radiance(
         added, see_w = specular_bounce(scene, mesh, hits, lighting, caster, bounce)
         img[hits.pixel] += added
         shows = np.any(see_w > 1e-3, axis=1)
-        if np.any(shows) and resolved_method(opts.method) != "analytic":
-            # One layer of see-through: what lies behind the transmitting surfaces.
+        back_rays = None
+        if np.any(shows):
+            # One layer of see-through: what lies behind the transmitting surfaces, by
+            # secondary rays (or the z-buffer without the transmitting triangles when those
+            # would exceed their budget).
+            from mgfe_lsp.render.specular import see_through
+
+            sub = np.flatnonzero(shows)
+            back_rays = see_through(scene, mesh, hits.subset(sub), lighting, caster)
+            if back_rays is not None:
+                img[hits.pixel[sub]] += see_w[sub] * back_rays
+        if back_rays is None and np.any(shows) and resolved_method(opts.method) != "analytic":
             transmit = np.array([m.transmits for m in scene.materials], dtype=bool)
             behind = raster_hits(
                 scene, mesh, cam, exclude=transmit[mesh.material], cancel=lambda: _check_time(opts)

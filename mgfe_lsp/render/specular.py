@@ -184,6 +184,33 @@ def _chord(scene: RenderScene, mesh: SceneMesh, hits: Hits) -> np.ndarray:
     return out
 
 
+def see_through(
+    scene: RenderScene,
+    mesh: SceneMesh,
+    hits: Hits,
+    lighting: Lighting,
+    caster: object,
+) -> np.ndarray | None:
+    """Radiance (N, 3) of what lies behind each of `hits` (transmitting surfaces) along the
+    same ray, past the surface's own item when that is convex (both walls of a glass ball);
+    None when the secondary rays exceed the budget (the caller then uses the z-buffer)."""
+    lo, hi = scene.bounds()
+    size = float(np.linalg.norm(hi - lo)) or 1.0
+    kinds = np.array([it.shape.kind in _NO_SELF_HIT for it in scene.items], dtype=bool)
+    skip = np.where(kinds[hits.item], hits.item, -1)
+    o = hits.position + hits.direction * (1e-6 * size)
+    found = _trace(mesh, caster, o, hits.direction, skip, 1e-7 * size)
+    if found is None:
+        return None
+    tri, t = found
+    out = np.zeros((len(o), 3))
+    ok = np.flatnonzero(tri >= 0)
+    if len(ok):
+        behind = hits_from(scene, mesh, o[ok], ok, tri[ok], hits.direction[ok], t[ok].copy())
+        out[ok] = shade(scene, behind, lighting, o[ok])
+    return out
+
+
 def specular_bounce(
     scene: RenderScene,
     mesh: SceneMesh,
@@ -237,16 +264,14 @@ def specular_bounce(
         g = np.flatnonzero(glass)
         mat_g = hits.material[g]
         cos_g = np.abs(np.einsum("ij,ij->i", hits.normal[g], hits.direction[g]))
-        nr_g = np.array([mats[int(k)].nr for k in mat_g])
-        t_in = 1.0 - fresnel(cos_g, nr_g)
+        t_in = 1.0 - fresnel(cos_g, np.array([m.nr for m in mats])[mat_g])
         # A pane (two-sided glass) transmits its measured ts, surface losses included.
-        w = np.array([mats[int(k)].ts_rgb for k in mat_g])
-        solid = np.array([mats[int(k)].sides == 1 for k in mat_g], dtype=bool)
+        w = np.array([m.ts_rgb for m in mats])[mat_g]
+        solid = np.array([m.sides == 1 for m in mats], dtype=bool)[mat_g]
         if np.any(solid):
             # Internal transmittance per metre from the 5 mm pane's (ts + rs, as mgf2rad).
-            pane = np.array(
-                [np.clip(mats[int(k)].ts_rgb + mats[int(k)].rs, 1e-300, 1.0) for k in mat_g]
-            )
+            pane_m = np.array([np.clip(m.ts_rgb + m.rs, 1e-300, 1.0) for m in mats])
+            pane = pane_m[mat_g]
             chord = _chord(scene, mesh, hits.subset(g))
             w[solid] = (t_in[solid, None] ** 2) * pane[solid] ** (chord[solid, None] / PANE)
         weight[g] = w
