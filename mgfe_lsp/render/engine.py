@@ -337,7 +337,9 @@ def _radiance(
 
         dist = np.full(w * h, np.inf)
         dist[hits.pixel] = hits.distance
-        img = apply_media(scene, cam, img, dist, lighting, 16 * opts.quality, rays)
+        img = apply_media(
+            scene, cam, img, dist, lighting, 16 * opts.quality, rays, lambda: _check_time(opts)
+        )
         lit = rgb.luminance(img) > 0
         if rays is not None:
             keep = np.zeros(w * h, dtype=bool)

@@ -395,16 +395,18 @@ def apply_media(
     lighting: object,
     steps: int,
     rays: np.ndarray | None = None,
+    poll: Callable[[], object] | None = None,
 ) -> np.ndarray:
     """Attenuate the surface radiance along each view ray and add in-scatter and emission
-    (only along the view rays `rays`, indices into H*W, when given)."""
+    (only along the view rays `rays`, indices into H*W, when given). `poll` is called at
+    every step of the march (it raises to stop a cancelled or overdue render)."""
     if rays is not None:
         out = img.copy()
         dirs = cam.directions().reshape(-1, 3)[rays]
-        out[rays] = _march(scene, cam.eye, dirs, img[rays], dist[rays], lighting, steps)
+        out[rays] = _march(scene, cam.eye, dirs, img[rays], dist[rays], lighting, steps, poll)
         return out
     d = cam.directions().reshape(-1, 3)
-    return _march(scene, cam.eye, d, img, dist, lighting, steps)
+    return _march(scene, cam.eye, d, img, dist, lighting, steps, poll)
 
 
 def _march(
@@ -415,6 +417,7 @@ def _march(
     dist: np.ndarray,
     lighting: object,
     steps: int,
+    poll: Callable[[], object] | None = None,
 ) -> np.ndarray:
     from mgfe_lsp.render.shade import Lighting
 
@@ -459,6 +462,8 @@ def _march(
         add = np.zeros((len(sel), 3))
         em = v.medium.em / (math.pi * EFFICACY)
         for k in range(steps):
+            if poll is not None:
+                poll()
             ta = a + k / steps * length
             mid = ta + 0.5 / steps * length
             p = o[sel] + mid[:, None] * ds

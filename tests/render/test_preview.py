@@ -80,6 +80,27 @@ def test_preview_time_limit_stops_inside_the_raster(monkeypatch):
     assert any(entry.name.startswith("rasterize") for entry in info.traceback)
 
 
+def test_preview_time_limit_stops_inside_the_media_march(monkeypatch):
+    """A medium's ray march polls the deadline at every step (a dense medium at a high
+    quality is the slowest stage there is)."""
+    import mgfe_lsp.render.engine as engine
+
+    real = engine._check_time
+    calls = []
+
+    def late(opts):  # type: ignore[no-untyped-def]
+        calls.append(1)
+        return False if len(calls) <= 6 else real(opts)  # the stages before the march pass
+
+    fog = "mpm air =\n  kt .3\n  albedo .5\nmpm air\nfullspace\nmpm\n"
+    monkeypatch.setattr(engine, "_check_time", late)
+    monkeypatch.setattr(render_pkg, "MAX_PREVIEW_SECONDS", -1.0)
+    monkeypatch.setenv("MGFE_RENDER_NO_EMBREE", "1")
+    with pytest.raises(RenderError, match="time limit") as info:
+        preview(BALL + fog + camera((0, -5, 0), (0, 0, 0)), None, width=24, height=24)
+    assert any(entry.name == "_march" for entry in info.traceback)
+
+
 @pytest.mark.parametrize("w,h", [(0, 10), (10, 5000), (-3, 3)])
 def test_preview_size_bounds(w, h):
     with pytest.raises(RenderError, match="must be an integer within"):
