@@ -148,6 +148,7 @@ class MgfeServer(ServerBase):
             if refresh and _refresh_supported(self):
                 self.workspace_diagnostic_refresh(None)
             self._freeze()
+            features.checked(analysis, self.store.latest)
         except Exception:
             log.exception("publishing diagnostics failed")
 
@@ -374,6 +375,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     # INFO would make pygls log every JSON message it sends.
     logging.basicConfig(level=args.log_level.upper(), stream=sys.stderr)
+    # Checks and names indexes run in threads: a request waits for the interpreter at most
+    # this long (the default, 5 ms, is paid several times by each request under a check).
+    sys.setswitchinterval(0.001)
     rpc_out = sys.stdout.buffer  # keep the real stdout for JSON-RPC only ...
     sys.stdout = sys.stderr  # ... so a stray print() cannot corrupt the stream
     try:

@@ -68,7 +68,9 @@ def name_items(analysis: Analysis, space: str, path: str, offset: int, prefix: s
         parse = names.query_parse(analysis, path)
         node = parse.node_at(offset) if parse is not None else None
         # The line being typed does not count: `m a = |` must not offer `a` as its template.
-        sites = ix.in_scope(space, parse, node.start, limit=10_000) if parse and node else []
+        # One more than is shown: it says whether the list is complete.
+        sites = (ix.in_scope(space, parse, node.start, MAX_ITEMS + 1, prefix)
+                 if parse and node else [])  # fmt: skip
     sites = [s for s in sites if s.name.startswith(prefix)]
     kind = _KIND.get(space, types.CompletionItemKind.Reference)
     items = [

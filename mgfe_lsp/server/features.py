@@ -17,6 +17,7 @@ from lsprotocol import types
 from pygls.exceptions import JsonRpcInvalidParams
 from pygls.lsp.server import LanguageServer
 
+from mgfe_lsp.semantics.checker import CheckResult
 from mgfe_lsp.server import (
     code_actions,
     colours,
@@ -72,23 +73,62 @@ SYMBOLS = workspace_symbols.WorkspaceSymbols()
 
 
 _BUILDS: dict[int, Future[names.NameIndex]] = {}
+#: Seconds without a new check before the names index of the latest one is built for the
+#: documents whose requests an older index answered. A build (about a third of a full check)
+#: during typing would take the interpreter from the check and from the requests themselves.
+NAMES_IDLE_S = 0.4
+#: Open documents a recent-index request read since their index was last built.
+_WANTED: set[str] = set()
+_IDLE: asyncio.TimerHandle | None = None
 
 
-async def warm_names(analysis: Analysis, path: str, exact: bool = False) -> None:
-    """Have `path`'s names index built off the event loop. Wait for it only when it must be
-    this analysis' own (`exact`: rename, references) or no index of the file exists yet;
-    otherwise the newest one answers meanwhile (see `names.usable`)."""
-    result = analysis.check_for(path)
-    if result is None or names.cached(result) is not None:
-        return
+def _build(result: CheckResult) -> Future[names.NameIndex]:
     fut = _BUILDS.get(id(result))
     if fut is None:
         for key in [k for k, f in _BUILDS.items() if f.done()]:
             del _BUILDS[key]
         fut = _BUILDS[id(result)] = _POOL.submit(names.index_for, result)
+    return fut
+
+
+async def warm_names(analysis: Analysis, path: str, exact: bool = False) -> None:
+    """Have `path`'s names index ready. Wait for this analysis' own only when it must be this
+    one (`exact`: rename, references) or no index knows the document yet; otherwise the newest
+    one answers (see `names.usable`) and this analysis' is built once checks pause
+    (`checked`), not now."""
+    result = analysis.check_for(path)
+    if result is None or names.cached(result) is not None:
+        return
     older = names.usable(result, path)
     if exact or older is None or not names.covers(older, names.query_parse(analysis, path)):
-        await asyncio.wrap_future(fut)
+        await asyncio.wrap_future(_build(result))
+    else:
+        _WANTED.add(path)
+
+
+def checked(analysis: Analysis, latest: Callable[[], Analysis | None]) -> None:
+    """A check finished: once no newer one has come for `NAMES_IDLE_S`, build the names
+    index of this one for the documents an older index answered for (`latest`: the newest
+    finished analysis then)."""
+    global _IDLE
+    if _IDLE is not None:
+        _IDLE.cancel()
+        _IDLE = None
+    if not _WANTED:
+        return
+
+    def idle() -> None:
+        global _IDLE
+        _IDLE = None
+        if latest() is not analysis:
+            return
+        for path in sorted(_WANTED):
+            result = analysis.check_for(path)
+            if result is not None and names.cached(result) is None:
+                _build(result)
+        _WANTED.clear()
+
+    _IDLE = asyncio.get_running_loop().call_later(NAMES_IDLE_S, idle)
 
 
 async def pull_settings(ls: MgfeServer) -> None:

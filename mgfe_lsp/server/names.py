@@ -139,9 +139,10 @@ class NameIndex:
     def seq_of(self, node: Node) -> int:
         return self.node_seq.get(id(node), -1)
 
-    def in_scope(self, space: str, parse: ParseResult, offset: int, limit: int = 500
-                 ) -> list[Site]:  # fmt: skip
-        """Definitions in force at the line at `offset`, the most recent first, one per name."""
+    def in_scope(self, space: str, parse: ParseResult, offset: int, limit: int = 500,
+                 prefix: str = "") -> list[Site]:  # fmt: skip
+        """Definitions in force at the line at `offset`, the most recent first, one per name
+        (of the names that start with `prefix`)."""
         seq = self.seq_before(parse, offset)
         if seq is None:
             return []
@@ -160,6 +161,8 @@ class NameIndex:
             s = self.sites[order[i]]
             if s.name not in seen:
                 seen.add(s.name)
+                if not s.name.startswith(prefix):
+                    continue
                 out.append(s)
                 if len(out) >= limit:
                     break

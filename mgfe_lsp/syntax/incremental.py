@@ -181,7 +181,7 @@ def reparse(
     else:
         mid = [s for s in mid if s < old_end + delta]
         hi = line0 + old_lines
-        starts = ls[:line0] + mid + ([s + delta for s in ls[hi:]] if delta else ls[hi:])
+        starts = ls[:line0] + mid + (list(map(delta.__add__, ls[hi:])) if delta else ls[hi:])
     result = ParseResult(text, nodes[:first] + new_nodes + tail, kept, starts, old.path,
                          old.dialect, False, old.undecodable or part.undecodable)  # fmt: skip
     return result, NodeEdit(first, stop, len(new_nodes), edit)
@@ -193,8 +193,9 @@ def _spans(start: int, text: str) -> list[tuple[int, int]]:
 
 
 def _closed(block: Node) -> bool:
-    """A block comment node that ends with its `}` line."""
-    lines = block.text.splitlines()
+    """A block comment node that ends with its `}` line (a `}` continuing the line before
+    it, after a backslash, closes nothing)."""
+    lines = blank_continuations(block.text).splitlines()
     while lines and not lines[-1].strip():
         lines.pop()
     return len(lines) > 1 and lines[-1].split()[:1] == ["}"]

@@ -10,12 +10,15 @@ from __future__ import annotations
 import bisect
 import re
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import IntEnum
+from operator import attrgetter
 
 from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.syntax.grammar import Shape
 from mgfe_lsp.util import to_bytes
+
+_node_start = attrgetter("start")
 
 
 class Kind(IntEnum):
@@ -212,7 +215,6 @@ class ParseResult:
     bom: bool = False
     #: The input was bytes that were not all valid UTF-8 (kept as surrogate escapes).
     undecodable: bool = False
-    _by_start: list[int] = field(default_factory=list, repr=False)
 
     def to_text(self) -> str:
         return ("\ufeff" if self.bom else "") + "".join(n.text for n in self.nodes)
@@ -238,7 +240,7 @@ class ParseResult:
         return min(start + column, end)
 
     def node_at(self, offset: int) -> Node | None:
-        if not self._by_start:
-            self._by_start = [n.start for n in self.nodes]
-        i = bisect.bisect_right(self._by_start, offset) - 1
+        # On the nodes themselves: an incremental parse is new after every keystroke, and a
+        # table of starts would cost a walk of all its nodes each time.
+        i = bisect.bisect_right(self.nodes, offset, key=_node_start) - 1
         return self.nodes[i] if 0 <= i < len(self.nodes) else None

@@ -54,3 +54,10 @@ def test_reparse_equals_fresh_parse(
         got = reparse(parser, cur, text, a, b, len(new))
         cur = got[0] if got is not None else parser.parse(text, path=path)
         assert shape(cur) == shape(Parser().parse(text, path=path))
+
+
+def test_a_continued_closing_brace_does_not_end_a_block_comment() -> None:
+    # Found by the test above: `}` after a backslash continues the line before it, so the
+    # block comment an edit opens runs to the end of the file, as a fresh parse reads it.
+    case = ("v a =\nv a =\nv a =\nsph a 1 \\\n}\nv a =\n", [(1, 13, "\n{")])
+    test_reparse_equals_fresh_parse.hypothesis.inner_test(case, "mgf")

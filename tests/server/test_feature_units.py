@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import asyncio
 import importlib
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -11,7 +13,7 @@ from lsprotocol import types
 
 from mgfe_lsp.semantics.checker import check_files
 from mgfe_lsp.server import colours, names, preview, rename
-from mgfe_lsp.server.documents import DocumentStore
+from mgfe_lsp.server.documents import Analysis, DocumentStore
 
 TRI = "v a =\n  p 0 0 0\nv b =\n  p 1 0 0\nv c =\n  p 0 1 0\n"
 
@@ -102,20 +104,31 @@ def test_documents_store_feeds_the_features(tmp_path: Path) -> None:
     assert isinstance(found[0].color, types.Color) and found[0].color.red == pytest.approx(1)
 
 
-def test_an_older_index_answers_for_lines_an_edit_moved(tmp_path: Path) -> None:
-    from mgfe_lsp.server import definition
-
+def opened(tmp_path: Path) -> tuple[DocumentStore, Path, Analysis]:
+    """A store with one document open and checked."""
     store = DocumentStore()
     path = tmp_path / "s.mgf"
-    uri = path.as_uri()
-    store.open(uri, TRI + "f a b c\n", 1)
-    first = store.analyze()
-    names.index_for(first.check_for(str(path)))  # type: ignore[arg-type]
+    store.open(path.as_uri(), TRI + "f a b c\n", 1)
+    return store, path, store.analyze()
+
+
+def comment_on_top(store: DocumentStore, path: Path, version: int) -> Analysis:
+    """A comment line typed above everything; the analysis after it."""
     top = types.Range(
         start=types.Position(line=0, character=0), end=types.Position(line=0, character=0)
     )
-    store.change(uri, 2, [types.TextDocumentContentChangePartial(range=top, text="# new\n")])
-    second = store.analyze()
+    change = types.TextDocumentContentChangePartial(range=top, text="# new\n")
+    store.change(path.as_uri(), version, [change])
+    return store.analyze()
+
+
+def test_an_older_index_answers_for_lines_an_edit_moved(tmp_path: Path) -> None:
+    from mgfe_lsp.server import definition
+
+    store, path, first = opened(tmp_path)
+    uri = path.as_uri()
+    names.index_for(first.check_for(str(path)))  # type: ignore[arg-type]
+    second = comment_on_top(store, path, 2)
     result = second.check_for(str(path))
     assert result is not None and names.cached(result) is None  # not built for this check
     loc = definition.definition(second, str(path), types.Position(line=7, character=4))  # `b`
@@ -129,3 +142,27 @@ def test_an_older_index_answers_for_lines_an_edit_moved(tmp_path: Path) -> None:
     result = third.check_for(str(path))
     assert result is not None and names.cached(result) is None
     assert definition.definition(third, str(path), types.Position(line=7, character=4)) is None
+
+
+def test_the_names_index_of_a_new_check_waits_for_a_pause(tmp_path: Path) -> None:
+    from mgfe_lsp.server import features
+
+    store, path, first = opened(tmp_path)
+
+    async def session() -> None:
+        await features.warm_names(first, str(path))  # no index knows the document: built now
+        assert names.cached(first.check_for(str(path))) is not None  # type: ignore[arg-type]
+        second = comment_on_top(store, path, 2)
+        result = second.check_for(str(path))
+        assert result is not None
+        await features.warm_names(second, str(path))  # the older index answers meanwhile
+        assert names.cached(result) is None
+        features.checked(second, store.latest)
+        await asyncio.sleep(features.NAMES_IDLE_S / 2)
+        assert names.cached(result) is None  # not while checks may still come
+        deadline = time.monotonic() + 30
+        while names.cached(result) is None and time.monotonic() < deadline:
+            await asyncio.sleep(0.05)
+        assert names.cached(result) is not None  # built once checks paused
+
+    asyncio.run(session())
