@@ -62,17 +62,15 @@ _UNKNOWN = -2.0
 
 def _verdicts_for(keys: list[Key]) -> list[float]:
     # A tuple does not keep its hash, and hashing twelve floats is most of the cost here:
-    # each key is hashed once when it is cached, three times when it is not.
+    # each key is hashed once when it is cached, four times when it is not.
     get = _verdicts.get
     found = [get(key, _UNKNOWN) for key in keys]
     groups: dict[int, dict[Key, int]] = defaultdict(dict)  # arity -> key -> its slot
-    todo: list[tuple[int, int, int]] = []  # (index in keys, arity, slot)
-    for i, v in enumerate(found):
+    for key, v in zip(keys, found, strict=True):
         if v == _UNKNOWN:
-            key = keys[i]
             group = groups[len(key)]
-            todo.append((i, len(key), group.setdefault(key, len(group))))
-    if not todo:
+            group.setdefault(key, len(group))
+    if not groups:
         return found
     if len(_verdicts) + sum(map(len, groups.values())) > _CACHE_LIMIT:
         _verdicts.clear()
@@ -80,8 +78,10 @@ def _verdicts_for(keys: list[Key]) -> list[float]:
     for arity, group in groups.items():
         decided[arity] = _decide(list(group)).tolist()
         _verdicts.update(zip(group, decided[arity], strict=True))
-    for i, arity, slot in todo:
-        found[i] = decided[arity][slot]
+    for i, v in enumerate(found):
+        if v == _UNKNOWN:
+            key = keys[i]
+            found[i] = decided[len(key)][groups[len(key)][key]]
     return found
 
 

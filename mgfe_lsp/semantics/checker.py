@@ -161,6 +161,12 @@ class Checker:
             if h is not None:
                 self._handlers[kw] = h
 
+    def release(self) -> None:
+        """Drop the handlers once the walk is over: they are bound methods, a cycle through
+        the checker that would keep all its records alive until the next full collection
+        (tens of MB on a million-vertex scene, held while geometry runs)."""
+        self._handlers = {}
+
     # ------------------------------------------------------------------ state
     @property
     def diags(self) -> list[Diagnostic]:
@@ -791,6 +797,7 @@ def check_files(
                 defs.setdefault(space, {}).update(d)
             objects.update(ch.object_names)
             cameras.update(ch.cameras)
+            ch.release()
         left = [f for f in files if f not in reached]
         if not left:
             break
