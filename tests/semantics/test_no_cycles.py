@@ -4,26 +4,14 @@ find it (a million-vertex scene's checker would otherwise stay in memory while g
 from __future__ import annotations
 
 import gc
+from pathlib import Path
 
 from mgfe_lsp.semantics.checker import check_text
 
-SCENE = """m red =
-  c
-    cxy .45 .3
-  rd .5
-o box
-xf -rz 30 -a 2 -t 1 0 0
-v a =
-  p 0 0 0
-v b =
-  p 1 0 0
-v c =
-  p 1 1 0
-f a b c
-sph a .5
-xf
-o
-"""
+#: A real scene: materials with colours, an `xf` array, objects and faces.
+SCENE = (
+    Path(__file__).resolve().parents[2] / "corpus" / "real" / "radiance-blinds20c.mgf"
+).read_text()
 
 
 def test_a_finished_check_leaves_no_garbage_cycle():
