@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import enum
 import textwrap
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
 
@@ -105,6 +107,9 @@ class Fix:
     safe: bool = True
 
 
+_NO_EXTRA: Mapping[str, Any] = MappingProxyType({})
+
+
 @dataclass(slots=True)
 class Diagnostic:
     """One finding. Positions are code-point offsets into the file's decoded text."""
@@ -119,7 +124,9 @@ class Diagnostic:
     fix: Fix | None = None
     #: Include chain, outermost first: (includer path, offset of its `i` line).
     chain: tuple[tuple[str, int], ...] = ()
-    extra: dict[str, Any] = field(default_factory=dict)
+    # Read-only and shared when empty: an empty dict per finding was a tenth of a lint's memory
+    # on a scene of a million unused vertices.
+    extra: Mapping[str, Any] = field(default_factory=lambda: _NO_EXTRA)
 
     @property
     def code(self) -> str:

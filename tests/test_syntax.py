@@ -252,6 +252,20 @@ def test_positions_multiline_tabs_crlf_non_ascii() -> None:
     assert [text[w.start : w.end] for w in spans] == ["f", "a", "zz", "c"]
 
 
+def test_one_word_span_equals_the_full_list_without_keeping_it() -> None:
+    text = "v é =\r\n\tf a \\\r\n\t  zz c\r\n"
+    nodes = parse(text).nodes
+    assert len(nodes) == 2
+    for node in nodes:
+        n = len(node.words)
+        singles = [node.word_span(i) for i in range(n)]
+        assert node._spans is None  # asking for one word keeps no list
+        assert singles == node.word_spans()
+        assert node.word_span(n - 1) == singles[-1]  # now read from the kept list
+        with pytest.raises(IndexError):
+            node.word_span(n)
+
+
 def test_argument_error_ranges() -> None:
     result = parse("p 1 2 x\nxf -tx 1 2 3\np 1\n")
     got = [(d.code, result.position(d.start), result.position(d.end)) for d in result.diagnostics]

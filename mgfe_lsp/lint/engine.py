@@ -16,7 +16,7 @@ import bisect
 import hashlib
 import os
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from functools import cache
 from typing import TYPE_CHECKING, Any
@@ -94,9 +94,10 @@ class Finding:
     name: str
     severity: int
     message: str
-    related: list[Location] = field(default_factory=list)
+    # Tuples, so that the empty ones (nearly all) are one shared object, not a list each.
+    related: Sequence[Location] = ()
     #: Include chain, outermost first: (includer, 0-based line of its `i` entity).
-    chain: list[tuple[str, int]] = field(default_factory=list)
+    chain: Sequence[tuple[str, int]] = ()
     fix: FindingFix | None = None
     #: The physical lines the range covers (at most FRAME_LINES), without terminators.
     source: list[str] = field(default_factory=list)
@@ -114,8 +115,8 @@ class Finding:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Finding:
         d = dict(d)
-        d["related"] = [Location(**r) for r in d["related"]]
-        d["chain"] = [tuple(c) for c in d["chain"]]
+        d["related"] = tuple(Location(**r) for r in d["related"])
+        d["chain"] = tuple(tuple(c) for c in d["chain"])
         if d["fix"] is not None:
             fx = d["fix"]
             d["fix"] = FindingFix(fx["title"], fx["safe"], [tuple(e) for e in fx["edits"]],
@@ -385,7 +386,7 @@ def _finding(d: Diagnostic, severity: Severity, pos: _Positions) -> Finding:
         rl, rc = pos.at(r.path, r.start)
         el, ec = pos.at(r.path, r.end)
         related.append(Location(r.path, rl, rc, el, ec, r.message))
-    chain = [(p, pos.at(p, off)[0]) for p, off in d.chain]
+    chain = tuple((p, pos.at(p, off)[0]) for p, off in d.chain)
     fix = None
     if d.fix is not None:
         edits = [(e.start, e.end, e.new_text) for e in d.fix.edits]
@@ -393,5 +394,5 @@ def _finding(d: Diagnostic, severity: Severity, pos: _Positions) -> Finding:
         fix = FindingFix(d.fix.title, d.fix.safe, edits, positions)
     return Finding(
         d.path, d.start, d.end, line, col, end_line, end_col, d.code, d.rule.name,
-        int(severity), d.message, related, chain, fix, pos.lines(d.path, line, end_line),
+        int(severity), d.message, tuple(related), chain, fix, pos.lines(d.path, line, end_line),
     )  # fmt: skip

@@ -328,7 +328,7 @@ class _Located:
 
     def _name_span(self) -> tuple[int, int]:
         # Not cached: an incremental re-parse moves the node in place (and drops its spans).
-        w = self.node.word_spans()[self.word]
+        w = self.node.word_span(self.word)
         return (w.start, w.end)
 
     @property

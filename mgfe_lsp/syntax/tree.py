@@ -196,6 +196,17 @@ class Node:
             ]
         return self._spans
 
+    def word_span(self, index: int) -> Word:
+        """Word `index` with absolute offsets, without keeping the others: a scene of a million
+        vertex names asks for one word of each, and the full lists cost more than the nodes."""
+        if self._spans is not None:
+            return self._spans[index]
+        base = self.start
+        for i, m in enumerate(_WORD_RE.finditer(blank_continuations(self.text))):
+            if i == index:
+                return Word(m.group(), base + m.start(), base + m.end())
+        raise IndexError(index)
+
     def content_end(self) -> int:
         """Offset just past the last non-terminator character."""
         return self.start + len(self.text.rstrip("\r\n"))

@@ -26,8 +26,8 @@ HINTS = {"MG211"}  # an unused definition, beside the point here
 needs_rlimit = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs resource limits")
 
 
-def lint(args: list[str], cwd: Path, *, memory_mb: int | None = None,
-         stdin: str | None = None) -> subprocess.CompletedProcess[str]:  # fmt: skip
+def lint(args: list[str], cwd: Path, *, memory_mb: int | None = None, stdin: str | None = None,
+         timeout: float = 120) -> subprocess.CompletedProcess[str]:  # fmt: skip
     """mgfe-lint as a process, optionally under an address-space limit."""
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     env.pop("CI", None)
@@ -42,12 +42,26 @@ def lint(args: list[str], cwd: Path, *, memory_mb: int | None = None,
 
     return subprocess.run(
         [sys.executable, "-m", "mgfe_lsp.lint.cli", "--no-cache", *args], cwd=cwd, env=env,
-        capture_output=True, text=True, timeout=120, preexec_fn=pre, input=stdin,
+        capture_output=True, text=True, timeout=timeout, preexec_fn=pre, input=stdin,
     )  # fmt: skip
 
 
 def codes(text: str, path: str = "/scene/bounds/s.mgf") -> list[str]:
     return [d.code for d in check_text(text, path).diagnostics if d.code not in HINTS]
+
+
+@needs_rlimit
+def test_d11_a_million_vertices_in_bounded_memory(tmp_path: Path) -> None:
+    """D11: a million vertex definitions (24 MB), each an unused-definition hint, lint within a
+    2 GB address space. It was MemoryError: every finding carried an empty dict and two empty
+    lists of its own, and every definition kept the word list of its whole line."""
+    scene = tmp_path / "million.mgf"
+    with scene.open("w") as f:
+        for i in range(1_000_000):
+            f.write(f"v v{i} =\n\tp {i % 97} {i % 89}.5 {i % 83}\n")
+    r = lint([scene.name], tmp_path, memory_mb=2048, timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "1000000 hints not shown" in r.stdout
 
 
 # ------------------------------------------------------------------ arrays (D1, D2, D10)
