@@ -69,6 +69,11 @@ def _finite(prim: Primitive) -> bool:
     return all(math.isfinite(x) for x in vals)
 
 
+def _max_coord(prim: Primitive) -> float:
+    """The largest vertex coordinate magnitude: distances, axes and polygon frames square it."""
+    return max((abs(c) for v in prim.vertices for c in v.point), default=0.0)
+
+
 def _ftiny(prim: Primitive, out: list[Diagnostic], what: str, x: float) -> None:
     add(out, prim, geometry_rules.below_ftiny(what, x))
 
@@ -124,6 +129,8 @@ def analyse(
         return None, out
     sv, finite_xf, _ = (transforms or TransformInfo()).get(prim.transform)
     found = geometry_rules.non_finite_geometry(prim.keyword, finite_xf and _finite(prim))
+    if found is None:
+        found = geometry_rules.overflowing_geometry(prim.keyword, _max_coord(prim))
     if found is None:
         found = geometry_rules.singular_transform(prim.keyword, sv.tolist())
     if found is not None:
@@ -275,7 +282,7 @@ def lint_small_face(
     if prim.holes or k not in (3, 4) or prim.keyword not in ("f", "fh"):
         return None
     sv, finite_xf, m = transforms.get(prim.transform)
-    if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
+    if not finite_xf or geometry_rules.singular_transform(prim.keyword, sv) is not None:
         return None
     pts = [v.point for v in vs]
     if not all(math.isfinite(c) for p in pts for c in p) or any(v.normal for v in vs):

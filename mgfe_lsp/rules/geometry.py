@@ -46,6 +46,19 @@ def non_finite_geometry(kw: str, finite: bool) -> Found | None:
     return NON_FINITE_GEOMETRY, f"{kw} has a NaN or infinite number", None
 
 
+#: Beyond this magnitude a coordinate's distances to others overflow when squared
+#: (|a - b|^2 summed over three axes), so lengths, normals and frames come out infinite.
+MAX_COORD = 1e150
+
+
+def overflowing_geometry(kw: str, coord: float) -> Found | None:
+    """A primitive and its largest vertex coordinate (after finiteness held)."""
+    if coord <= MAX_COORD:
+        return None
+    msg = f"{kw} has a coordinate {coord:.3g} whose distances overflow float64; not meshed"
+    return NON_FINITE_GEOMETRY, msg, None
+
+
 SINGULAR_TRANSFORM = Rule(
     "MG603",
     "singular-transform",
@@ -64,6 +77,9 @@ def singular_transform(kw: str, sv: Sequence[float]) -> Found | None:
     """A primitive and its transform's singular values, largest first."""
     if sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
         return SINGULAR_TRANSFORM, f"the transform flattens this {kw}", None
+    if sv[-1] < 1 / MAX_COORD:  # uniform, but so small that the inverse overflows
+        msg = f"the transform shrinks this {kw} by {sv[-1]:.3g}: its inverse overflows float64"
+        return SINGULAR_TRANSFORM, msg, None
     return None
 
 

@@ -314,7 +314,13 @@ class Checker:
         if len(words) == 3 and kw not in ENTITIES and all(is_number(w) for w in words):
             # `0 0 0` where `p 0 0 0` was meant (MG103): read it as the position it is.
             if ctx.vertex.name is not None and not ctx.vertex.value.has_point:
-                self._e_p(node, ("p", *words))
+                # Tamed as a `p` line is: a recovered 1e300 would overflow the geometry.
+                xyz = [
+                    "1" if value_rules.number_too_large(self, node, i, w, float(w), MAX_MAGNITUDE)
+                    else w
+                    for i, w in enumerate(words)
+                ]  # fmt: skip
+                self._e_p(node, ("p", *xyz))
             return
         if kw not in ENTITIES or len(words) < 2:
             return

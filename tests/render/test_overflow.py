@@ -1,0 +1,74 @@
+"""Numbers whose squares overflow float64 never reach the geometry (found by the server soak).
+
+Three bare numbers inside a vertex definition are read as its position (MG103), but that
+recovery skipped the MG306 taming that a `p` line gets: `2 1e16 -1e300` gave a vertex at
+z = -1e300, and the polygon analysis squared a 1e300 difference (`OverflowError` in a
+preview), a cone on it got an infinite axis and a zero frame (`ZeroDivisionError` in
+`mgfe-lint`). Now the recovered numbers are tamed too, and the geometry layer itself refuses
+(MG601) a primitive handed coordinates beyond 1e150 instead of raising.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from renderkit import camera
+
+from mgfe_lsp.geometry.checks import analyse
+from mgfe_lsp.render import preview
+from mgfe_lsp.render.cli import main
+from mgfe_lsp.render.png import decode_png
+from mgfe_lsp.semantics.checker import check_text
+from mgfe_lsp.semantics.scene import Primitive, Vertex
+
+BALL = "m ball =\n\tc\n\t\tcxy .4 .4\n\trd .5\nv c =\n\tp 0 0 0\nsph c 1\n"
+# The soak's scene, reduced: a vertex positioned by bare numbers, used by a face and a cone.
+FAR = "v far = \n2 1e16 -1e300\nv b =\n\tp 0.485 -2 9.014\nf far b c\ncone c 1 far 2\n"
+VIEW = camera((0, -5, 0), (0, 0, 0))
+
+
+def _prims(text: str) -> list[Primitive]:
+    return [p for p in check_text(text, "t.mgf").primitives if p.keyword in ("f", "cone")]
+
+
+def test_bare_vertex_numbers_are_tamed_like_a_p_line() -> None:
+    result = check_text(BALL + FAR, "t.mgf")
+    assert "MG306" in [d.code for d in result.diagnostics]
+    points = [v.point for p in result.primitives for v in p.vertices]
+    assert (2.0, 1e16, 1.0) in points
+    assert max(abs(c) for p in points for c in p) <= 1e30
+
+
+def test_geometry_refuses_overflowing_coordinates_instead_of_raising() -> None:
+    for prim in _prims(BALL + FAR):
+        far = [Vertex(v.name, (2.0, 1e16, -1e300), v.normal) for v in prim.vertices[:1]]
+        shape, found = analyse(dataclasses.replace(prim, vertices=far + prim.vertices[1:]))
+        assert shape is None
+        assert [d.code for d in found] == ["MG601"]
+        assert "overflow float64" in found[0].message
+
+
+def test_preview_and_cli_draw_a_scene_with_overflowing_bare_numbers(tmp_path: Path) -> None:
+    img = decode_png(preview(BALL + FAR + VIEW, None, width=32, height=32).png)
+    assert img.shape == (32, 32, 3) and img[16, 16].sum() > 0  # the ball is there
+    scene = tmp_path / "far.mgf"
+    scene.write_text(BALL + FAR + VIEW)
+    out = tmp_path / "far.png"
+    assert main([str(scene), "-o", str(out), "--size", "24", "--no-progress"]) == 0
+    assert decode_png(out.read_bytes())[12, 12].sum() > 0
+
+
+# Found by fuzzing the preview: a uniform scale of 1e-320 is not "flat" relative to itself,
+# but inverting it (to march a medium through the torus) overflowed to inf.
+TINY = "xf -s 1e-320\n\talbedogridfile pipe.mgf\nv t =\n\tn 0 0 1\ntorus t 1e-320 1\nxf\n"
+
+
+def test_a_vanishing_uniform_scale_is_a_singular_transform() -> None:
+    (prim,) = [p for p in check_text(TINY, "t.mgf").primitives if p.keyword == "torus"]
+    shape, found = analyse(prim)
+    assert shape is None
+    assert [d.code for d in found] == ["MG603"]
+    assert "inverse overflows" in found[0].message
+    img = decode_png(preview(BALL + TINY + VIEW, None, width=32, height=32).png)
+    assert img[16, 16].sum() > 0
