@@ -193,14 +193,20 @@ def fit(
     if not (radius > 0 and math.isfinite(radius)):
         radius = max(1.0, float(np.max(np.abs(centre)))) * 1e-3 if radius == 0 else 1.0
     towards = _unit(np.array(direction) * (1, 1, -1 if below else 1))
-    probe = Camera.look_at(centre + towards, centre, (0, 0, 1), (aperture, aperture), width, height)
+    # At the box's own scale: a unit step from a centre at 1e16 is lost in rounding.
+    probe = Camera.look_at(
+        centre + towards * radius, centre, (0, 0, 1), (aperture, aperture), width, height
+    )
     half = min(probe.tan_h, probe.tan_v)
     corners = box_corners(lo, hi)
 
     def fits(dist: float) -> bool:
-        cam = Camera.look_at(
-            centre + towards * dist, centre, (0, 0, 1), (aperture, aperture), width, height
-        )
+        try:
+            cam = Camera.look_at(
+                centre + towards * dist, centre, (0, 0, 1), (aperture, aperture), width, height
+            )
+        except CameraError:  # so close that the eye rounds onto the centre: too close
+            return False
         q = cam.to_camera(corners)
         if np.any(q[:, 2] <= 0):
             return False

@@ -72,3 +72,11 @@ def test_a_vanishing_uniform_scale_is_a_singular_transform() -> None:
     assert "inverse overflows" in found[0].message
     img = decode_png(preview(BALL + TINY + VIEW, None, width=32, height=32).png)
     assert img[16, 16].sum() > 0
+
+
+def test_the_fitted_camera_frames_a_scene_far_from_the_origin() -> None:
+    # Found by fuzzing the preview: the fit probed from one unit off a centre at 1e16,
+    # which rounds onto the centre (CameraError: the eye and the centre coincide).
+    far = "v c =\n\tp -1 1 1.9\nxf -s 1e16\nsph c 0.783\nxf\n"
+    p = preview(far, None, width=32, height=32)
+    assert decode_png(p.png).shape == (32, 32, 3) and p.camera is None
