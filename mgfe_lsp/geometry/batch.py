@@ -21,7 +21,7 @@ from collections import defaultdict
 import numpy as np
 
 from mgfe_lsp.geometry.checks import FLOAT32_INFO, TransformInfo
-from mgfe_lsp.rules import geometry as geometry_rules
+from mgfe_lsp.rules.geometry import MIN_SCALE
 from mgfe_lsp.semantics.scene import Primitive
 
 #: The scalar thresholds (`lint_small_face`) times this margin: closer calls go scalar.
@@ -116,12 +116,8 @@ def small_faces(prims: list[Primitive], transforms: TransformInfo) -> tuple[set[
         j = slot.get(id(t))
         if j is None:
             sv, finite, m = transforms.get(t)
-            usable = (
-                finite
-                and sv[0] != 0
-                and sv[-1] > _MARGIN * 1e-12 * sv[0]
-                and geometry_rules.singular_transform("f", sv) is None
-            )
+            usable = finite and sv[0] != 0 and sv[-1] > _MARGIN * 1e-12 * sv[0]
+            usable = usable and sv[-1] >= MIN_SCALE
             j = slot[id(t)] = len(rows) if usable else -1
             if usable:
                 rows.append(m)

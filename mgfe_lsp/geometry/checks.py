@@ -21,7 +21,7 @@ from mgfe_lsp.geometry.shapes import Shape, make_axes, rigid
 from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.rules import media as media_rules
 from mgfe_lsp.rules import values as value_rules
-from mgfe_lsp.rules.geometry import CHECKER_FACE_KINDS, FLOAT32_INFO, Found
+from mgfe_lsp.rules.geometry import CHECKER_FACE_KINDS, FLOAT32_INFO, MIN_SCALE, Found
 from mgfe_lsp.semantics.scene import Primitive
 
 __all__ = [
@@ -282,7 +282,7 @@ def lint_small_face(
     if prim.holes or k not in (3, 4) or prim.keyword not in ("f", "fh"):
         return None
     sv, finite_xf, m = transforms.get(prim.transform)
-    if not finite_xf or geometry_rules.singular_transform(prim.keyword, sv) is not None:
+    if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
         return None
     pts = [v.point for v in vs]
     if not all(math.isfinite(c) for p in pts for c in p) or any(v.normal for v in vs):

@@ -49,6 +49,8 @@ def non_finite_geometry(kw: str, finite: bool) -> Found | None:
 #: Beyond this magnitude a coordinate's distances to others overflow when squared
 #: (|a - b|^2 summed over three axes), so lengths, normals and frames come out infinite.
 MAX_COORD = 1e150
+#: Below this uniform scale a transform's inverse overflows the same way.
+MIN_SCALE = 1 / MAX_COORD
 
 
 def overflowing_geometry(kw: str, coord: float) -> Found | None:
@@ -77,7 +79,7 @@ def singular_transform(kw: str, sv: Sequence[float]) -> Found | None:
     """A primitive and its transform's singular values, largest first."""
     if sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
         return SINGULAR_TRANSFORM, f"the transform flattens this {kw}", None
-    if sv[-1] < 1 / MAX_COORD:  # uniform, but so small that the inverse overflows
+    if sv[-1] < MIN_SCALE:  # uniform, but so small that the inverse overflows
         msg = f"the transform shrinks this {kw} by {sv[-1]:.3g}: its inverse overflows float64"
         return SINGULAR_TRANSFORM, msg, None
     return None
