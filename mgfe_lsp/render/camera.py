@@ -25,7 +25,8 @@ class CameraError(ValueError):
 
 def _unit(v: np.ndarray) -> np.ndarray:
     n = float(np.linalg.norm(v))
-    return v / n
+    unit: np.ndarray = v / n
+    return unit
 
 
 @dataclass(frozen=True)

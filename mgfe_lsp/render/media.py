@@ -57,8 +57,12 @@ def phase(medium: MediumState, c: np.ndarray) -> np.ndarray:
     if kind == "Schlick":
         return phase_schlick(c, medium.k)
     if kind == "Schlick2":
-        return medium.r * phase_schlick(c, medium.k) + (1 - medium.r) * phase_schlick(c, medium.l)
-    return np.full(np.shape(c), 1 / (4 * math.pi))
+        mixed: np.ndarray = medium.r * phase_schlick(c, medium.k) + (1 - medium.r) * phase_schlick(
+            c, medium.l
+        )
+        return mixed
+    iso: np.ndarray = np.full(np.shape(c), 1 / (4 * math.pi))
+    return iso
 
 
 def sample_hg(g: float, u: np.ndarray) -> np.ndarray:

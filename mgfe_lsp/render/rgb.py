@@ -32,8 +32,7 @@ def xy_to_rgb(xy: tuple[float, float], luminance: float = 1.0) -> np.ndarray:
     x, y = xy
     if not (y > 0):
         return np.zeros(3)
-    rgb = XYZ_TO_RGB @ (_xyz_of(x, y) * luminance)
-    rgb = np.maximum(rgb, 0.0)
+    rgb: np.ndarray = np.maximum(XYZ_TO_RGB @ (_xyz_of(x, y) * luminance), 0.0)
     lum = float(LUMA @ rgb)
     if lum > 0:
         rgb *= luminance / lum  # keep the photometric value the scene wrote

@@ -71,7 +71,8 @@ def _cmfs_grid() -> np.ndarray:
 @cache
 def _mgflib_ybar() -> np.ndarray:
     """mgflib's integer ybar table (c_y31.ssamp): the 10 nm curve scaled by 10000 and rounded."""
-    return np.rint(_cmfs_grid()[:, 1] * 10000.0)
+    table: np.ndarray = np.rint(_cmfs_grid()[:, 1] * 10000.0)
+    return table
 
 
 @cache
