@@ -314,7 +314,7 @@ def _main(argv: list[str]) -> int:
 
 def _without_scenes(paths: list[str], inputs: Inputs) -> list[str]:
     """The named paths (files or directories) that contributed no scene to check."""
-    if "-" in paths and inputs.overlays:
+    if "-" in paths and (inputs.overlays or inputs.stdin_skipped):
         paths = [p for p in paths if p != "-"]
     if "-" in paths:
         return ["-"]

@@ -322,6 +322,7 @@ class Resolver:
             self._explicit_settings = replace(fs, trusted=True)  # the user named it
         #: Settings a project's configuration tried and did not get (one message per file).
         self.warnings: dict[str, str] = {}
+        self.warning_dirs: dict[str, str] = {}
 
     def params(self) -> tuple[str | None, bool, Overrides]:
         """What a worker process needs to build the same resolver."""
@@ -414,6 +415,8 @@ class Resolver:
 
     def _refuse(self, f: FileSettings, what: str) -> None:
         key = f"{f.source}: {what}"
+        # The folder the refused file configures: the server shows the warning on its scenes.
+        self.warning_dirs.setdefault(key, os.path.dirname(f.source or ""))
         self.warnings.setdefault(
             key,
             f"{key}: a project's configuration cannot let its scenes read outside their "

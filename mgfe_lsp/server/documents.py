@@ -120,6 +120,9 @@ class Analysis:
     versions: dict[str, int]
     encoding: str = UTF16
     config_error: str = ""
+    #: (folder, message): what a project's configuration tried and was refused (the
+    #: outside-workspace opt-in), shown on the scenes under that folder as mgfe-lint prints it.
+    config_warnings: tuple[tuple[str, str], ...] = ()
     #: The open document of a path as it is now (None: not open).
     current: Callable[[str], Document | None] | None = field(default=None, repr=False)
     _indexes: dict[str, tuple[LineIndex, int]] = field(default_factory=dict, repr=False)
@@ -344,8 +347,10 @@ class DocumentStore:
                 results.setdefault(p, hit[1])
             for p, items in hit[2].items():
                 kept.setdefault(p, []).extend(items)
+        refused = tuple((resolver.warning_dirs.get(k, ""), m) for k, m in
+                        sorted(resolver.warnings.items()))  # fmt: skip
         analysis = Analysis(generation, results, kept, texts, versions, self.encoding,
-                            config_error, self.by_path)  # fmt: skip
+                            config_error, refused, self.by_path)  # fmt: skip
         with self._lock:
             if generation != self.generation:
                 raise Cancelled  # an edit arrived meanwhile: nothing here can be trusted

@@ -17,8 +17,10 @@ from lsprotocol import types
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.server.documents import Analysis, path_to_uri
+from mgfe_lsp.workspace import files
 
 SOURCE = "mgfe"
+_START = types.Range(start=types.Position(0, 0), end=types.Position(0, 0))
 #: Default pause that ends a burst of typing (the `diagnosticDelay` setting, in ms).
 DELAY_S = 0.05
 
@@ -84,11 +86,18 @@ def to_lsp(
 
 def for_path(analysis: Analysis, path: str, rules_url: str = "") -> list[types.Diagnostic]:
     out = [to_lsp(analysis, d, sev, rules_url) for d, sev in analysis.kept.get(path, ())]
+    for folder, message in reversed(analysis.config_warnings):
+        if folder and not files.inside(path, folder):
+            continue
+        warning = types.DiagnosticSeverity.Warning
+        out.insert(
+            0, types.Diagnostic(range=_START, message=message, severity=warning, source=SOURCE)
+        )
     if analysis.config_error:
         out.insert(
             0,
             types.Diagnostic(
-                range=types.Range(start=types.Position(0, 0), end=types.Position(0, 0)),
+                range=_START,
                 message=f"configuration error (diagnostics are off): {analysis.config_error}",
                 severity=types.DiagnosticSeverity.Error,
                 source=SOURCE,

@@ -36,6 +36,8 @@ class Inputs:
     overlays: dict[str, str] = field(default_factory=dict)
     skipped: list[tuple[str, str]] = field(default_factory=list)  # (path, reason)
     missing: list[str] = field(default_factory=list)
+    #: stdin held a peak list: answered with a note, like a named one (not "no scene found").
+    stdin_skipped: bool = False
 
 
 BINARY = "binary file, not a scene"
@@ -82,6 +84,7 @@ def collect(
             text = stdin_text or ""
             if is_mascot(name, text):
                 out.skipped.append((name, "Mascot Generic Format peak list, not a scene"))
+                out.stdin_skipped = True
                 continue
             out.overlays[name] = text
             found.add(name)

@@ -85,6 +85,13 @@ def test_mascot_generic_format_is_skipped_with_a_note(tree, lint):
     assert "peaks.mgf" not in r.out
 
 
+def test_a_peak_list_on_stdin_is_skipped_with_a_note_not_a_usage_error(tree, lint):
+    peaks = "BEGIN IONS\nPEPMASS=413.26\n10 20\nEND IONS\n"
+    r = lint("--stdin-filename", "peaks.mgf", "-", cwd=tree({}), stdin=peaks)
+    assert r.code == 0 and "skipped peaks.mgf: Mascot Generic Format" in r.err
+    assert "no scene file" not in r.err
+
+
 def test_include_scan_joins_continuations():
     refs = include_refs("/s/a.mgf", "i \\\n  b.mgf\n  i c.mgf -t 1 0 0\n# i d.mgf\n")
     assert refs == ["/s/b.mgf", "/s/c.mgf"]
