@@ -11,6 +11,7 @@ from lsprotocol import types
 from mgfe_lsp.entities import ENTITIES
 from mgfe_lsp.server import hover, names, query
 from mgfe_lsp.server.documents import Analysis
+from mgfe_lsp.server.positions import UTF32, LineIndex
 from mgfe_lsp.syntax.tree import Kind, ParseResult
 
 _BLANKS = re.compile(r"[ \t\f\v]+")
@@ -39,15 +40,17 @@ def keyword_items(dialect: str) -> list[types.CompletionItem]:
 def line_words(parse: ParseResult, offset: int) -> list[str]:
     """Words of the logical line up to the cursor (`\\` continuations followed back), the
     word being typed last ("" right after a blank)."""
-    line, _ = parse.position(offset)
-    starts, text = parse.line_starts, parse.text
-    head = text[starts[line] : offset]
+    index = LineIndex(parse.text, UTF32, parse=parse)
+    text = parse.text
+    line, start = index.line_of(offset)
+    head = text[start:offset]
     while line > 0:
-        prev = text[starts[line - 1] : starts[line]].rstrip("\r\n")
+        before = index.line_start(line - 1) or 0
+        prev = text[before:start].rstrip("\r\n")
         if not prev.endswith("\\"):
             break
         head = prev[:-1] + " " + head
-        line -= 1
+        line, start = line - 1, before
     return _BLANKS.split(head.lstrip(" \t\f\v"))
 
 

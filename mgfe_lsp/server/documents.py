@@ -75,9 +75,8 @@ class Document:
     def line_index(self, encoding: str) -> LineIndex:
         idx = self._index
         if idx is None or idx.text is not self.text or idx.encoding != encoding:
-            parse = self.parse
-            starts = parse.line_starts if parse is not None and not self.shift else None
-            idx = self._index = LineIndex(self.text, encoding, starts)
+            parse = self.parse if not self.shift else None
+            idx = self._index = LineIndex(self.text, encoding, parse=parse)
         return idx
 
 
@@ -155,7 +154,7 @@ class Analysis:
         if hit is None:
             parse = self.parse(path)
             text = parse.text if parse is not None else ""
-            hit = (LineIndex(text, self.encoding, parse.line_starts if parse else None), 0)
+            hit = (LineIndex(text, self.encoding, parse=parse), 0)
             self._indexes[path] = hit
         return hit
 

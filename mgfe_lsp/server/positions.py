@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import bisect
 import re
+from operator import attrgetter
 
 from lsprotocol import types
+
+from mgfe_lsp.syntax.tree import ParseResult
 
 _EOL = re.compile(r"\r\n|\r|\n")
 UTF8, UTF16, UTF32 = "utf-8", "utf-16", "utf-32"
@@ -44,27 +47,95 @@ def _position(line: int, col: int) -> types.Position:
 
 
 class LineIndex:
-    """Positions in one text; built once per text version (cheap for ASCII text)."""
+    """Positions in one text; built once per text version.
 
-    __slots__ = ("text", "starts", "ascii", "encoding")
+    An incremental parse does not compute line starts (a table of them costs a walk of the
+    whole document per edit): given one, lines are found on its nodes, which know their first
+    line and how many they span. Such a parse is of LF-only text (`reparse` re-parses CR
+    text whole)."""
 
-    def __init__(self, text: str, encoding: str = UTF16, starts: list[int] | None = None) -> None:
+    __slots__ = ("text", "_starts", "nodes", "ascii", "encoding")
+
+    def __init__(self, text: str, encoding: str = UTF16, starts: list[int] | None = None,
+                 parse: ParseResult | None = None) -> None:  # fmt: skip
         self.text = text
-        self.starts = starts if starts is not None else line_starts(text)
+        if starts is None and parse is not None:
+            starts = parse.starts
+        self.nodes = parse.nodes if starts is None and parse is not None else None
+        self._starts = starts
         self.ascii = text.isascii()
         self.encoding = encoding
 
+    @property
+    def starts(self) -> list[int]:
+        """Every line's start offset (a walk of the text when the index was built on nodes)."""
+        if self._starts is None:
+            self._starts = line_starts(self.text)
+        return self._starts
+
+    @property
+    def nlines(self) -> int:
+        nodes = self.nodes
+        if nodes is None:
+            return len(self.starts)
+        if not nodes:
+            return 1
+        last = nodes[-1]
+        return last.line + last.nlines + (1 if self.text.endswith("\n") else 0)
+
+    def line_of(self, offset: int) -> tuple[int, int]:
+        """The line holding `offset` (in `[0, len(text)]`) and the line's start offset."""
+        nodes = self.nodes
+        if nodes is None:
+            starts = self.starts
+            line = bisect.bisect_right(starts, offset) - 1
+            return line, starts[line]
+        i = bisect.bisect_right(nodes, offset, key=_node_start) - 1
+        if i < 0:
+            return 0, 0
+        node = nodes[i]
+        if node.nlines == 1 and offset < node.end:
+            return node.line, node.start
+        text = self.text
+        k = text.count("\n", node.start, offset)
+        if not k:
+            return node.line, node.start
+        return node.line + k, text.rfind("\n", node.start, offset) + 1
+
+    def line_start(self, line: int) -> int | None:
+        """The start offset of `line` (None: past the last line)."""
+        nodes = self.nodes
+        if nodes is None:
+            starts = self.starts
+            return starts[line] if 0 <= line < len(starts) else None
+        if line < 0 or line >= self.nlines:
+            return None
+        i = bisect.bisect_right(nodes, line, key=_node_line) - 1
+        if i < 0:
+            return 0
+        node = nodes[i]
+        pos = node.start
+        text = self.text
+        for _ in range(line - node.line):  # a continued line or block comment, or the end
+            nl = text.find("\n", pos)
+            pos = nl + 1 if nl >= 0 else len(text)
+        return pos
+
     def _line_end(self, line: int) -> int:
         """Offset of the line's end, its terminator excluded."""
-        end = self.starts[line + 1] if line + 1 < len(self.starts) else len(self.text)
-        while end > self.starts[line] and self.text[end - 1] in "\r\n":
+        start = self.line_start(line)
+        if start is None:
+            return len(self.text)
+        end = self.line_start(line + 1)
+        if end is None:
+            end = len(self.text)
+        while end > start and self.text[end - 1] in "\r\n":
             end -= 1
         return end
 
     def position(self, offset: int) -> types.Position:
         offset = max(0, min(offset, len(self.text)))
-        line = bisect.bisect_right(self.starts, offset) - 1
-        start = self.starts[line]
+        line, start = self.line_of(offset)
         col = offset - start
         if not self.ascii:
             col = _units(self.text[start:offset], self.encoding)
@@ -75,10 +146,11 @@ class LineIndex:
 
     def offset(self, pos: types.Position) -> int:
         """The offset of a client position (clamped to the line, as the LSP asks)."""
-        if pos.line >= len(self.starts):
+        line = max(pos.line, 0)
+        start = self.line_start(line)
+        if start is None:
             return len(self.text)
-        start = self.starts[max(pos.line, 0)]
-        end = self._line_end(max(pos.line, 0))
+        end = self._line_end(line)
         if self.ascii or self.encoding == UTF32:
             return min(start + pos.character, end)
         units = 0
@@ -87,6 +159,10 @@ class LineIndex:
                 return i
             units += _units(self.text[i], self.encoding)
         return end
+
+
+_node_start = attrgetter("start")
+_node_line = attrgetter("line")
 
 
 def apply_change(text: str, change: object, encoding: str, index: LineIndex | None = None) -> str:

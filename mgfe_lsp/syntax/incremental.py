@@ -122,7 +122,6 @@ def reparse(
         stop = min(n, stop + max(stop - first, 8))  # grow the window geometrically
     # Window nodes from `first` on (the context entity keeps its old node).
     skip = keep_from - win_start
-    line0 = nodes[first].line
     base_line = nodes[ctx].line if ctx >= 0 else 0
     new_nodes = [nd for nd in part.nodes if nd.start >= skip]
     old_lines = sum(nd.nlines for nd in nodes[first:stop])
@@ -173,16 +172,8 @@ def reparse(
     kept += [_shift(d, win_start) for d in part.diagnostics if d.start >= skip]
     kept += [_shift(d, delta) if delta else d for d in old.diagnostics if d.start >= old_end]
     kept.sort(key=Diagnostic.sort_key)
-    # Line starts: the window's lines replace the old ones.
-    ls = old.line_starts
-    mid = [s + win_start for s in part.line_starts if s + win_start >= keep_from]
-    if at_eof:
-        starts = ls[:line0] + mid
-    else:
-        mid = [s for s in mid if s < old_end + delta]
-        hi = line0 + old_lines
-        starts = ls[:line0] + mid + (list(map(delta.__add__, ls[hi:])) if delta else ls[hi:])
-    result = ParseResult(text, nodes[:first] + new_nodes + tail, kept, starts, old.path,
+    # Line starts are left to be computed when asked for (positions come from the nodes).
+    result = ParseResult(text, nodes[:first] + new_nodes + tail, kept, None, old.path,
                          old.dialect, False, old.undecodable or part.undecodable)  # fmt: skip
     return result, NodeEdit(first, stop, len(new_nodes), edit)
 

@@ -32,6 +32,7 @@ class Kind(IntEnum):
 
 _WORD_RE = re.compile(r"[^ \t\n\r\f\v]+")
 _CONT_RE = re.compile(r"\\(?:\r\n|\r|\n)")
+_EOL_RE = re.compile(r"\r\n|\r|\n")
 
 
 def blank_continuations(text: str) -> str:
@@ -219,13 +220,22 @@ class ParseResult:
     text: str
     nodes: list[Node]
     diagnostics: list[Diagnostic]
-    line_starts: list[int]
+    #: Start offset of every physical line, or None until `line_starts` is first read (an
+    #: incremental parse leaves it: moving every later line's start costs more than the edit).
+    starts: list[int] | None
     path: str = ""
     dialect: str = "mgf"
     #: A UTF-8 byte order mark was present (it is not part of `text`; offsets exclude it).
     bom: bool = False
     #: The input was bytes that were not all valid UTF-8 (kept as surrogate escapes).
     undecodable: bool = False
+
+    @property
+    def line_starts(self) -> list[int]:
+        starts = self.starts
+        if starts is None:
+            starts = self.starts = [0, *(m.end() for m in _EOL_RE.finditer(self.text))]
+        return starts
 
     def to_text(self) -> str:
         return ("\ufeff" if self.bom else "") + "".join(n.text for n in self.nodes)
