@@ -35,6 +35,9 @@ _START = attrgetter("start")
 #: Checkpoints per root file (about): more make a resume cheaper and a full check dearer.
 CHECKPOINTS = 128
 MIN_SPACING = 32
+#: `cancel` is also polled every POLL_MASK + 1 entities walked (a stretch between
+#: checkpoints takes milliseconds).
+POLL_MASK = 31
 #: A checkpoint whose restore copies n records comes at least n / COST_RATIO entities after
 #: the last one (a restore copies the tables; a snapshot itself is copy on write).
 COST_RATIO = 64
@@ -322,6 +325,9 @@ class ResumableChecker(C.Checker):
                             break
                 since += 1
                 walked += 1
+                # Between checkpoints too: the server holds a check here while it answers.
+                if not walked & POLL_MASK and self.cancel is not None and self.cancel():
+                    raise Cancelled
                 if C._HUGE.search(node.text) is not None:  # as the checker's own walk does
                     node = self._tame_numbers(node)
                 words = node.words

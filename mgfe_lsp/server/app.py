@@ -1,9 +1,10 @@
 """The `mgfe-lsp` server: the LanguageServer instance, every feature's registration, `main()`.
 
 Handlers are thin: they find the document, get the current analysis and call one plain function
-of a feature module. Checks run in one worker thread of our own (pygls reads stdin through its
-own pool, which must not starve) and never overlap, so the parser's line cache is used by one
-thread at a time. No handler raises to the client: a failure is logged and answers None.
+of a feature module. Checks run in one worker thread of our own and never overlap, so the
+parser's line cache is used by one thread at a time. Stdin is read by the event loop itself
+when it is a pipe (see `serve_stdio`). No handler raises to the client: a failure is logged and
+answers None.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ import functools
 import gc
 import inspect
 import logging
+import os
+import stat
 import sys
 import threading
 from collections.abc import Callable, Generator
@@ -22,6 +25,7 @@ from pathlib import PurePosixPath
 from typing import Any, TypeVar
 
 from lsprotocol import types
+from pygls.io_ import StdoutWriter, run_async
 from pygls.protocol.language_server import LanguageServerProtocol, lsp_method
 
 from mgfe_lsp.fmt.config import ConfigCache
@@ -41,6 +45,18 @@ class _Protocol(LanguageServerProtocol):
     """pygls' protocol without its own copy of each edit: the store applies changes to its
     documents (pygls would rebuild its copy line by line in Python, on every keystroke, and
     nothing reads it)."""
+
+    def _handle_request(self, msg_id: Any, method_name: str, params: Any) -> None:
+        gate: diag.RequestGate | None = getattr(self._server, "gate", None)
+        if gate is not None:
+            gate.enter(msg_id)
+        super()._handle_request(msg_id, method_name, params)
+
+    def _send_response(self, msg_id: Any, result: Any | None = None, error: Any = None) -> None:
+        super()._send_response(msg_id, result, error)
+        gate: diag.RequestGate | None = getattr(self._server, "gate", None)
+        if gate is not None:
+            gate.leave(msg_id)
 
     @lsp_method(types.TEXT_DOCUMENT_DID_CHANGE)
     def lsp_text_document__did_change(
@@ -65,18 +81,25 @@ class MgfeServer(ServerBase):
         self.scheduler = diag.Scheduler(self.publish, self.settings.delay)
         self.settings.on_change = self._settings_changed
         self.debouncer = self.scheduler  # the name the feature modules poke
+        self.gate = diag.RequestGate()
         self._scan: threading.Thread | None = None
         self._checks = 0
 
     def _settings_changed(self) -> None:
         self.scheduler.delay = self.settings.delay
 
+    def waits(self) -> None:
+        """The request being answered waits for a check: the check must not wait for it."""
+        self.gate.leave(self.protocol.msg_id)
+
     async def analysis(self) -> Analysis:
         """A fresh analysis (what pull diagnostics answer with): waits for the check."""
         loop = asyncio.get_running_loop()
+        self.waits()
         while True:
             try:
-                return await loop.run_in_executor(self.check_pool, self.store.analyze)
+                run = functools.partial(self.store.analyze, pause=self.gate.pauser())
+                return await loop.run_in_executor(self.check_pool, run)
             except Cancelled:
                 await asyncio.sleep(0)  # an edit arrived meanwhile: check that one
 
@@ -122,8 +145,10 @@ class MgfeServer(ServerBase):
     async def publish(self) -> None:
         loop = asyncio.get_running_loop()
         try:
+            await self.gate.quiet()  # a request sent with the edit is answered first
             try:
-                analysis = await loop.run_in_executor(self.check_pool, self.store.analyze)
+                run = functools.partial(self.store.analyze, pause=self.gate.pauser())
+                analysis = await loop.run_in_executor(self.check_pool, run)
             except Cancelled:
                 return  # a newer edit superseded it; the scheduler checks that one next
             if analysis.generation != self.store.generation:
@@ -344,6 +369,7 @@ async def _format(ls: MgfeServer, uri: str, rng: types.Range | None) -> Any:
         ls.format_configs,
         ls.settings.format,
     )
+    ls.waits()  # behind a running check
     edits, why = await loop.run_in_executor(ls.check_pool, run)
     if edits is None and why != "already formatted":
         ls.log_info(f"{PurePosixPath(doc.path).name}: {why}")
@@ -367,6 +393,63 @@ features.register(server, _doc_and_analysis, guarded)
 # ------------------------------------------------------------------ entry point
 
 
+class _StreamReader:
+    """pygls' reader interface over an asyncio stream (EOF reads as b"", as pygls expects)."""
+
+    def __init__(self, stream: asyncio.StreamReader) -> None:
+        self.stream = stream
+
+    async def readline(self) -> bytes:
+        return await self.stream.readline()
+
+    async def readexactly(self, n: int) -> bytes:
+        try:
+            return await self.stream.readexactly(n)
+        except asyncio.IncompleteReadError:
+            return b""
+
+
+def _own_pipe(stdin: Any, stdout: Any) -> bool:
+    """Can the event loop read `stdin` itself? It must be a pipe or socket that is not also
+    `stdout` (the loop makes it non-blocking, and writes to a shared descriptor would fail)."""
+    try:
+        st_in, st_out = os.fstat(stdin.fileno()), os.fstat(stdout.fileno())
+    except (OSError, AttributeError, ValueError):
+        return False
+    if not (stat.S_ISFIFO(st_in.st_mode) or stat.S_ISSOCK(st_in.st_mode)):
+        return False
+    return (st_in.st_dev, st_in.st_ino) != (st_out.st_dev, st_out.st_ino)
+
+
+def serve_stdio(ls: MgfeServer, stdin: Any, stdout: Any) -> None:
+    """Serve JSON-RPC over stdio. pygls reads stdin in its thread pool, one header line and one
+    body per round trip between that thread and the event loop, and while a check runs each
+    round trip waits for the interpreter; read by the loop itself, a request that comes with
+    (or during) an edit is parsed at once. Other kinds of stdin go through pygls' reader."""
+    if not _own_pipe(stdin, stdout):
+        ls.start_io(stdin=stdin, stdout=stdout)
+        return
+
+    async def run() -> None:
+        loop = asyncio.get_running_loop()
+        stream = asyncio.StreamReader(limit=1 << 20, loop=loop)
+        await loop.connect_read_pipe(lambda: asyncio.StreamReaderProtocol(stream), stdin)
+        assert ls._stop_event is not None
+        await run_async(ls._stop_event, _StreamReader(stream), ls.protocol, log,
+                        ls.report_server_error)  # fmt: skip
+
+    ls._stop_event = threading.Event()
+    ls.protocol.set_writer(StdoutWriter(stdout))
+    try:
+        asyncio.run(run())
+    except BrokenPipeError:
+        log.error("the client closed the connection")
+    except (KeyboardInterrupt, SystemExit):
+        pass
+    finally:
+        ls.shutdown()  # type: ignore[no-untyped-call]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="mgfe-lsp", description="MGF / MGFE language server (stdio)")
     ap.add_argument("--version", action="version", version=f"mgfe-lsp {package_version()}")
@@ -381,7 +464,7 @@ def main(argv: list[str] | None = None) -> int:
     rpc_out = sys.stdout.buffer  # keep the real stdout for JSON-RPC only ...
     sys.stdout = sys.stderr  # ... so a stray print() cannot corrupt the stream
     try:
-        server.start_io(stdin=sys.stdin.buffer, stdout=rpc_out)
+        serve_stdio(server, sys.stdin.buffer, rpc_out)
     finally:
         preview.shutdown()
     return 0

@@ -23,6 +23,9 @@ class ServerBase(LanguageServer):
     #: The same scheduler, by its older name.
     debouncer: Scheduler
 
+    def waits(self) -> None:
+        """The request being answered is about to wait (for a check, a thread, a process)."""
+
     async def analysis(self) -> Analysis:
         """The analysis of the current generation (computed off the event loop)."""
         raise NotImplementedError

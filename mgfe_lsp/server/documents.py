@@ -292,8 +292,11 @@ class DocumentStore:
         return self._analysis
 
     # ---------------------------------------------------------------- analysis
-    def analyze(self, cancel: Callable[[], bool] | None = None) -> Analysis:
-        """Check what changed since the last analysis; `Cancelled` when superseded."""
+    def analyze(self, cancel: Callable[[], bool] | None = None,
+                pause: Callable[[], object] | None = None) -> Analysis:  # fmt: skip
+        """Check what changed since the last analysis; `Cancelled` when superseded. `pause` is
+        called at each checkpoint (the server holds the check there while it answers a
+        request)."""
         with self._lock:
             cached = self._analysis
             if cached is not None and cached.generation == self.generation:
@@ -308,7 +311,13 @@ class DocumentStore:
                 self._resolver = Resolver()
                 self._loader = _ServerLoader(self.parser, self._resolver, self.allow_outside)
             resolver, loader = self._resolver, self._loader
-        superseded = cancel or (lambda: self.generation != generation)
+        done = cancel or (lambda: self.generation != generation)
+
+        def superseded() -> bool:
+            if pause is not None:
+                pause()
+            return done()
+
         loader.live = live
         loader.overlays = texts
         paths = set(texts)
@@ -335,6 +344,8 @@ class DocumentStore:
                                                    changes, superseded)  # fmt: skip
                 for r in runs[key].values():
                     walked, reused = walked + r.walked, reused + r.reused
+                if pause is not None:
+                    pause()
                 try:
                     hit = (stamp, check, lint_view(check, resolver))
                 except ConfigError as e:

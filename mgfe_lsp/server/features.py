@@ -91,7 +91,8 @@ def _build(result: CheckResult) -> Future[names.NameIndex]:
     return fut
 
 
-async def warm_names(analysis: Analysis, path: str, exact: bool = False) -> None:
+async def warm_names(analysis: Analysis, path: str, exact: bool = False,
+                     ls: MgfeServer | None = None) -> None:  # fmt: skip
     """Have `path`'s names index ready. Wait for this analysis' own only when it must be this
     one (`exact`: rename, references) or no index knows the document yet; otherwise the newest
     one answers (see `names.usable`) and this analysis' is built once checks pause
@@ -101,6 +102,8 @@ async def warm_names(analysis: Analysis, path: str, exact: bool = False) -> None
         return
     older = names.usable(result, path)
     if exact or older is None or not names.covers(older, names.query_parse(analysis, path)):
+        if ls is not None:
+            ls.waits()
         await asyncio.wrap_future(_build(result))
     else:
         _WANTED.add(path)
@@ -108,12 +111,20 @@ async def warm_names(analysis: Analysis, path: str, exact: bool = False) -> None
 
 def checked(analysis: Analysis, latest: Callable[[], Analysis | None]) -> None:
     """A check finished: once no newer one has come for `NAMES_IDLE_S`, build the names
-    index of this one for the documents an older index answered for (`latest`: the newest
+    index of this one for the documents an older index answered for, and for those no index
+    knows yet (just opened: their first hover must not wait for a build; `latest`: the newest
     finished analysis then)."""
     global _IDLE
     if _IDLE is not None:
         _IDLE.cancel()
         _IDLE = None
+    for path in analysis.versions:
+        result = analysis.check_for(path)
+        if result is None or names.cached(result) is not None:
+            continue
+        older = names.usable(result, path)
+        if older is None or not names.covers(older, names.query_parse(analysis, path)):
+            _WANTED.add(path)
     if not _WANTED:
         return
 
@@ -142,6 +153,28 @@ async def pull_settings(ls: MgfeServer) -> None:
     if got:
         SETTINGS.update(got[0])
         ls.settings.update(got[0])
+
+
+def warm_messages(ls: MgfeServer) -> None:
+    """Have the converter build its code for the messages of hover, completion and definition
+    now: it is generated on first use (16 ms for the three), which the first request after a
+    keystroke would wait for."""
+    proto = ls.protocol
+    where = {"textDocument": {"uri": "file:///warm.mgf"}, "position": {"line": 0, "character": 0}}
+    for method in (types.TEXT_DOCUMENT_HOVER, types.TEXT_DOCUMENT_COMPLETION,
+                   types.TEXT_DOCUMENT_DEFINITION):  # fmt: skip
+        proto.structure_message({"jsonrpc": "2.0", "id": 0, "method": method, "params": where})
+    zero = types.Position(line=0, character=0)
+    span = types.Range(start=zero, end=zero)
+    item = types.CompletionItem(label="a", kind=types.CompletionItemKind.Variable, detail="a")
+    for message in (
+        types.HoverResponse(id=0, result=types.Hover(contents=types.MarkupContent(
+            kind=types.MarkupKind.Markdown, value="a"), range=span)),
+        types.CompletionResponse(id=0, result=types.CompletionList(is_incomplete=True,
+                                                                   items=[item])),
+        types.DefinitionResponse(id=0, result=types.Location(uri="file:///warm.mgf", range=span)),
+    ):  # fmt: skip
+        proto._converter.unstructure(message)
 
 
 #: A document feature: (analysis, document, params) -> the answer.
@@ -239,7 +272,7 @@ def register(
     async def found(ls: MgfeServer, uri: str, exact: bool = False) -> Found:
         hit = await find(ls, uri)
         if hit is not None:
-            await warm_names(hit[1], hit[0].path, exact)
+            await warm_names(hit[1], hit[0].path, exact, ls)
         return hit
 
     for method, options, with_names, answer in DOCUMENT_FEATURES:
@@ -252,7 +285,7 @@ def register(
         hit = await find(ls, params.text_document.uri, True)  # edits of the text as it is now
         if hit is None:
             return None
-        await warm_names(hit[1], hit[0].path, True)
+        await warm_names(hit[1], hit[0].path, True, ls)
         try:
             return rename.rename(hit[1], hit[0].path, params.position, params.new_name)
         except rename.RenameError as e:
@@ -282,6 +315,7 @@ def register(
             files = [f for r in roots for f in ls.store.includers.scene_files(r)]
             return SYMBOLS.query(params.query, files, texts)
 
+        ls.waits()
         return await asyncio.get_running_loop().run_in_executor(_POOL, query)
 
     @server.feature(types.WORKSPACE_DIAGNOSTIC)
@@ -296,6 +330,7 @@ def register(
     @server.feature(types.INITIALIZED)
     @guarded
     async def on_initialized(ls: MgfeServer, params: types.InitializedParams) -> None:
+        warm_messages(ls)
         ws = ls.client_capabilities.workspace
         watch = ws.did_change_watched_files if ws else None
         if watch and watch.dynamic_registration:
@@ -325,4 +360,5 @@ def register(
         doc = ls.store.get(uri)
         if doc is None:
             raise JsonRpcInvalidParams(f"{uri} is not open")
+        ls.waits()  # a render takes seconds: checks go on meanwhile
         return await preview.run(doc.text, doc.path, uri, doc.version, kw)

@@ -10,6 +10,8 @@ from __future__ import annotations
 import asyncio
 import hashlib
 import json
+import threading
+import time
 from collections.abc import Awaitable, Callable
 from pathlib import Path
 
@@ -188,3 +190,61 @@ class Scheduler:
                         await asyncio.sleep(wait)
         finally:
             self._running = False
+
+
+class RequestGate:
+    """Requests before checks: while the event loop answers a request, a running check waits.
+
+    The check is pure Python in a thread of its own, so a request answered meanwhile would wait
+    for the interpreter at every hand-over (and, on a loaded machine, for the operating system
+    to run the loop's thread again). Instead the check pauses at its next checkpoint while any
+    request is being answered, and a check about to start first lets the loop read what has
+    arrived and answer it. Requests that wait for a check themselves (pull diagnostics, code
+    actions, formatting) leave the gate (`leave`) before they wait. The pauses are bounded, so
+    a request that never answers cannot hold diagnostics back for long."""
+
+    #: Longest a check waits at one checkpoint, and in all for one analysis (seconds).
+    PAUSE_S = 0.05
+    PAUSE_TOTAL_S = 0.2
+
+    def __init__(self) -> None:
+        self._answering: set[object] = set()
+        self._open = threading.Event()
+        self._open.set()
+
+    @property
+    def busy(self) -> bool:
+        return bool(self._answering)
+
+    def enter(self, msg_id: object) -> None:
+        """A request arrived (on the event loop)."""
+        self._answering.add(msg_id)
+        self._open.clear()
+
+    def leave(self, msg_id: object) -> None:
+        """The request was answered, or it now waits for a check (on the event loop)."""
+        self._answering.discard(msg_id)
+        if not self._answering:
+            self._open.set()
+
+    def pauser(self) -> Callable[[], None]:
+        """What one analysis calls at each checkpoint (in the check thread): it waits while a
+        request is answered, `PAUSE_TOTAL_S` at most in all."""
+        left = [self.PAUSE_TOTAL_S]
+
+        def pause() -> None:
+            if left[0] > 0 and not self._open.is_set():
+                t = time.monotonic()
+                self._open.wait(min(self.PAUSE_S, left[0]))
+                left[0] -= time.monotonic() - t
+
+        return pause
+
+    async def quiet(self, limit: float = PAUSE_S) -> None:
+        """Before a check starts (on the event loop): let the loop read what has arrived, and
+        answer the requests in it (`limit` seconds at most)."""
+        for _ in range(3):  # the selector, the reader, the handler: one loop turn each
+            await asyncio.sleep(0)
+        deadline = time.monotonic() + limit
+        while self._answering and time.monotonic() < deadline:
+            await asyncio.sleep(0.001)

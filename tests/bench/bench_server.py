@@ -1,6 +1,6 @@
 """Benchmark: the language server over stdio, as an editor drives it (prints; asserts nothing).
 
-    python tests/bench/bench_server.py [--edits 40] [--lines 59000]
+    python tests/bench/bench_server.py [--edits 40] [--lines 59000] [--compare CHECKOUT]
 
 For each scene a real `mgfe-lsp` process is started and driven over stdin/stdout:
 
@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import os
 import random
 import statistics
 import subprocess
@@ -77,10 +78,20 @@ def rss_mb(pid: int) -> tuple[float, float]:
     return got.get("VmRSS", float("nan")), got.get("VmHWM", float("nan"))
 
 
+def cpu_s(pid: int) -> float:
+    """User + system CPU seconds a process has used so far (Linux)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return float("nan")
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 class Driver:
     """One server process and the notifications it sent, time-stamped on arrival."""
 
-    def __init__(self) -> None:
+    def __init__(self, checkout: Path = REPO) -> None:
+        self.checkout = checkout
         self.client = LanguageClient("bench", "1")
         self.published: dict[tuple[str, int | None], float] = {}
         self.arrived = asyncio.Event()
@@ -91,7 +102,9 @@ class Driver:
             self.arrived.set()
 
     async def start(self, workspace: Path | None) -> None:
-        await self.client.start_io(sys.executable, "-m", "mgfe_lsp.server.app")
+        env = {**os.environ, "PYTHONPATH": str(self.checkout)}
+        await self.client.start_io(sys.executable, "-m", "mgfe_lsp.server.app", env=env,
+                                   cwd=str(self.checkout))  # fmt: skip
         folders = [types.WorkspaceFolder(uri=workspace.as_uri(), name="ws")] if workspace else None
         caps = types.ClientCapabilities(
             text_document=types.TextDocumentClientCapabilities(
@@ -197,6 +210,22 @@ async def keystrokes(d: Driver, uri: str, text: str, n: int, ask: bool, version:
     return lat, asked, version
 
 
+async def warm_client(d: Driver, uri: str, text: str) -> None:
+    """One untimed request of each kind: the client's converter builds its code for a message
+    type on first use (20 ms for a completion list), which is not the server's latency."""
+    name_pos, after_f = ref_site(text)
+    doc = types.TextDocumentIdentifier(uri=uri)
+    await d.client.text_document_hover_async(
+        types.HoverParams(text_document=doc, position=name_pos)
+    )
+    await d.client.text_document_completion_async(
+        types.CompletionParams(text_document=doc, position=after_f)
+    )
+    await d.client.text_document_definition_async(
+        types.DefinitionParams(text_document=doc, position=name_pos)
+    )
+
+
 def fresh_check_ms(scene: Scene) -> float:
     """A fresh full check of the same files, in this process (best of 3)."""
     overlays = {norm(p): t for p, t in scene.files.items()}
@@ -221,8 +250,8 @@ def mgf2rad_ms(path: Path) -> float | None:
     return statistics.median(runs) * 1000
 
 
-async def bench(scene: Scene, edits: int, big: bool) -> None:
-    d = Driver()
+async def bench(scene: Scene, edits: int, big: bool, checkout: Path = REPO) -> None:
+    d = Driver(checkout)
     await d.start(scene.workspace)
     uri = scene.path.as_uri()
     text = scene.files[scene.path]
@@ -237,14 +266,17 @@ async def bench(scene: Scene, edits: int, big: bool) -> None:
     # Keystrokes alone first, then keystrokes each followed by a request (which may make the
     # server build a names index while it checks).
     lat, _, version = await keystrokes(d, uri, text, edits, ask=False)
+    await warm_client(d, uri, text)
     _, asked, _ = await keystrokes(d, uri, text, edits, ask=True, version=version, seed=5)
     rss, hwm = rss_mb(d.pid)
+    cpu = cpu_s(d.pid)
     await d.stop()
     full = fresh_check_ms(scene)
     rad = mgf2rad_ms(scene.path)
     p50, p95 = statistics.median(lat), pct(lat, 95)
     lines = text.count("\n")
-    print(f"\n{scene.label} ({lines} lines)")
+    whose = "" if checkout == REPO else f", the server of {checkout}"
+    print(f"\n{scene.label} ({lines} lines{whose}; load {os.getloadavg()[0]:.1f})")
     print(f"  keystroke -> diagnostics  p50 {p50:7.1f} ms  p95 {p95:7.1f} ms   "
           f"(target p50 <= {scene.target_ms:g} ms)")  # fmt: skip
     ref = f"  fresh full check         {full:7.1f} ms   keystroke p50 = {p50 / full:5.2f}x of it"
@@ -253,6 +285,8 @@ async def bench(scene: Scene, edits: int, big: bool) -> None:
         print(f"  mgf2rad re-read          {rad:7.1f} ms   keystroke p50 = {p50 / rad:5.2f}x of it")
     else:
         print("  mgf2rad re-read          (mgf2rad not installed)")
+    print(f"  server CPU for the session {cpu:6.2f} s ({4 * edits} keystrokes, "
+          f"{edits} requests, the open)")  # fmt: skip
     for which, xs in asked.items():
         if xs:
             print(f"  {which:<11} after a keystroke  p50 {statistics.median(xs):6.1f} ms  "
@@ -309,10 +343,14 @@ def main() -> int:
         "--edits", type=int, default=30, help="edit sites per scene (two keystrokes each)"
     )
     ap.add_argument("--lines", type=int, default=59_000, help="size of the real-shaped scene")
+    ap.add_argument("--compare", type=Path, action="append", default=[], metavar="CHECKOUT",
+                    help="also run the server of another checkout (a worktree of an older "
+                         "commit), scene by scene in the same run")  # fmt: skip
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
         for s in scenes(Path(d), args.lines):
-            asyncio.run(bench(s, args.edits, big="office" in s.label))
+            for checkout in [*(c.resolve() for c in args.compare), REPO]:
+                asyncio.run(bench(s, args.edits, "office" in s.label, checkout))
     return 0
 
 
