@@ -117,6 +117,35 @@ def test_continuation_cr_only_file() -> None:
     assert "MG704" in codes(text)
 
 
+@given(
+    st.lists(
+        st.tuples(st.sampled_from(["v a =", "p 1 2 3", "f a \\", "\\", "", "# c \\", "x\\ "]),
+                  st.sampled_from(["\n", "\r\n", "\r", ""])),
+        max_size=12,
+    )
+)  # fmt: skip
+@settings(max_examples=300, deadline=None)
+def test_logical_lines_join_each_run_of_continued_lines(parts: list[tuple[str, str]]) -> None:
+    """The joined lines are the physical lines from each one that is not continued from the
+    line before, to the first that is not continued itself (or the end)."""
+    from mgfe_lsp.syntax.parser import _CONT_ENDS, _logical_lines, physical_lines
+
+    text = "".join(a + b for a, b in parts)
+    lines = physical_lines(text)
+    logicals, spans = _logical_lines(text, lines)
+    expected, counts = [], []
+    i = 0
+    while i < len(lines):
+        j = i + 1
+        while j < len(lines) and lines[j - 1].endswith(_CONT_ENDS):
+            j += 1
+        expected.append("".join(lines[i:j]))
+        counts.append(j - i)
+        i = j
+    assert logicals == expected
+    assert [k for k, _ in zip(spans, logicals, strict=False)] == counts
+
+
 def test_backslash_then_blank_is_a_word() -> None:
     text = "f a b c \\ \nd\n"
     result = parse(text)

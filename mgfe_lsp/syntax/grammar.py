@@ -274,8 +274,14 @@ class Grammar:
             # fixed by its class (integer, other number, name, other) and its leading `-`;
             # numbers are endless, so they are not cached one by one.
             # A property test checks this shortcut against the full computation.
-            m = self._classify(word)
-            cls = m.lastgroup if m is not None else None
+            c = word[0]
+            if ("a" <= c <= "z" or "A" <= c <= "Z") and word.isascii() and word.isprintable():
+                # What the regex says of a word led by a letter, all of it in `!`..`~` (names
+                # are most new words: every vertex and face line brings some).
+                cls: str | None = "name" if " " not in word else None
+            else:
+                m = self._classify(word)
+                cls = m.lastgroup if m is not None else None
             feature = (cls, word[0] == "-")
             sid = self._feature_sig.get(feature)
             if sid is None:

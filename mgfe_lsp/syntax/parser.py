@@ -182,8 +182,10 @@ class Parser:
             cache.clear()  # bounds memory; a document's own lines always fit
             cache_info.clear()
             self._verdict_keys.clear()
-        # Lines of a text without backslashes and odd characters need no per-line check.
-        plain = "\\" not in text and not _has_any(text, _ODD_ASCII, _ODD)
+        # Lines of a text without odd characters need no per-line search for them, and those
+        # of a text without backslashes not even the test for one.
+        no_odd = not _has_any(text, _ODD_ASCII, _ODD)
+        plain = no_odd and "\\" not in text
         BLANK, COMMENT, ENTITY, ERROR = Kind.BLANK, Kind.COMMENT, Kind.ENTITY, Kind.ERROR
         short, no_local, not_grammar = _SHORT, _NO_LOCAL, _NOT_GRAMMAR
         mgfe_only = _MGFE_ONLY if dialect == "mgf" else frozenset()
@@ -212,7 +214,7 @@ class Parser:
             elif (
                 k == 1
                 and len(logical) < short
-                and (plain or ("\\" not in logical and odd_search(logical) is None))
+                and (plain or ("\\" not in logical and (no_odd or odd_search(logical) is None)))
             ):
                 # One physical line, short, no backslash, no odd character: none of the
                 # line-level diagnostics can apply, and the text is its own word body.
@@ -424,22 +426,34 @@ def _logical_lines(text: str, lines: list[str]) -> tuple[list[str], list[int] | 
     """Physical lines joined at continuations, with how many physical lines each spans."""
     if "\\\n" not in text and "\\\r" not in text:
         return lines, repeat(1)
+    # The continued lines are few: find them in one pass, copy the runs of lines between.
+    ends = _CONT_ENDS
+    continued = [i for i, ln in enumerate(lines) if ln.endswith(ends)]
     logicals: list[str] = []
     spans: list[int] = []
     n = len(lines)
-    i = 0
-    while i < n:
-        j = i + 1
-        while j < n and lines[j - 1].endswith(_CONT_ENDS):
+    prev = 0  # the first line not yet taken
+    k, m = 0, len(continued)
+    while k < m:
+        i = continued[k]
+        j = i + 1  # the first line of the run that is not continued
+        while k + 1 < m and continued[k + 1] == j:
+            k += 1
             j += 1
-        logicals.append(lines[i] if j == i + 1 else "".join(lines[i:j]))
-        spans.append(j - i)
-        i = j
+        end = min(j + 1, n)
+        logicals += lines[prev:i]
+        spans += [1] * (i - prev)
+        logicals.append("".join(lines[i:end]))
+        spans.append(end - i)
+        prev = end
+        k += 1
+    logicals += lines[prev:]
+    spans += [1] * (n - prev)
     return logicals, spans
 
 
 def _has_surrogates(text: str) -> bool:
-    return re.search("[\udc80-\udcff]", text) is not None
+    return not text.isascii() and re.search("[\udc80-\udcff]", text) is not None
 
 
 def _ends_open(lines: list[str]) -> bool:
