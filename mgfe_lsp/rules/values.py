@@ -552,7 +552,13 @@ def face(at: Reporter[N], node: N, verts: Sequence[Corner], holes: list[int]) ->
                 return False
             prev = v.name
         # With no adjacent repeats a triangle has three distinct vertices; longer ones may not.
-        if b - a > 3 and len({v.name for v in contour}) < 3:
+        n = b - a
+        if n == 4:
+            # Without adjacent repeats, two names would have to alternate (no set needed).
+            few = contour[0].name == contour[2].name and contour[1].name == contour[3].name
+        else:
+            few = n > 4 and len({v.name for v in contour}) < 3
+        if few:
             at.at_node(node, DEGENERATE_FACE, "a face needs at least three distinct vertices")
             return False
     outline = verts[: holes[0]] if holes else verts
@@ -567,9 +573,19 @@ def face(at: Reporter[N], node: N, verts: Sequence[Corner], holes: list[int]) ->
         nx += (y1 - y2) * (z1 + z2)
         ny += (z1 - z2) * (x1 + x2)
         nz += (x1 - x2) * (y1 + y2)
-        lox, hix = min(lox, x2), max(hix, x2)
-        loy, hiy = min(loy, y2), max(hiy, y2)
-        loz, hiz = min(loz, z2), max(hiz, z2)
+        # What min() and max() return, without their calls (faces are most entities).
+        if x2 < lox:
+            lox = x2
+        elif x2 > hix:
+            hix = x2
+        if y2 < loy:
+            loy = y2
+        elif y2 > hiy:
+            hiy = y2
+        if z2 < loz:
+            loz = z2
+        elif z2 > hiz:
+            hiz = z2
         x1, y1, z1 = x2, y2, z2
     size = max(hix - lox, hiy - loy, hiz - loz)
     ln = math.sqrt(nx * nx + ny * ny + nz * nz)

@@ -62,6 +62,13 @@ MAX_SCENE_INSTANCES = 30_000
 #: A cheap test for a word that may be too large (an exponent of 10 or more, or 31 digits);
 #: `_tame_numbers` decides.
 _HUGE = re.compile(r"\d[eE]\+?0*[1-9]\d|\d{31}")
+# `_HUGE` tries every digit of a text as a start, so a whole file takes 0.1 s; for an ASCII
+# text these two scans decide the same much faster: an exponent found from its letter (then
+# a digit before it), and 31 digits in a row as 31 zeros once every digit is made a zero.
+_EXPONENT = re.compile(r"[eE]\+?0*[1-9][0-9]")
+_DIGITS_TO_ZERO = str.maketrans("123456789", "0" * 9)
+_LONG_RUN = "0" * 31
+_CHUNK = 1 << 20
 _NUMBER_ROLES = frozenset({"NUMBER", "INT"})
 
 #: Name spaces of the named contexts, by selecting keyword.
@@ -259,7 +266,7 @@ class Checker:
         listener = self.listener
         entity, error = Kind.ENTITY, Kind.ERROR
         # A match never spans a line end, so a file without one has none in any line.
-        huge = _HUGE.search(parse.text) is not None
+        huge = _may_be_huge(parse.text)
         for node in parse.nodes:
             kind = node.kind
             if kind is not entity:
@@ -446,12 +453,14 @@ class Checker:
                        word: int = 1) -> VertexDef:  # fmt: skip
         vs = self.ctx.vertex
         prev = vs.defs.get(name)
-        fs = self.file_stack[-1]
+        stack = self.file_stack
+        path = stack[-1].path
+        in_root = len(stack) == 1
         if value is None:
-            d = VertexDef(name, fs.path, node, word, len(self.file_stack) == 1, epoch=vs.epoch)
+            d = VertexDef(name, path, node, word, in_root, epoch=vs.epoch)
         else:
-            d = VertexDef(name, fs.path, node, word, len(self.file_stack) == 1, value.point,
-                          value.normal, value.has_point, vs.epoch)  # fmt: skip
+            d = VertexDef(name, path, node, word, in_root, value.point, value.normal,
+                          value.has_point, vs.epoch)  # fmt: skip
         if prev is not None and prev.node is node:  # the same entity again (an include twice)
             d.used = prev.used
         vs.define(d)
@@ -503,7 +512,8 @@ class Checker:
         v = vs.writable()
         v.point = (float(words[1]), float(words[2]), float(words[3]))
         v.has_point = True
-        reference_rules.unnamed_vertex_edit(self, node, vs.name is not None)
+        if vs.name is None:  # the rule's one case (a call less for each of a scene's vertices)
+            reference_rules.unnamed_vertex_edit(self, node, False)
 
     def _e_n(self, node: Node, words: tuple[str, ...]) -> None:
         vs = self.ctx.vertex
@@ -710,16 +720,19 @@ class Checker:
         self.primitive_count += len(world)
         if not self.collect:
             return
-        objects = tuple(f.name for f in self.frames if f.kind == "o") if self.frames else ()
-        mat = self.ctx.material.value.state
-        mat.name = self.ctx.material.name
+        frames = self.ctx.frames
+        objects = tuple([f.name for f in frames if f.kind == "o"]) if frames else ()
+        material = self.ctx.material
+        mat = material.value.state
+        mat.name = material.name
         medium = V.medium_state(self)
-        path = self.path
-        end = node.content_end()
+        path = self.file_stack[-1].path
+        start, end = node.start, node.content_end()
+        append = self.ctx.out.primitives.append
         for m, inst, mirrored in world:
-            self.prims.append(Primitive(keyword, vertices, numbers, m, mirrored, closed,
-                                        path, node.start, end, objects, mat,
-                                        medium, holes or [], inst))  # fmt: skip
+            append(Primitive(keyword, vertices, numbers, m, mirrored, closed, path, start, end,
+                             objects, mat, medium, [] if holes is None else holes,
+                             inst))  # fmt: skip
 
     # ------------------------------------------------------------------ MGFE
     def _mgfe(self, node: Node, words: tuple[str, ...]) -> None:
@@ -741,6 +754,21 @@ class Checker:
 
     def _e_channel(self, node: Node, words: tuple[str, ...]) -> None:
         V.channel(self, node, words)
+
+
+def _may_be_huge(text: str) -> bool:
+    """`_HUGE.search(text) is not None`, faster."""
+    if not text.isascii():
+        return _HUGE.search(text) is not None
+    for m in _EXPONENT.finditer(text):
+        if m.start() > 0 and text[m.start() - 1] in "0123456789":
+            return True
+    # In chunks (each overlapping the next by a run's length): a copy of a whole 24 MB file
+    # would add to the peak memory.
+    n, step = len(text), _CHUNK
+    return any(
+        _LONG_RUN in text[i : i + step + 30].translate(_DIGITS_TO_ZERO) for i in range(0, n, step)
+    )
 
 
 def _ident(keyword: str) -> str:
@@ -800,7 +828,11 @@ def check_files(
             parses.update(ch.parses)
             reached.update(ch.parses)
             for space, d in ch.definitions().items():
-                defs.setdefault(space, {}).update(d)
+                mine = defs.get(space)
+                if mine is None:
+                    defs[space] = d  # already a copy: a million vertices are not copied twice
+                else:
+                    mine.update(d)
             objects.update(ch.object_names)
             cameras.update(ch.cameras)
             ch.release()

@@ -38,7 +38,7 @@ How snapshots stay cheap and correct:
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Generic, Protocol, Self, TypeVar
 
@@ -132,15 +132,17 @@ class FrozenTable(Generic[K, T]):
 class Table(Generic[K, T]):
     """A live map (plain dict lookups) that can be frozen in O(1)."""
 
-    __slots__ = ("_live", "_delta", "_frozen")
+    __slots__ = ("_live", "_delta", "_frozen", "get")
 
     def __init__(self, frozen: FrozenTable[K, T] | None = None) -> None:
         self._frozen = frozen
         self._live: dict[K, T] = dict(frozen.to_dict()) if frozen is not None else {}
-        self._delta: dict[K, T] = {}
-
-    def get(self, key: K) -> T | None:
-        return self._live.get(key)
+        #: The live dict's own `get`: a vertex lookup per face corner, without a Python call.
+        self.get: Callable[[K], T | None] = self._live.get
+        #: The writes since the last freeze. Before a first one (a lint never freezes) they
+        #: are all of `_live`, in its order: None, so that no entry is kept twice (a million
+        #: vertex definitions would fill two dicts).
+        self._delta: dict[K, T] | None = {} if frozen is not None else None
 
     def __getitem__(self, key: K) -> T:
         return self._live[key]
@@ -156,7 +158,9 @@ class Table(Generic[K, T]):
 
     def __setitem__(self, key: K, value: T) -> None:
         self._live[key] = value
-        self._delta[key] = value
+        delta = self._delta
+        if delta is not None:
+            delta[key] = value
 
     def setdefault(self, key: K, value: T) -> T:
         if key in self._live:
@@ -175,9 +179,14 @@ class Table(Generic[K, T]):
         return dict(self._live)
 
     def freeze(self) -> FrozenTable[K, T]:
-        if self._delta or self._frozen is None:
-            self._frozen = FrozenTable(self._frozen, self._delta)
+        delta = self._delta
+        if delta is None:
+            self._frozen = FrozenTable(self._frozen, dict(self._live))
             self._delta = {}
+        elif delta or self._frozen is None:
+            self._frozen = FrozenTable(self._frozen, delta)
+            self._delta = {}
+        assert self._frozen is not None
         return self._frozen
 
 
@@ -578,7 +587,7 @@ class VertexSpace:
 
     def define(self, d: VertexDef) -> None:
         self.defs[d.name] = d
-        self.select(d)
+        self.value, self.name = d, d.name  # `select`, inline: one call per vertex less
 
     def writable(self) -> VertexDef | VertexVal:
         """The current vertex, forked first if geometry or a snapshot holds it."""

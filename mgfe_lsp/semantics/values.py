@@ -276,14 +276,12 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         ch.emit(node, kw, [], [], True)
         return
     check_material_use(ch, node)
-    roles = node.roles
-    # The entity table says in which dialects a primitive encloses a volume.
-    closed = _dialect(ch) in ENTITIES[kw].solid_in
     if kw in ("f", "fh"):
         holes: list[int] = []
         if kw == "f":
             idx: list[int] | range = range(1, len(words))
         else:
+            roles = node.roles
             idx = [i for i in range(1, len(words)) if roles[i] == "VREF"]
             k = 0
             for i in range(1, len(words)):
@@ -301,6 +299,9 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         if value_rules.face(ch, node, verts, holes):
             ch.emit(node, kw, verts, [], False, holes)
         return
+    roles = node.roles
+    # The entity table says in which dialects a primitive encloses a volume.
+    closed = _dialect(ch) in ENTITIES[kw].solid_in
     if kw == "sph":
         verts = _vertices(ch, node, [1])
         r = float(words[2])

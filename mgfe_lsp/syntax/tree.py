@@ -210,7 +210,11 @@ class Node:
 
     def content_end(self) -> int:
         """Offset just past the last non-terminator character."""
-        return self.start + len(self.text.rstrip("\r\n"))
+        # Without a copy of the text (every primitive asks for its entity's).
+        src, lo, hi = self._src, self._lo, self._hi
+        while hi > lo and src[hi - 1] in "\r\n":
+            hi -= 1
+        return self.start + (hi - lo)
 
 
 @dataclass(slots=True)

@@ -14,6 +14,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mgfe_lsp.fmt import FormatError, format_text
 from mgfe_lsp.semantics import checker
@@ -229,6 +231,23 @@ def test_array_scale_underflow_is_a_finding_not_a_tolerance_error(scale: str) ->
     found = {d.code for d in r.diagnostics} | {d.code for d in check_primitives(r.primitives)}
     assert found & {"MG306", "MG603"}, found  # too large to compute with / precision lost
     mesh_scene(r.primitives)
+
+
+@given(st.text(alphabet="0123456789eE+-. x\n\u0663", max_size=80), st.integers(1, 40))
+@settings(max_examples=500, deadline=None)
+def test_the_whole_file_scan_for_huge_numbers_agrees_with_the_pattern(
+    text: str, chunk: int
+) -> None:
+    """The fast scan of a file (ASCII: an exponent, then 31 digits in a row, in chunks) finds
+    a match exactly when the per-line pattern does (the Arabic-Indic digit is one too)."""
+    saved = checker._CHUNK
+    checker._CHUNK = chunk  # small chunks: runs that cross their boundaries
+    try:
+        assert checker._may_be_huge(text) == (checker._HUGE.search(text) is not None)
+        long_run = "x" + "7" * 31 + "x"
+        assert checker._may_be_huge(text + long_run)
+    finally:
+        checker._CHUNK = saved
 
 
 def test_small_exponents_are_not_flagged() -> None:
