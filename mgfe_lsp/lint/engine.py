@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.lint.config import Resolver, Settings
-from mgfe_lsp.util import looks_binary, to_bytes
+from mgfe_lsp.util import gc_paused, looks_binary, to_bytes
 from mgfe_lsp.workspace import files
 from mgfe_lsp.workspace.includes import is_absolute, resolve
 
@@ -294,6 +294,16 @@ def lint_component(
     geometry: bool = True,
 ) -> ComponentResult:
     """Check `inputs` together (one `check_files` call) and turn the result into findings."""
+    # The parses, the check and the findings are acyclic (the checker drops its one cycle) and
+    # die with the component: between the phases that pause it themselves, the cyclic
+    # collector would only walk them again (about 7% of a large scene's lint).
+    with gc_paused():
+        return _lint_component(inputs, overlays, resolver, geometry)
+
+
+def _lint_component(
+    inputs: list[str], overlays: dict[str, str], resolver: Resolver, geometry: bool
+) -> ComponentResult:
     loader = _lint_loader_class()(
         overlays,
         lambda p: resolver.for_file(p).dialect(),
