@@ -1,6 +1,7 @@
 """Benchmark: cold `mgfe-lint` on real and real-shaped scenes, beside `mgf2rad` and `str.split`.
 
     python tests/bench/bench_real.py [--repeat 5] [--extra DIR ...] [--big] [--huge]
+                                     [--before CHECKOUT]
 
 Every row is a new process (interpreter start, imports and all, as a user runs it), timed
 beside two references measured in the same run on the same file: Radiance's `mgf2rad` (C,
@@ -9,7 +10,9 @@ into words (`str.split`, the floor for any Python reader). Figures are the media
 runs (the minimum in brackets), with the median CPU time (user + system) and the peak RSS of
 the lint process: on a shared machine under load the wall time also waits for a free core, the
 CPU time much less so. The load average is printed first and last. Nothing is asserted; the
-targets of issue 10 are printed beside the figures.
+targets of issue 10 are printed beside the figures. `--before` lints each file with the code of
+another checkout too (say a `git worktree` of the last release), run by run interleaved with
+this one's, and prints its figures and the CPU ratio above the row.
 
 Rows:
 1. every real scene in corpus/real/ (and in each --extra directory);
@@ -59,6 +62,7 @@ def run(
 
 class Row:
     def __init__(self, times: list[float], cpus: list[float], rss: int, status: int) -> None:
+        self.times, self.cpus = times, cpus
         self.med, self.min, self.rss, self.status = (
             statistics.median(times),
             min(times),
@@ -79,13 +83,24 @@ def measure(cmd: list[str], cwd: Path, repeat: int, env: dict[str, str] | None =
     return Row(times, cpus, rss, status)
 
 
+def _merged(rows: list[Row]) -> Row:
+    """One row from single runs: the medians of their times, the largest peak RSS."""
+    times = [t for r in rows for t in r.times]
+    cpus = [c for r in rows for c in r.cpus]
+    return Row(times, cpus, max(r.rss for r in rows), rows[-1].status)
+
+
 def lint_cmd(path: Path) -> list[str]:
     return [sys.executable, "-m", "mgfe_lsp.lint.cli", "--no-cache", "--exit-zero",
             "--format", "json", "--output-file", os.devnull, path.name]  # fmt: skip
 
 
-def lint_env() -> dict[str, str]:
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
+#: With --before: a checkout of the code to compare with, linted beside in every row.
+BEFORE: Path | None = None
+
+
+def lint_env(repo: Path = REPO) -> dict[str, str]:
+    env = {**os.environ, "PYTHONPATH": str(repo)}
     # An installed package has its bytecode compiled; a checkout run with this set would
     # compile every module from source on every run (0.1-0.2 s).
     env.pop("PYTHONDONTWRITEBYTECODE", None)
@@ -95,7 +110,13 @@ def lint_env() -> dict[str, str]:
 def compare(label: str, path: Path, repeat: int, target: str = "") -> Row:
     """One file: lint, mgf2rad and str.split, each a new process, interleaved."""
     exe = radiance_bin("mgf2rad")
-    ours = measure(lint_cmd(path), path.parent, repeat, lint_env())
+    old: Row | None = None
+    if BEFORE is None:
+        ours = measure(lint_cmd(path), path.parent, repeat, lint_env())
+    else:  # interleaved, run by run, so that both see the same load
+        both = [measure(lint_cmd(path), path.parent, 1, lint_env(r))
+                for _ in range(repeat) for r in (BEFORE, REPO)]  # fmt: skip
+        old, ours = (_merged(both[k::2]) for k in (0, 1))
     split = measure([sys.executable, "-c", SPLIT, path.name], path.parent, repeat)
     c = measure([str(exe), path.name], path.parent, repeat, _radiance_env()) if exe else None
     size = path.stat().st_size
@@ -106,6 +127,11 @@ def compare(label: str, path: Path, repeat: int, target: str = "") -> Row:
         ref = (
             f"mgf2rad {c.med * 1000:7.1f} ms cpu {c.cpu * 1000:6.1f} "
             f"({ours.med / c.med:5.1f}x{failed})"
+        )
+    if old is not None:
+        print(
+            f"{'':<34} before: lint {old.med * 1000:7.1f} ms [{old.min * 1000:6.1f}] cpu "
+            f"{old.cpu * 1000:7.1f} {old.rss / 2**20:5.0f} MB; now cpu {ours.cpu / old.cpu:.2f}x"
         )
     print(
         f"{label:<32} {nlines:>8,} lines {size / 1e6:6.2f} MB  lint {ours.med * 1000:7.1f} ms "
@@ -153,14 +179,18 @@ def main() -> int:
     ap.add_argument("--extra", action="append", default=[], help="another folder of real scenes")
     ap.add_argument("--big", action="store_true", help="also 1e6 vertices (24 MB)")
     ap.add_argument("--huge", action="store_true", help="also a 100 MB scene (minutes)")
+    ap.add_argument("--before", type=Path, help="a checkout of older code, linted beside")
     args = ap.parse_args()
+    global BEFORE
+    BEFORE = args.before.resolve() if args.before else None
 
     print(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print("cold mgfe-lint --no-cache, new process each run; median [min] wall, median CPU, "
           "peak RSS")  # fmt: skip
     warm_up = Path(tempfile.mkdtemp(prefix="mgfe-bench-")) / "a.mgf"
     warm_up.write_text("v a =\n  p 0 0 0\n")
-    run(lint_cmd(warm_up), warm_up.parent, lint_env())  # writes the bytecode once
+    for repo in (REPO, BEFORE) if BEFORE else (REPO,):
+        run(lint_cmd(warm_up), warm_up.parent, lint_env(repo))  # writes the bytecode once
     real = sorted((REPO / "corpus" / "real").glob("*.mgf"))
     for d in args.extra:
         real += sorted(Path(d).glob("*.mgf"))
