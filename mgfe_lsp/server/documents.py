@@ -165,6 +165,11 @@ class Analysis:
         index, shift = self._index(path)
         return index.range(start + shift, end + shift)
 
+    def positions(self, path: str, start: int, end: int) -> tuple[types.Position, types.Position]:
+        """`range`'s two ends, without building the range."""
+        index, shift = self._index(path)
+        return index.position(start + shift), index.position(max(start, end) + shift)
+
     def offset(self, path: str, pos: types.Position) -> int:
         index, shift = self._index(path)
         return max(index.offset(pos) - shift, 0)

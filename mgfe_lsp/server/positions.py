@@ -54,7 +54,7 @@ class LineIndex:
     line and how many they span. Such a parse is of LF-only text (`reparse` re-parses CR
     text whole)."""
 
-    __slots__ = ("text", "_starts", "nodes", "ascii", "encoding")
+    __slots__ = ("text", "_starts", "nodes", "ascii", "encoding", "_last")
 
     def __init__(self, text: str, encoding: str = UTF16, starts: list[int] | None = None,
                  parse: ParseResult | None = None) -> None:  # fmt: skip
@@ -65,6 +65,8 @@ class LineIndex:
         self._starts = starts
         self.ascii = text.isascii()
         self.encoding = encoding
+        #: The node index of the last lookup: a document's findings are looked up in order.
+        self._last = 0
 
     @property
     def starts(self) -> list[int]:
@@ -90,9 +92,12 @@ class LineIndex:
             starts = self.starts
             line = bisect.bisect_right(starts, offset) - 1
             return line, starts[line]
-        i = bisect.bisect_right(nodes, offset, key=_node_start) - 1
-        if i < 0:
-            return 0, 0
+        i = self._last
+        if not (i < len(nodes) and nodes[i].start <= offset < nodes[i].end):
+            i = bisect.bisect_right(nodes, offset, key=_node_start) - 1
+            if i < 0:
+                return 0, 0
+            self._last = i
         node = nodes[i]
         if node.nlines == 1 and offset < node.end:
             return node.line, node.start

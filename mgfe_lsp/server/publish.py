@@ -49,9 +49,31 @@ def _anchor(d: Diagnostic) -> str:
     return f"{d.code.lower()}-{d.rule.name}-{d.rule.severity.label}"
 
 
+#: LSP diagnostics already built, by everything they are made of: after a keystroke nearly
+#: every finding of a document is published again unchanged (only moved in offsets, or not at
+#: all), and building one (the converter's validators) cost 40 us, 8 ms for the office scene.
+_BUILT: dict[tuple[object, ...], types.Diagnostic] = {}
+_BUILT_MAX = 100_000
+
+
 def to_lsp(
     analysis: Analysis, d: Diagnostic, severity: Severity, rules_url: str = ""
 ) -> types.Diagnostic:
+    if d.related or d.chain:
+        return _build(analysis, d, severity, rules_url)
+    a, b = analysis.positions(d.path, d.start, d.end)
+    key = (a.line, a.character, b.line, b.character, d.rule, d.message, severity, rules_url)
+    hit = _BUILT.get(key)
+    if hit is None:
+        if len(_BUILT) >= _BUILT_MAX:
+            _BUILT.clear()
+        rng = types.Range(start=a, end=b)
+        hit = _BUILT[key] = _build(analysis, d, severity, rules_url, rng)
+    return hit
+
+
+def _build(analysis: Analysis, d: Diagnostic, severity: Severity, rules_url: str,
+           rng: types.Range | None = None) -> types.Diagnostic:  # fmt: skip
     related = [
         types.DiagnosticRelatedInformation(
             location=types.Location(
@@ -73,7 +95,7 @@ def to_lsp(
         )
     tags = [_TAGS[t] for t in d.rule.tags if t in _TAGS]
     return types.Diagnostic(
-        range=analysis.range(d.path, d.start, d.end),
+        range=rng or analysis.range(d.path, d.start, d.end),
         message=d.message,
         severity=_SEVERITY[severity],
         code=d.code,

@@ -66,3 +66,16 @@ def test_a_continued_line_and_the_empty_last_line() -> None:
     assert index.line_start(2) == new_text.index("1\n")  # inside the continued entity
     assert index.position(len(new_text)) == types.Position(line=4, character=0)
     assert line_words(got[0], new_text.index("1\n") + 1) == ["p", "0", "0", "1"]
+
+
+def test_lookups_out_of_order_agree() -> None:
+    parser = Parser()
+    text = "".join(f"v v{k} =\n  p {k} 0 \\\n  0\n" for k in range(40))
+    old = parser.parse(text)
+    new_text = text[:3] + "x" + text[3:]
+    got = reparse(parser, old, new_text, 3, 3, 1)
+    assert got is not None and got[0].starts is None
+    on_nodes, on_text = LineIndex(new_text, parse=got[0]), LineIndex(new_text)
+    offsets = list(range(len(new_text) + 1))
+    for offset in offsets[::7] + offsets[::-3] + offsets[5::11]:
+        assert on_nodes.position(offset) == on_text.position(offset), offset

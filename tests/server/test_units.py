@@ -89,6 +89,25 @@ def test_analysis_is_cached_per_generation_and_sees_edits(tmp_path: Path) -> Non
     assert store.analyze().kept.get(path, []) == []
 
 
+def test_diagnostics_built_once_are_published_again_where_they_now_are(tmp_path: Path) -> None:
+    from mgfe_lsp.server import publish
+
+    store, path = _store(tmp_path, TRI + "f a b zz\nf a b yy\n")
+    uri = next(iter(store.docs))
+    first = publish.for_path(store.analyze(), path)
+    again = publish.for_path(store.analyze(), path)
+    assert [d.range for d in again] == [d.range for d in first] and len(first) == 3
+    # a line typed above them: the same findings, one line down (not the cached ranges)
+    top = types.Range(start=types.Position(line=0, character=0),
+                      end=types.Position(line=0, character=0))  # fmt: skip
+    store.change(uri, 2, [types.TextDocumentContentChangePartial(range=top, text="# x\n")])
+    analysis = store.analyze()
+    moved = publish.for_path(analysis, path)
+    assert [d.range.start.line for d in moved] == [d.range.start.line + 1 for d in first]
+    fresh = [publish._build(analysis, d, sev, "") for d, sev in analysis.kept[path]]
+    assert moved == fresh
+
+
 def test_suppression_and_configured_ignore_come_from_the_linter(tmp_path: Path) -> None:
     (tmp_path / "mgfe.toml").write_text('ignore = ["MG211"]\n')
     store = DocumentStore()
