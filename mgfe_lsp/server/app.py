@@ -400,7 +400,13 @@ class _StreamReader:
         self.stream = stream
 
     async def readline(self) -> bytes:
-        return await self.stream.readline()
+        try:
+            return await self.stream.readuntil(b"\n")
+        except asyncio.IncompleteReadError as e:
+            return e.partial  # the end of the input
+        except asyncio.LimitOverrunError as e:
+            # A junk line longer than the buffer: handed on in pieces (no header reads so).
+            return await self.stream.read(max(e.consumed, 1))
 
     async def readexactly(self, n: int) -> bytes:
         try:

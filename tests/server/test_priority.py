@@ -5,7 +5,8 @@
 * a check also polls between checkpoints, so it is held within a few dozen entities;
 * a check about to start first lets the loop answer the requests that came with the edit;
 * a document just checked gets its names index once checks pause, without a request;
-* stdin that the event loop cannot read itself (a file) still serves the protocol.
+* stdin that the event loop cannot read itself (a file) still serves the protocol, and a junk
+  line longer than the loop's read buffer is skipped.
 """
 
 from __future__ import annotations
@@ -154,3 +155,18 @@ def test_only_a_pipe_of_its_own_is_read_by_the_loop(tmp_path: Path) -> None:
         assert _own_pipe(rd, f)  # a pipe in, a file out
         assert not _own_pipe(f, wr)  # a file in
         assert not _own_pipe(rd, rd)  # the same descriptor both ways
+
+
+def test_a_junk_line_longer_than_the_read_buffer_is_skipped() -> None:
+    junk = b"x" * (3 << 20) + b"\r\n"
+    session = (
+        junk
+        + frame({"jsonrpc": "2.0", "id": 1, "method": "initialize",
+                 "params": {"capabilities": {}, "processId": None}})
+        + frame({"jsonrpc": "2.0", "id": 2, "method": "shutdown"})
+        + frame({"jsonrpc": "2.0", "method": "exit"})
+    )  # fmt: skip
+    out = subprocess.run([sys.executable, "-m", "mgfe_lsp.server.app"], input=session,
+                         capture_output=True, timeout=120, check=False)  # fmt: skip
+    assert b'"id": 1' in out.stdout and b'"capabilities"' in out.stdout
+    assert b'"id": 2' in out.stdout
