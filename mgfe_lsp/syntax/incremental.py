@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, field
+from itertools import islice
 from operator import attrgetter
 
 from mgfe_lsp.diagnostics import Diagnostic, Edit, Fix
@@ -157,7 +158,7 @@ def reparse(
             new_nodes[k] = od
     new_lines = sum(nd.nlines for nd in new_nodes)
     dline = new_lines - old_lines
-    tail = nodes[stop:]
+    tail = islice(nodes, stop, None)  # moved in place, not copied
     if dline:
         for nd in tail:
             nd.start += delta
@@ -173,7 +174,9 @@ def reparse(
     kept += [_shift(d, delta) if delta else d for d in old.diagnostics if d.start >= old_end]
     kept.sort(key=Diagnostic.sort_key)
     # Line starts are left to be computed when asked for (positions come from the nodes).
-    result = ParseResult(text, nodes[:first] + new_nodes + tail, kept, None, old.path,
+    spliced = nodes[:]  # one copy (two slices and a join copied the list twice)
+    spliced[first:stop] = new_nodes
+    result = ParseResult(text, spliced, kept, None, old.path,
                          old.dialect, False, old.undecodable or part.undecodable)  # fmt: skip
     return result, NodeEdit(first, stop, len(new_nodes), edit)
 
