@@ -151,6 +151,11 @@ class Camera:
         )
 
 
+#: Largest coordinate a fitted camera frames: beyond it distances and their squares overflow
+#: (the checker refuses coordinates beyond 1e150 long before).
+MAX_FRAMED = 1e150
+
+
 def box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """The 8 corners of the axis-aligned box [lo, hi]."""
     return np.array(
@@ -190,9 +195,15 @@ def fit(
     lo = np.asarray(lo, dtype=np.float64)
     hi = np.asarray(hi, dtype=np.float64)
     centre = 0.5 * (lo + hi)
+    scale = float(np.max(np.abs(np.concatenate([lo, hi]))))
+    if not scale <= MAX_FRAMED:
+        raise CameraError(f"a scene reaching {scale:g} cannot be framed (at most {MAX_FRAMED:g})")
     radius = 0.5 * float(np.linalg.norm(hi - lo))
-    if not (radius > 0 and math.isfinite(radius)):
-        radius = max(1.0, float(np.max(np.abs(centre)))) * 1e-3 if radius == 0 else 1.0
+    if radius == 0:
+        radius = max(1.0, scale) * 1e-3
+    # Far from the origin a box smaller than the spacing of floats there would put the eye
+    # on the centre: the camera stands back at least a few thousand spacings.
+    radius = max(radius, scale * 2.0**-40)
     towards = _unit(np.array(direction) * (1, 1, -1 if below else 1))
     # At the box's own scale: a unit step from a centre at 1e16 is lost in rounding.
     probe = Camera.look_at(
@@ -218,8 +229,12 @@ def fit(
 
     near_d = radius * 1e-3
     far_d = radius / math.sin(math.atan(half)) * 1.05
-    while not fits(far_d):
+    for _ in range(64):  # the box's corners fit long before 2**64 times its radius
+        if fits(far_d):
+            break
         far_d *= 2.0
+    else:
+        raise CameraError("no camera distance frames the scene")
     for _ in range(40):
         mid = math.sqrt(near_d * far_d)
         if fits(mid):

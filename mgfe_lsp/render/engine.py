@@ -126,7 +126,10 @@ def choose_camera(
     key = ("__fit__", width, height, np.asarray(lo).tobytes(), np.asarray(hi).tobytes())
     cached = scene.grids.get(key)
     if cached is None:
-        cached = fit(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
+        try:
+            cached = fit(lo, hi, width, height, below=_lights_below(scene, 0.5 * (lo[2] + hi[2])))
+        except CameraError as e:
+            raise RenderError(f"no view of the scene: {e}") from None
         fits = [k for k in scene.grids if isinstance(k, tuple) and k[:1] == ("__fit__",)]
         for k in fits[: max(0, len(fits) - 15)]:  # a few views (animation frames) at most
             del scene.grids[k]

@@ -13,10 +13,13 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
+import pytest
 from renderkit import camera
 
 from mgfe_lsp.geometry.checks import analyse
 from mgfe_lsp.render import preview
+from mgfe_lsp.render.camera import CameraError, box_corners, fit
 from mgfe_lsp.render.cli import main
 from mgfe_lsp.render.png import decode_png
 from mgfe_lsp.semantics.checker import check_text
@@ -80,3 +83,19 @@ def test_the_fitted_camera_frames_a_scene_far_from_the_origin() -> None:
     far = "v c =\n\tp -1 1 1.9\nxf -s 1e16\nsph c 0.783\nxf\n"
     p = preview(far, None, width=32, height=32)
     assert decode_png(p.png).shape == (32, 32, 3) and p.camera is None
+
+
+def test_the_fitted_camera_stands_back_from_a_box_smaller_than_the_float_spacing() -> None:
+    # Found by the server soak: a box of size 2 at (1e16, 1e16, 1e16) probed the view from
+    # its own radius, which rounds onto the centre in all three axes.
+    lo, hi = np.full(3, 1e16), np.array([1e16, 1e16, 1e16 + 2])
+    cam = fit(lo, hi, 32, 32)
+    assert np.all(cam.to_camera(box_corners(lo, hi))[:, 2] > 0)  # the box is in front
+    v = "v a =\n\tp 1e16 1e16 1e16\nv b =\n\tp 1e16 1e16 10000000000000002\n"
+    p = preview(v + "sph a 1\ncyl a 1 b\n", None, width=32, height=32)
+    assert decode_png(p.png).shape == (32, 32, 3)
+
+
+def test_a_box_too_large_to_frame_is_a_render_error_not_a_crash() -> None:
+    with pytest.raises(CameraError, match="cannot be framed"):
+        fit(np.array([-1e300, 0, 0]), np.array([1e300, 1, 1]), 32, 32)
