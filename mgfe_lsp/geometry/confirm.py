@@ -54,9 +54,15 @@ def confirm_mesh(mesh: Mesh, sign: int, genus: int) -> Confirmation:
 
     v = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
     f = np.ascontiguousarray(mesh.faces, dtype=np.uint64)
-    man = m3.Manifold(m3.Mesh64(v, f))
-    status = man.status()
     ntri = len(f)
+    try:
+        man = m3.Manifold(m3.Mesh64(v, f))
+    except getattr(m3, "ManifoldError", ()) as e:
+        # manifold3d 4 raises where 3 set a status ("Not manifold" for NotManifold): the
+        # same reason either way.
+        name = "".join(w[:1].upper() + w[1:] for w in str(e).split())
+        return Confirmation(False, LEAKS, f"manifold3d status {name}", ntri)
+    status = man.status()
     if status != m3.Error.NoError:
         return Confirmation(False, LEAKS, f"manifold3d status {status.name}", ntri)
     if man.is_empty():

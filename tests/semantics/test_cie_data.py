@@ -33,8 +33,15 @@ def _generator():
     return mod
 
 
-def test_module_is_what_the_generator_writes_today():
+def test_module_is_what_the_generator_writes_today(monkeypatch: pytest.MonkeyPatch):
     gen = _generator()
+    today = gen.extract()
+    # The observer is tabulated data: exact. The sRGB matrix is colour-science's arithmetic,
+    # which a numpy release may round differently in the last bit: within 4 ulp.
+    np.testing.assert_array_max_ulp(
+        np.array(today["srgb"]), np.array(cie_data.XYZ_E_TO_LINEAR_SRGB), maxulp=4
+    )
+    monkeypatch.setattr(gen, "extract", lambda: {**today, "srgb": cie_data.XYZ_E_TO_LINEAR_SRGB})
     committed = (REPO / "mgfe_lsp/semantics/cie_data.py").read_text(encoding="utf-8")
     assert gen.render() == committed, "run python3 tools/gen_cie_data.py"
 
