@@ -822,7 +822,12 @@ def check_files(
                 diags.append(include_rules.unreadable_root(root, kind, message))
                 reached.add(root)  # reported: never picked again as a root
                 continue
-            ch.check_root(root)
+            try:
+                ch.check_root(root)
+            finally:
+                # Also when a superseded check is cancelled mid-walk: the server would
+                # otherwise keep every abandoned walk's records until a full collection.
+                ch.release()
             diags.extend(ch.diags)
             prims.extend(ch.prims)
             parses.update(ch.parses)
@@ -835,7 +840,6 @@ def check_files(
                     mine.update(d)
             objects.update(ch.object_names)
             cameras.update(ch.cameras)
-            ch.release()
         left = [f for f in files if f not in reached]
         if not left:
             break

@@ -83,7 +83,7 @@ class MgfeServer(ServerBase):
         self.debouncer = self.scheduler  # the name the feature modules poke
         self.gate = diag.RequestGate()
         self._scan: threading.Thread | None = None
-        self._checks = 0
+        self._frozen_live = 0
 
     def _settings_changed(self) -> None:
         self.scheduler.delay = self.settings.delay
@@ -179,13 +179,17 @@ class MgfeServer(ServerBase):
 
     def _freeze(self) -> None:
         """Keep the cyclic collector off the long-lived results (parses, checkpoints): it
-        would walk them all again after every check. Now and then the frozen heap is thawed
-        and collected, so that cycles among discarded results do not pile up."""
-        self._checks += 1
-        if self._checks % 200 == 0:
+        would walk them all again after every check. Frozen objects in reference cycles are
+        never collected, so once the frozen heap has doubled since the last full collection
+        it is thawed and collected: cyclic garbage never outgrows what is alive, at a cost
+        amortised over the checks that made it."""
+        if gc.get_freeze_count() > 2 * self._frozen_live + 20_000:
             gc.unfreeze()
             gc.collect()
-        gc.freeze()
+            gc.freeze()
+            self._frozen_live = gc.get_freeze_count()
+        else:
+            gc.freeze()
 
 
 def _refresh_supported(ls: MgfeServer) -> bool:
