@@ -299,8 +299,13 @@ class ShadowMap:
             views = [(ax, up, self.WIDE, (3 * res) // 2)]
         else:
             views = [(a, u, 1.0, res) for a, u in _FACES]
+        # A unit step from a light at 1e16 rounds back onto it: far out, the point looked at
+        # is as far off as the light is from zero (nearer in, the unit step keeps every bit).
+        scale = float(np.max(np.abs(origin)))
+        reach = scale if scale >= 2.0**26 else 1.0
         for axis, up, tan, r in views:
-            cam = Camera.look_at(origin, origin + axis, up, (90.0, 90.0), r, r).with_near(near)
+            ahead = origin + np.asarray(axis, dtype=np.float64) * reach
+            cam = Camera.look_at(origin, ahead, up, (90.0, 90.0), r, r).with_near(near)
             _, depth = rasterize(camera_soa(cam, world), tan, tan, r, r, near, cull)
             self.views.append((cam, depth.reshape(r, r), tan))
 
