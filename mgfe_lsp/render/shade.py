@@ -331,8 +331,10 @@ class ShadowMap:
             z = np.maximum(q[:, 2], 1e-300)
             fx = (q[:, 0] / z / tan + 1.0) * (0.5 * r) - 0.5
             fy = (1.0 - q[:, 1] / z / tan) * (0.5 * r) - 0.5
-            ix = np.floor(fx).astype(np.int64)
-            iy = np.floor(fy).astype(np.int64)
+            # Behind the light's plane z is clamped and fx, fy overflow: clip them first, as
+            # the texel indices are below (an infinite float has no integer).
+            ix = np.floor(np.clip(fx, -1.0, r)).astype(np.int64)
+            iy = np.floor(np.clip(fy, -1.0, r)).astype(np.int64)
             bias = q[:, 2] * 1e-6 + 2.0 * texel
             acc = np.zeros(len(sel))
             for dy in (0, 1):

@@ -11,6 +11,7 @@ preview), a cone on it got an infinite axis and a zero frame (`ZeroDivisionError
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -99,3 +100,26 @@ def test_the_fitted_camera_stands_back_from_a_box_smaller_than_the_float_spacing
 def test_a_box_too_large_to_frame_is_a_render_error_not_a_crash() -> None:
     with pytest.raises(CameraError, match="cannot be framed"):
         fit(np.array([-1e300, 0, 0]), np.array([1e300, 1, 1]), 32, 32)
+
+
+@pytest.mark.parametrize("normal", [None, (0.0, 0.0, -1.0)])
+def test_a_shadow_map_of_a_light_far_from_the_origin(normal: tuple[float, ...] | None) -> None:
+    # Found by the server soak: each shadow-map view looked at the light plus a unit axis,
+    # which at 1e16 rounds back onto the light (CameraError: eye and centre coincide).
+    from mgfe_lsp.render.scene import build_mesh, load_scene
+    from mgfe_lsp.render.shade import ShadowMap, culled_back
+
+    b = 1e16
+    verts = [("a", b, b, b), ("b", b + 64, b, b), ("c", b, b + 64, b)]
+    text = "m wall =\n\trd .5\n" + "".join(
+        f"v {n} =\n\tp {x!r} {y!r} {z!r}\n" for n, x, y, z in verts
+    )
+    scene = load_scene(text + "m wall\nf a b c\n", None)
+    mesh = build_mesh(scene, fit(*scene.bounds(), 16, 16), 0.5)
+    light = np.array([b + 16, b + 16, b + 32])
+    n = None if normal is None else np.array(normal)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflowing texel index either
+        smap = ShadowMap(mesh, culled_back(scene), light, n, 8, 1e-3)
+        lit = smap.lit(np.array([[b + 8, b + 8, b]]), np.array([[0.0, 0.0, 1.0]]))
+    assert lit.tolist() == [1.0]  # nothing between the light and the face
