@@ -297,18 +297,50 @@ def storm(steps: int, minutes: float, seed: int, cwd: Path) -> dict:
         quarter = rss[len(rss) // 4] if rss else 0.0
         if rss and rss[-1] > 1.5 * quarter + 150:
             problems.append(f"memory grew from {quarter:.0f} MB to {rss[-1]:.0f} MB")
+        # What the final text costs a server that only opened it: the storm may add what its
+        # caches hold (parsed lines, previews' results), not what it failed to free.
+        fresh = _fresh_rss(cwd, uri, text)
+        if rss and rss[-1] > 1.5 * fresh + 100:
+            problems.append(
+                f"the storm's server holds {rss[-1]:.0f} MB; a new one opening the final text "
+                f"{fresh:.0f} MB"
+            )
         problems += [f"server error: {e}" for e in c.errors[:5]]
         summary.update({
             "steps": step, "seconds": round(time.monotonic() - t0, 1), "ops": counts,
             "final_findings": len(lint), "final_chars": len(text), "preview": preview,
             "rss_mb": {"first": round(rss[0], 1) if rss else None,
                        "quarter": round(quarter, 1), "max": round(max(rss, default=0), 1),
-                       "last": round(rss[-1], 1) if rss else None},
+                       "last": round(rss[-1], 1) if rss else None, "fresh": round(fresh, 1)},
         })  # fmt: skip
     finally:
         c.close()
     summary["problems"] = problems
     return summary
+
+
+def _fresh_rss(cwd: Path, uri: str, text: str) -> float:
+    """Resident memory of a new server once it has published the diagnostics of `text`."""
+    c = Client(cwd)
+    try:
+        c.call("initialize", {
+            "processId": os.getpid(), "rootUri": cwd.as_uri(),
+            "workspaceFolders": [{"uri": cwd.as_uri(), "name": "soak"}],
+            "capabilities": {"textDocument": {"publishDiagnostics": {"versionSupport": True}}},
+            "initializationOptions": {"diagnosticMode": "push"},
+        }, timeout=120)  # fmt: skip
+        c.notify("initialized", {})
+        c.notify("textDocument/didOpen", {"textDocument": {
+            "uri": uri, "languageId": "mgf", "version": 1, "text": text}})  # fmt: skip
+        end = time.monotonic() + 120
+        while time.monotonic() < end:
+            with c.lock:
+                if c.diagnostics.get(uri) is not None:
+                    break
+            time.sleep(0.05)
+        return c.rss_mb()
+    finally:
+        c.close()
 
 
 def _has_preview(c: Client) -> bool:
