@@ -52,6 +52,26 @@ class _Protocol(LanguageServerProtocol):
             gate.enter(msg_id)
         super()._handle_request(msg_id, method_name, params)
 
+    def _execute_handler(
+        self,
+        msg_id: Any,
+        handler: Any,
+        callback: Callable[[Any], None],
+        args: Any = None,
+        kwargs: Any = None,
+    ) -> None:
+        # pygls keeps the future of an asynchronous or generator handler by message id until
+        # its response is sent; a notification has no response, so each one (every didChange)
+        # stayed there for good: it is dropped once done.
+        if callback == self._check_handler_result:
+            notified = callback
+
+            def callback(future: Any) -> None:
+                self._request_futures.pop(msg_id, None)
+                notified(future)
+
+        super()._execute_handler(msg_id, handler, callback, args, kwargs)
+
     def _send_response(self, msg_id: Any, result: Any | None = None, error: Any = None) -> None:
         super()._send_response(msg_id, result, error)
         gate: diag.RequestGate | None = getattr(self._server, "gate", None)
