@@ -52,23 +52,33 @@ def _anchor(d: Diagnostic) -> str:
 #: LSP diagnostics already built, by everything they are made of: after a keystroke nearly
 #: every finding of a document is published again unchanged (only moved in offsets, or not at
 #: all), and building one (the converter's validators) cost 40 us, 8 ms for the office scene.
-_BUILT: dict[tuple[object, ...], types.Diagnostic] = {}
-_BUILT_MAX = 100_000
+#: path -> its diagnostics as last published, by what they show: the next publish of the path
+#: reuses the unchanged ones and keeps only its own, so the memory is one publish per path
+#: (a cache of every diagnostic ever built filled with each edit's shifted positions).
+_BUILT: dict[str, dict[tuple[object, ...], types.Diagnostic]] = {}
+#: Paths whose last publish is kept (the open documents, and then some).
+_BUILT_PATHS = 64
 
 
 def to_lsp(
-    analysis: Analysis, d: Diagnostic, severity: Severity, rules_url: str = ""
+    analysis: Analysis,
+    d: Diagnostic,
+    severity: Severity,
+    rules_url: str = "",
+    built: dict[tuple[object, ...], types.Diagnostic] | None = None,
 ) -> types.Diagnostic:
+    """The LSP diagnostic of `d`; the one last published for its path when unchanged
+    (`built` collects what this publish shows)."""
     if d.related or d.chain:
         return _build(analysis, d, severity, rules_url)
     a, b = analysis.positions(d.path, d.start, d.end)
     key = (a.line, a.character, b.line, b.character, d.rule, d.message, severity, rules_url)
-    hit = _BUILT.get(key)
+    last = _BUILT.get(d.path)
+    hit = last.get(key) if last is not None else None
     if hit is None:
-        if len(_BUILT) >= _BUILT_MAX:
-            _BUILT.clear()
-        rng = types.Range(start=a, end=b)
-        hit = _BUILT[key] = _build(analysis, d, severity, rules_url, rng)
+        hit = _build(analysis, d, severity, rules_url, types.Range(start=a, end=b))
+    if built is not None:
+        built[key] = hit
     return hit
 
 
@@ -109,7 +119,12 @@ def _build(analysis: Analysis, d: Diagnostic, severity: Severity, rules_url: str
 
 
 def for_path(analysis: Analysis, path: str, rules_url: str = "") -> list[types.Diagnostic]:
-    out = [to_lsp(analysis, d, sev, rules_url) for d, sev in analysis.kept.get(path, ())]
+    built: dict[tuple[object, ...], types.Diagnostic] = {}
+    out = [to_lsp(analysis, d, sev, rules_url, built) for d, sev in analysis.kept.get(path, ())]
+    _BUILT.pop(path, None)
+    _BUILT[path] = built  # the newest last: the oldest path is forgotten first
+    while len(_BUILT) > _BUILT_PATHS:
+        del _BUILT[next(iter(_BUILT))]
     for folder, message in reversed(analysis.config_warnings):
         if folder and not files.inside(path, folder):
             continue

@@ -193,6 +193,8 @@ _Stack = tuple[int, "_Stack | None"]
 #: Words whose class is remembered: a scene names each vertex once and uses it a few lines
 #: later, so a short memory catches the repeats without keeping every name of a big file.
 _WORD_CACHE = 20_000
+#: Distinct line shapes (word signature tuples) whose verdicts are kept.
+_VERDICT_CACHE = 100_000
 #: Parser feeds one line's search may spend (lines are short; this only bounds pathologies).
 _SEARCH_BUDGET = 20_000
 
@@ -331,6 +333,8 @@ class Grammar:
         verdict = self._verdicts.get(key)
         if verdict is None:
             verdict = self._parse_shape(key)
+            if len(self._verdicts) > _VERDICT_CACHE:
+                self._verdicts.clear()  # a server parses for days: edits make new shapes
             self._verdicts[key] = verdict
         return verdict
 

@@ -108,6 +108,23 @@ def test_diagnostics_built_once_are_published_again_where_they_now_are(tmp_path:
     assert moved == fresh
 
 
+def test_published_diagnostics_are_kept_for_one_publish_only(tmp_path: Path) -> None:
+    """Each line typed above the findings moves them all: what is kept for reuse is the last
+    publish, not every position they ever had (the soak's server grew with each edit)."""
+    from mgfe_lsp.server import publish
+
+    store, path = _store(tmp_path, TRI + "".join(f"f a b z{i}\n" for i in range(50)))
+    uri = next(iter(store.docs))
+    top = types.Range(start=types.Position(line=0, character=0),
+                      end=types.Position(line=0, character=0))  # fmt: skip
+    for v in range(2, 40):
+        store.change(uri, v, [types.TextDocumentContentChangePartial(range=top, text="#\n")])
+        shown = publish.for_path(store.analyze(), path)
+    assert len(shown) == 51  # 50 undefined vertices and the unused `c`
+    assert len(publish._BUILT[path]) == len(shown)  # not 38 shifted copies of each
+    assert len(publish._BUILT) <= publish._BUILT_PATHS
+
+
 def test_suppression_and_configured_ignore_come_from_the_linter(tmp_path: Path) -> None:
     (tmp_path / "mgfe.toml").write_text('ignore = ["MG211"]\n')
     store = DocumentStore()
