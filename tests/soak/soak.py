@@ -144,7 +144,10 @@ def _pos(text: str, offset: int) -> dict:
 
 
 def _clean(s: str) -> str:
-    """Generated text for the document: LF endings (positions are counted on LF only)."""
+    """Generated text for the document: LF endings (positions are counted on LF only), and
+    lone surrogates as U+FFFD, as an editor's buffer holds them (the fuzz generator makes them
+    for the parser; the final text must be a file mgfe-lint can read the same way)."""
+    s = s.encode("utf-8", "surrogatepass").decode("utf-8", "replace")
     return s.replace("\r\n", "\n").replace("\r", "\n")
 
 
