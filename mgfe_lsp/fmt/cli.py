@@ -21,6 +21,7 @@ import tempfile
 from itertools import accumulate
 from pathlib import Path
 
+import mgfe_lsp._blas  # noqa: F401  (first: before numpy is imported)
 import mgfe_lsp.lint.config as lint_config
 from mgfe_lsp.fmt import FormatError, FormatOptions, SyntaxErrorsFound, format_range, format_text
 from mgfe_lsp.fmt.config import ConfigCache, ConfigError, options_with

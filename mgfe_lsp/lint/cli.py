@@ -20,6 +20,7 @@ from collections import defaultdict
 from collections.abc import Sequence
 from typing import Any, NoReturn, TextIO
 
+import mgfe_lsp._blas  # noqa: F401  (first: before numpy is imported)
 from mgfe_lsp.diagnostics import Severity
 from mgfe_lsp.lint import report
 from mgfe_lsp.lint.catalogue import load_rules, sorted_rules

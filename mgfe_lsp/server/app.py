@@ -28,6 +28,7 @@ from lsprotocol import types
 from pygls.io_ import StdoutWriter, run_async
 from pygls.protocol.language_server import LanguageServerProtocol, lsp_method
 
+import mgfe_lsp._blas  # noqa: F401  (first: before numpy is imported)
 from mgfe_lsp.fmt.config import ConfigCache
 from mgfe_lsp.semantics.resume import Cancelled
 from mgfe_lsp.server import features, formatting, preview, symbols
