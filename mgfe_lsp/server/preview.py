@@ -10,7 +10,9 @@ one stuck thread would queue every later preview behind it forever. A request is
 the client (`$/cancelRequest`) or by a newer preview request for the same document: the worker
 is told (SIGUSR1, which the renderer's `cancel` callback reads) and is killed if it has not
 answered `GRACE_S` later. A render over the time limit (`preview.timeLimit`) kills the worker
-and answers `RequestFailed` saying so; the next request starts a new worker. A renderer that
+and answers `RequestFailed` saying so; the next request starts a new worker. The worker's
+address space is capped (`MEMORY_MB`): a render that needs more answers `RequestFailed` saying
+so, and the worker exits to give the memory back. A renderer that
 is missing or refuses the request (an unknown camera, a size too large) answers an error
 saying why.
 """
@@ -22,6 +24,8 @@ import base64
 import functools
 import importlib
 import json
+import os
+import resource
 import select
 import signal
 import subprocess
@@ -44,6 +48,10 @@ REQUEST_FAILED = -32803  # LSP ErrorCodes.RequestFailed
 GRACE_S = 1.0
 #: Seconds the worker may take to start (import the renderer) before the request fails.
 STARTUP_S = 60.0
+#: The worker's address-space limit in MiB (a scene of many curved primitives can be planned
+#: up to the renderer's triangle budget: about 1.2 GB of arrays for a 32-pixel preview, with
+#: the machine's other work beside). `MGFE_PREVIEW_MEMORY_MB` overrides it.
+MEMORY_MB = 1024
 _POOL = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mgfe-preview")
 #: The cancel flag of the newest request per document (a newer request cancels the older).
 _LATEST: dict[str, threading.Event] = {}
@@ -216,7 +224,10 @@ class Worker:
         except OSError:
             self.kill(respawn=False)
             raise PreviewFailed("the preview process ended before the request") from None
-        return self._answer(proc, cancel, limit)
+        answer = self._answer(proc, cancel, limit)
+        if answer.get("restart"):
+            self.kill()  # it is exiting: wait for it and start the next one now
+        return answer
 
 
 def _readable(stream: IO[bytes], timeout: float) -> bool:
@@ -267,6 +278,19 @@ def shutdown() -> None:
     _WORKER.kill(respawn=False)
 
 
+def memory_limit_mb() -> int:
+    raw = os.environ.get("MGFE_PREVIEW_MEMORY_MB", "")
+    return int(raw) if raw.isdigit() and int(raw) > 0 else MEMORY_MB
+
+
+def _limit_memory(mb: int) -> None:
+    limit = mb << 20
+    _, hard = resource.getrlimit(resource.RLIMIT_AS)
+    if hard != resource.RLIM_INFINITY:
+        limit = min(limit, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+
+
 def _serve(jobs: IO[bytes], out: IO[bytes]) -> None:
     """The worker's loop: jobs in, answers out; SIGUSR1 cancels the current job."""
     cancel = threading.Event()
@@ -275,14 +299,25 @@ def _serve(jobs: IO[bytes], out: IO[bytes]) -> None:
         renderer()  # imported before the first job arrives
     except PreviewFailed:
         pass  # each job answers why
+    mb = memory_limit_mb()
+    _limit_memory(mb)  # after the imports: the limit is for what a render allocates
     out.write(b'{"kind": "ready"}\n')
     out.flush()
     for line in jobs:
         job = json.loads(line)
         answer: dict[str, Any]
+        out_of_memory = False
         try:
             res = render(job["text"], job["path"], job["version"], job["kw"], cancel)
             answer = {"kind": "ok", "result": res}
+        except MemoryError:
+            out_of_memory = True
+            answer = {
+                "kind": "failed",
+                "restart": True,
+                "message": f"the preview needs more than {mb} MB of memory (the scene has "
+                "too much to draw at this size); it was stopped",
+            }
         except JsonRpcRequestCancelled:
             answer = {"kind": "cancelled"}
         except PreviewFailed as e:
@@ -294,6 +329,8 @@ def _serve(jobs: IO[bytes], out: IO[bytes]) -> None:
         cancel.clear()
         out.write(json.dumps(answer).encode() + b"\n")
         out.flush()
+        if out_of_memory:
+            break  # what the failed render held goes back now; the next job starts a worker
 
 
 if __name__ == "__main__":

@@ -70,3 +70,40 @@ def test_the_real_worker_answers_after_a_killed_one() -> None:
         assert bad["kind"] == "failed" and "nowhere" in bad["message"]
     finally:
         w.kill(respawn=False)
+
+
+def test_a_render_over_the_memory_limit_answers_why_and_the_next_worker_renders(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # Below what the worker holds once the renderer is imported: the render's first large
+    # allocation fails, as a scene planned up to the triangle budget does under the real limit.
+    monkeypatch.setenv("MGFE_PREVIEW_MEMORY_MB", "64")
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "1")  # as the server starts it
+    big = {**JOB, "text": TRI + "sph a 1\n" * 200, "kw": {"width": 256, "height": 256}}
+    w = preview.Worker()
+    try:
+        got = w.call(big, threading.Event(), 600)
+        assert got["kind"] == "failed"
+        assert "needs more than 64 MB of memory" in got["message"]
+        first = w.proc  # already the next worker: the one that failed has exited
+        got = w.call(big, threading.Event(), 600)
+        assert got["kind"] == "failed" and "64 MB" in got["message"]
+        assert first is not None and first.poll() is not None
+        monkeypatch.delenv("MGFE_PREVIEW_MEMORY_MB")
+        w.kill()  # the next worker has the default limit
+        ok = w.call(big, threading.Event(), 600)
+        assert ok["kind"] == "ok" and ok["result"]["png"].startswith("iVBORw0KGgo")
+    finally:
+        w.kill(respawn=False)
+
+
+def test_the_memory_limit_setting_is_read_from_the_environment(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.delenv("MGFE_PREVIEW_MEMORY_MB", raising=False)
+    assert preview.memory_limit_mb() == preview.MEMORY_MB
+    for bad in ("", "0", "-5", "lots"):
+        monkeypatch.setenv("MGFE_PREVIEW_MEMORY_MB", bad)
+        assert preview.memory_limit_mb() == preview.MEMORY_MB
+    monkeypatch.setenv("MGFE_PREVIEW_MEMORY_MB", "300")
+    assert preview.memory_limit_mb() == 300
