@@ -15,7 +15,7 @@ PKG = ROOT / "mgfe_lsp"
 
 #: Pipeline order. A module may import its own layer and the layers below it.
 LAYERS = {
-    "diagnostics": 0, "entities": 0, "util": 0, "rules": 0, "workspace": 1,
+    "diagnostics": 0, "entities": 0, "util": 0, "_blas": 0, "rules": 0, "workspace": 1,
     "syntax": 1, "semantics": 2, "geometry": 3, "render": 4,
     "lint": 5, "fmt": 5, "api": 5, "server": 6,
 }  # fmt: skip

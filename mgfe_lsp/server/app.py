@@ -47,6 +47,13 @@ class _Protocol(LanguageServerProtocol):
     documents (pygls would rebuild its copy line by line in Python, on every keystroke, and
     nothing reads it)."""
 
+    #: Ids of notifications whose handlers are done, dropped at the next handler's start.
+    _done_notifications: list[Any]
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._done_notifications = []
+
     def _handle_request(self, msg_id: Any, method_name: str, params: Any) -> None:
         gate: diag.RequestGate | None = getattr(self._server, "gate", None)
         if gate is not None:
@@ -63,12 +70,16 @@ class _Protocol(LanguageServerProtocol):
     ) -> None:
         # pygls keeps the future of an asynchronous or generator handler by message id until
         # its response is sent; a notification has no response, so each one (every didChange)
-        # stayed there for good: it is dropped once done.
+        # stayed there for good: it is dropped once done. Not in the done callback itself:
+        # that runs inside `future.cancel()` too, while `shutdown` iterates over the futures.
+        done = self._done_notifications
+        while done:
+            self._request_futures.pop(done.pop(), None)
         if callback == self._check_handler_result:
             notified = callback
 
             def callback(future: Any) -> None:
-                self._request_futures.pop(msg_id, None)
+                done.append(msg_id)
                 notified(future)
 
         super()._execute_handler(msg_id, handler, callback, args, kwargs)

@@ -48,3 +48,44 @@ def test_edits_leave_no_futures_behind(tmp_path) -> None:
 
     before, after = asyncio.run(storm())
     assert after <= before + 2, (before, after)  # not one per edit
+
+
+def test_shutdown_cancels_a_running_notification_and_answers() -> None:
+    # Cancelling a generator handler's future (a `concurrent.futures.Future`) runs its done
+    # callbacks at once, inside pygls' loop over the futures in `shutdown`: dropping the
+    # notification's entry there raised "dictionary changed size during iteration", and
+    # shutdown answered an internal error.
+    async def run() -> bytes:
+        server = MgfeServer()
+        proto = server.protocol
+        out = io.BytesIO()
+        proto.set_writer(StdoutWriter(out))
+
+        def send(method: str, params: dict | None, rid: int | None = None) -> None:
+            msg = {"jsonrpc": "2.0", "method": method, "params": params}
+            if rid is not None:
+                msg["id"] = rid
+            proto.handle_message(proto.structure_message(msg))
+
+        send("initialize", {"processId": None, "rootUri": None, "capabilities": {}}, rid=1)
+        send("initialized", {})
+
+        async def slow() -> None:
+            await asyncio.sleep(30)
+
+        def note():  # as pygls runs didChange: a generator that yields to the server's handler
+            yield slow, (), None
+
+        for n in range(3):  # notifications still running when shutdown comes
+            proto._execute_handler(f"note-{n}", note, proto._check_handler_result)
+        await asyncio.sleep(0)
+        out.seek(0)
+        out.truncate()
+        send("shutdown", None, rid=2)
+        await asyncio.sleep(0.1)
+        server.check_pool.shutdown(wait=True)
+        return out.getvalue()
+
+    reply = asyncio.run(run())
+    assert b'"id": 2' in reply or b'"id":2' in reply, reply
+    assert b'"error"' not in reply, reply
