@@ -8,7 +8,7 @@ cached watertight confirmation of every solid (check) or the actual tessellation
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +32,7 @@ def _analyse_all(
     *,
     checked: bool = False,
     transforms: TransformInfo | None = None,
+    cancel: Callable[[], bool] | None = None,
 ) -> tuple[list[Primitive], list[tuple[int, Primitive, Shape]], list[Diagnostic], int]:
     """Analyse every primitive; with `checked`, small convex faces skip the polygon analysis.
 
@@ -48,6 +49,8 @@ def _analyse_all(
     if checked:
         batched, fast_triangles = small_faces(prim_list, transforms)
     for i, prim in enumerate(prim_list):
+        if cancel is not None and not i & _POLL_MASK:
+            _poll(cancel)
         if i in batched:
             continue
         if checked and prim.keyword == "f":
@@ -60,6 +63,17 @@ def _analyse_all(
         if shape is not None:
             items.append((i, prim, shape))
     return prim_list, items, out, fast_triangles
+
+
+#: `cancel` is polled every _POLL_MASK + 1 primitives (a few milliseconds of analysis).
+_POLL_MASK = 63
+
+
+def _poll(cancel: Callable[[], bool]) -> None:
+    if cancel():
+        from mgfe_lsp.semantics.resume import Cancelled
+
+        raise Cancelled
 
 
 def _once_per_entity(diags: list[Diagnostic]) -> list[Diagnostic]:
@@ -81,6 +95,7 @@ def check_primitives(
     tolerance: Tolerance | float | None = None,
     cache: ConfirmCache | None = None,
     checked: bool = True,
+    cancel: Callable[[], bool] | None = None,
 ) -> list[Diagnostic]:
     """Geometry diagnostics for a scene's primitives (analytic checks, plan, confirmation).
 
@@ -94,11 +109,15 @@ def check_primitives(
     which has already reported its own findings (see `rules.geometry.CHECKER_FACE_KINDS`); those
     are left out, small convex faces skip the polygon analysis, and each finding is given
     once per entity. `checked=False` runs every check (primitives built by hand).
+
+    `cancel` (the language server's, whose pass a newer edit supersedes) is polled every few
+    primitives and between phases: once it answers True the pass stops and raises
+    `mgfe_lsp.semantics.resume.Cancelled` (there is no partial result).
     """
     # The analysis allocates a few short-lived objects per primitive and forms no cycles:
     # the collector would only rescan the scene's records (7% of a lint's time).
     with gc_paused():
-        return _check_primitives(prims, dialect_closed, tolerance, cache, checked)
+        return _check_primitives(prims, dialect_closed, tolerance, cache, checked, cancel)
 
 
 def _check_primitives(
@@ -107,16 +126,21 @@ def _check_primitives(
     tolerance: Tolerance | float | None,
     cache: ConfirmCache | None,
     checked: bool,
+    cancel: Callable[[], bool] | None = None,
 ) -> list[Diagnostic]:
     tol = as_tolerance(tolerance)
     cache = DEFAULT_CACHE if cache is None else cache
     transforms = TransformInfo()
     _, items, out, fixed = _analyse_all(
-        prims, dialect_closed, checked=checked, transforms=transforms
+        prims, dialect_closed, checked=checked, transforms=transforms, cancel=cancel
     )
+    if cancel is not None:
+        _poll(cancel)
     _, planned_diags = plan(items, tol, fixed_triangles=fixed, transforms=transforms)
     out.extend(planned_diags)
-    for _, prim, shape in items:
+    for k, (_, prim, shape) in enumerate(items):
+        if cancel is not None and not k & _POLL_MASK:
+            _poll(cancel)
         if not shape.solid:
             continue
         result = cache.confirm(shape)
