@@ -124,6 +124,14 @@ class Analysis:
     config_warnings: tuple[tuple[str, str], ...] = ()
     #: The open document of a path as it is now (None: not open).
     current: Callable[[str], Document | None] | None = field(default=None, repr=False)
+    #: Each include-connected component checked (its files, its check, its share of `kept`
+    #: without geometry), in checking order, and what checked them: what the geometry pass of
+    #: this analysis needs.
+    components: tuple[tuple[Key, CheckResult, dict[str, Kept]], ...] = ()
+    resolver: Resolver | None = field(default=None, repr=False)
+    allow_outside: bool = False
+    #: Components (by their files) whose findings in `kept` include the geometry checks'.
+    geometry: frozenset[Key] = frozenset()
     _indexes: dict[str, tuple[LineIndex, int]] = field(default_factory=dict, repr=False)
 
     def _doc(self, path: str) -> Document | None:
@@ -365,7 +373,9 @@ class DocumentStore:
         refused = tuple((resolver.warning_dirs.get(k, ""), m) for k, m in
                         sorted(resolver.warnings.items()))  # fmt: skip
         analysis = Analysis(generation, results, kept, texts, versions, self.encoding,
-                            config_error, refused, self.by_path)  # fmt: skip
+                            config_error, refused, self.by_path,
+                            tuple((k, hit[1], hit[2]) for k, hit in cache.items()), resolver,
+                            self.allow_outside)  # fmt: skip
         with self._lock:
             if generation != self.generation:
                 raise Cancelled  # an edit arrived meanwhile: nothing here can be trusted
