@@ -114,6 +114,9 @@ class MgfeServer(ServerBase):
         self.settings.on_change = self._settings_changed
         self.debouncer = self.scheduler  # the name the feature modules poke
         self.gate = diag.RequestGate()
+        self.geometry = diag.GeometryPasses(self.settings, self.store.latest,
+                                            lambda: self.store.generation, self.gate.pauser,
+                                            self._send)  # fmt: skip
         self._scan: threading.Thread | None = None
         self._frozen_live = 0
 
@@ -185,29 +188,33 @@ class MgfeServer(ServerBase):
                 return  # a newer edit superseded it; the scheduler checks that one next
             if analysis.generation != self.store.generation:
                 return  # a newer edit arrived; its own check will publish
-            refresh = False
-            for doc in list(self.store.docs.values()):
-                items = diag.for_path(analysis, doc.path, self.rules_url)
-                version = analysis.versions.get(doc.path)
-                rid = diag.result_id(version, items)
-                old = self.published.get(doc.uri)
-                if old == rid:
-                    continue
-                self.published[doc.uri] = rid
-                if self.push:
-                    self.text_document_publish_diagnostics(
-                        types.PublishDiagnosticsParams(
-                            uri=doc.uri, version=version, diagnostics=items
-                        )
-                    )
-                elif old is not None and old.split(":")[0] == rid.split(":")[0]:
-                    refresh = True  # changed without an edit of its own: the client must re-pull
-            if refresh and _refresh_supported(self):
-                self.workspace_diagnostic_refresh(None)
+            self.geometry.reuse(analysis)
+            self._send(analysis)
             self._freeze()
             features.checked(analysis, self.store.latest)
+            self.geometry.after_check(analysis, self.scheduler.last_poke)
         except Exception:
             log.exception("publishing diagnostics failed")
+
+    def _send(self, analysis: Analysis) -> None:
+        """Publish each open document's diagnostics that changed (`analysis` is current)."""
+        refresh = False
+        for doc in list(self.store.docs.values()):
+            items = diag.for_path(analysis, doc.path, self.rules_url)
+            version = analysis.versions.get(doc.path)
+            rid = diag.result_id(version, items)
+            old = self.published.get(doc.uri)
+            if old == rid:
+                continue
+            self.published[doc.uri] = rid
+            if self.push:
+                self.text_document_publish_diagnostics(
+                    types.PublishDiagnosticsParams(uri=doc.uri, version=version, diagnostics=items)
+                )
+            elif old is not None and old.split(":")[0] == rid.split(":")[0]:
+                refresh = True  # changed without an edit of its own: the client must re-pull
+        if refresh and _refresh_supported(self):
+            self.workspace_diagnostic_refresh(None)
 
     def _freeze(self) -> None:
         """Keep the cyclic collector off the long-lived results (parses, checkpoints): it
@@ -508,6 +515,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         serve_stdio(server, sys.stdin.buffer, rpc_out)
     finally:
+        server.geometry.close()
         preview.shutdown()
     return 0
 

@@ -1,4 +1,5 @@
-"""Core diagnostics -> LSP diagnostics (push and pull), and the scheduler that batches typing.
+"""Core diagnostics -> LSP diagnostics (push and pull), the scheduler that batches typing, and
+the geometry passes that follow a pause.
 
 A publish carries the document version it was computed for; a result computed for an older
 generation is dropped (a newer check is already scheduled), so stale diagnostics never reach
@@ -10,21 +11,30 @@ from __future__ import annotations
 import asyncio
 import hashlib
 import json
+import logging
 import threading
 import time
 from collections.abc import Awaitable, Callable
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from lsprotocol import types
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
-from mgfe_lsp.server.documents import Analysis, path_to_uri
+from mgfe_lsp.semantics.checker import CheckResult
+from mgfe_lsp.semantics.resume import Cancelled
+from mgfe_lsp.server.documents import Analysis, Key, path_to_uri
+from mgfe_lsp.server.findings import Kept, geometry_view
 from mgfe_lsp.workspace import files
+
+log = logging.getLogger(__name__)
 
 SOURCE = "mgfe"
 _START = types.Range(start=types.Position(0, 0), end=types.Position(0, 0))
 #: Default pause that ends a burst of typing (the `diagnosticDelay` setting, in ms).
 DELAY_S = 0.05
+#: Default pause after the last edit before the geometry checks run (`geometryDelay`).
+GEOMETRY_DELAY_S = 0.4
 
 _SEVERITY = {
     Severity.ERROR: types.DiagnosticSeverity.Error,
@@ -153,13 +163,24 @@ def result_id(version: int | None, diags: list[types.Diagnostic]) -> str:
     return f"{version}:{hashlib.blake2b(blob, digest_size=8).hexdigest()}"
 
 
+def _ms(raw: object) -> float | None:
+    """A delay setting in ms (0 to 10 s), in seconds; None when not one."""
+    if isinstance(raw, (int, float)) and not isinstance(raw, bool) and 0 <= raw <= 10_000:
+        return raw / 1000
+    return None
+
+
 class ServerSettings:
     """What the server's own machinery reads from the editor's settings (section `mgfe`, or
-    `initializationOptions`): `diagnosticDelay`, the pause in ms that ends a burst of typing,
-    and `format`, formatter options under the project's `[format]` table."""
+    `initializationOptions`): `diagnosticDelay`, the pause in ms that ends a burst of typing;
+    `geometry` (on unless false, when the geometry package is installed) and `geometryDelay`,
+    the pause in ms after the last edit before the geometry checks run; and `format`,
+    formatter options under the project's `[format]` table."""
 
     def __init__(self) -> None:
         self.delay = DELAY_S
+        self.geometry = True
+        self.geometry_delay = GEOMETRY_DELAY_S
         self.on_change: Callable[[], object] | None = None
         #: Formatter options (`format`: the FormatOptions field names); the project's `[format]`
         #: table overrides them.
@@ -171,9 +192,14 @@ class ServerSettings:
         fmt = raw.get("format")
         if isinstance(fmt, dict):
             self.format = {k: v for k, v in fmt.items() if isinstance(k, str)}
-        ms = raw.get("diagnosticDelay")
-        if isinstance(ms, (int, float)) and not isinstance(ms, bool) and 0 <= ms <= 10_000:
-            self.delay = ms / 1000
+        if isinstance(raw.get("geometry"), bool):
+            self.geometry = raw["geometry"]
+        geometry_delay = _ms(raw.get("geometryDelay"))
+        if geometry_delay is not None:
+            self.geometry_delay = geometry_delay
+        delay = _ms(raw.get("diagnosticDelay"))
+        if delay is not None:
+            self.delay = delay
             if self.on_change is not None:
                 self.on_change()
 
@@ -192,6 +218,11 @@ class Scheduler:
         self._running = False
         self._timer: asyncio.TimerHandle | None = None
         self._task: asyncio.Task[None] | None = None
+
+    @property
+    def last_poke(self) -> float:
+        """When the last edit (or other change) asked for a check, in the loop's time."""
+        return self._last
 
     def poke(self) -> None:
         loop = asyncio.get_running_loop()
@@ -227,6 +258,152 @@ class Scheduler:
                         await asyncio.sleep(wait)
         finally:
             self._running = False
+
+
+class GeometryPasses:
+    """The geometry checks (MG6xx), run after a check once typing pauses.
+
+    A check publishes its findings at once (`lint_view`: no geometry). `settings.geometry_delay`
+    after the last edit, the components that check changed are walked again recording their
+    primitives, `check_primitives` runs on them (`geometry_view`), all in one thread of its
+    own, and the documents are published again with the geometry findings merged. A pass runs
+    only for the current generation, polls `cancel` every few entities and primitives, and
+    stops once a newer edit supersedes it; what a superseded pass found is never published, so
+    geometry findings of version N never reach a client after version N+1's diagnostics. A
+    check's publish drops the previous geometry findings of the components it changed; those of
+    components it did not change (the same check result) are kept, being still true.
+    """
+
+    def __init__(
+        self,
+        settings: ServerSettings,
+        latest: Callable[[], Analysis | None],
+        generation: Callable[[], int],
+        pauser: Callable[[], Callable[[], None]],
+        publish: Callable[[Analysis], object],
+    ) -> None:
+        self.settings = settings
+        self.latest = latest
+        self.generation = generation
+        self.pauser = pauser
+        self.publish = publish
+        self.pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mgfe-geometry")
+        #: False once the geometry package failed to import.
+        self.available = True
+        self.closed = False
+        #: The last pass's geometry view of each component, with the check it was made from.
+        self._views: dict[Key, tuple[CheckResult, dict[str, Kept]]] = {}
+        self._timer: asyncio.TimerHandle | None = None
+        self._wanted: Analysis | None = None
+        self._task: asyncio.Task[None] | None = None
+        #: Seconds the last pass took (for logs and benchmarks).
+        self.last_s = 0.0
+
+    @property
+    def on(self) -> bool:
+        return self.settings.geometry and self.available and not self.closed
+
+    def reuse(self, analysis: Analysis) -> None:
+        """Before a check's publish: components it did not check again keep their geometry."""
+        if not self.on:
+            self._views = {}
+            return
+        if analysis.geometry or not self._views or analysis.config_error:
+            return
+        if any(self._view(key, result) is not None for key, result, _ in analysis.components):
+            self._merge(analysis)
+
+    def after_check(self, analysis: Analysis, last_edit: float) -> None:
+        """After a check's publish: run the pass `geometry_delay` after the last edit."""
+        if not self.on or analysis.config_error or analysis.resolver is None:
+            return
+        if all(key in analysis.geometry for key, _, _ in analysis.components):
+            return
+        loop = asyncio.get_running_loop()
+        if self._timer is not None:
+            self._timer.cancel()
+        wait = max(0.0, self.settings.geometry_delay - (loop.time() - last_edit))
+        self._timer = loop.call_later(wait, self._start, analysis)
+
+    def close(self) -> None:
+        """At exit: a running pass stops at its next poll (the pool's thread is joined)."""
+        self.closed = True
+        self.pool.shutdown(wait=False, cancel_futures=True)
+
+    def _view(self, key: Key, result: CheckResult) -> dict[str, Kept] | None:
+        hit = self._views.get(key)
+        return hit[1] if hit is not None and hit[0] is result else None
+
+    def _merge(self, analysis: Analysis) -> None:
+        """`analysis.kept` with the geometry views there are for its components (on the loop:
+        the dictionary is replaced whole, never changed in place)."""
+        kept: dict[str, Kept] = {}
+        done = set()
+        for key, result, plain in analysis.components:
+            view = self._view(key, result)
+            if view is not None:
+                done.add(key)
+            for p, items in (plain if view is None else view).items():
+                kept.setdefault(p, []).extend(items)
+        analysis.kept = kept
+        analysis.geometry = frozenset(done)
+
+    def _start(self, analysis: Analysis) -> None:
+        self._timer = None
+        self._wanted = analysis
+        if self._task is None or self._task.done():
+            self._task = asyncio.ensure_future(self._loop())
+
+    async def _loop(self) -> None:
+        while self._wanted is not None:
+            analysis, self._wanted = self._wanted, None
+            if analysis.generation == self.generation() and self.on:
+                await self._run(analysis)
+
+    async def _run(self, analysis: Analysis) -> None:
+        generation, resolver = analysis.generation, analysis.resolver
+        assert resolver is not None
+        pause = self.pauser()  # requests first, as for checks
+
+        def cancel() -> bool:
+            pause()
+            return self.closed or self.generation() != generation
+
+        todo = [(k, r) for k, r, _ in analysis.components if k not in analysis.geometry]
+
+        def job() -> dict[Key, dict[str, Kept]]:
+            return {k: geometry_view(k, r, resolver, analysis.texts, cancel,
+                                     analysis.allow_outside) for k, r in todo}  # fmt: skip
+
+        t = time.monotonic()
+        try:
+            views = await asyncio.get_running_loop().run_in_executor(self.pool, job)
+        except Cancelled:
+            return  # superseded: the newer check schedules its own pass
+        except ImportError:
+            log.warning("the geometry checks are not available", exc_info=True)
+            self.available = False
+            return
+        except Exception:
+            # A superseded pass may have read nodes an edit was moving: only a current one's
+            # failure is a bug.
+            if self.generation() == generation:
+                log.exception("the geometry pass failed")
+            return
+        # Checked on the loop, where edits are applied: nothing can supersede it after this.
+        if self.generation() != generation or self.latest() is not analysis or not self.on:
+            return
+        self.last_s = time.monotonic() - t
+        log.debug("geometry pass: %d component(s) in %.0f ms", len(todo), self.last_s * 1000)
+        current = {k for k, _, _ in analysis.components}
+        self._views = {k: v for k, v in self._views.items() if k in current}
+        for k, r in todo:
+            self._views[k] = (r, views[k])
+        self._merge(analysis)
+        try:
+            self.publish(analysis)
+        except Exception:
+            log.exception("publishing the geometry findings failed")
 
 
 class RequestGate:
