@@ -7,9 +7,9 @@ A real `mgfe-lsp` process gets one scene with hundreds of findings, then thousan
 edits (typing, deletions, word replacements, undos, large pastes) with hovers, completions,
 formatting and previews (`mgfe/preview`, when the server offers it) interleaved, most without
 waiting for the answer before the next edit, as an editor does. The server's memory is
-sampled throughout. At the end the text is saved and the last published diagnostics must
-equal a fresh `mgfe-lint --format json --no-geometry` of the same file (the server runs no
-geometry checks). Prints a JSON summary; exit status 1 when a property failed.
+sampled throughout. At the end the text is saved and the last published diagnostics, once the
+geometry pass that follows the pause has published, must equal a fresh `mgfe-lint --format
+json` of the same file. Prints a JSON summary; exit status 1 when a property failed.
 """
 
 from __future__ import annotations
@@ -275,20 +275,14 @@ def storm(steps: int, minutes: float, seed: int, cwd: Path) -> dict:
                 break
         for rid in pending:
             c.wait(rid)
-        # Settle: the diagnostics of the last version.
-        end = time.monotonic() + 120
-        while time.monotonic() < end:
-            with c.lock:
-                got = c.diagnostics.get(uri)
-            if got is not None and got.get("version") == version:
-                break
-            time.sleep(0.1)
-        else:
-            problems.append("no diagnostics for the final version")
-        rss.append(c.rss_mb())
+        # Settle: the diagnostics of the last version, then the geometry pass's publish (none
+        # when geometry finds nothing new): wait until they are mgfe-lint's, then a while more
+        # in case a later publish changes them.
         path.write_text(text)
-        server = sorted(_server_key(d) for d in (got or {}).get("diagnostics", []))
         lint = sorted(_lint_key(d) for d in _lint(path, cwd))
+        got = _settle(c, uri, version, lint, problems)
+        rss.append(c.rss_mb())
+        server = sorted(_server_key(d) for d in (got or {}).get("diagnostics", []))
         if server != lint:
             only_s = [d for d in server if d not in lint][:5]
             only_l = [d for d in lint if d not in server][:5]
@@ -320,6 +314,37 @@ def storm(steps: int, minutes: float, seed: int, cwd: Path) -> dict:
         c.close()
     summary["problems"] = problems
     return summary
+
+
+#: Longer than the geometry delay plus a pass over the storm's scene: a publish that would
+#: change the settled diagnostics comes within this.
+QUIET_S = 1.5
+
+
+def _settle(c: Client, uri: str, version: int, lint: list[tuple], problems: list[str]) -> Any:
+    """The publish the final version settles on (None: none came)."""
+    end = time.monotonic() + 120
+    got = None
+    while time.monotonic() < end:
+        with c.lock:
+            got = c.diagnostics.get(uri)
+        if got is not None and got.get("version") == version:
+            break
+        time.sleep(0.1)
+    else:
+        problems.append("no diagnostics for the final version")
+        return got
+    end = time.monotonic() + 60  # the first pass over the scene imports the geometry package
+    while time.monotonic() < end:
+        server = sorted(_server_key(d) for d in got.get("diagnostics", []))
+        if server == lint:
+            break
+        time.sleep(0.05)
+        with c.lock:
+            got = c.diagnostics.get(uri)
+    time.sleep(QUIET_S)
+    with c.lock:
+        return c.diagnostics.get(uri)
 
 
 def _fresh_rss(cwd: Path, uri: str, text: str) -> float:
@@ -368,8 +393,8 @@ def _lint(path: Path, cwd: Path) -> list[dict]:
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     env.pop("CI", None)
     p = subprocess.run(
-        [sys.executable, "-m", "mgfe_lsp.lint.cli", "--no-cache", "--no-geometry", "--format",
-         "json", "--exit-zero", path.name], cwd=cwd, env=env, capture_output=True, text=True,
+        [sys.executable, "-m", "mgfe_lsp.lint.cli", "--no-cache", "--format", "json",
+         "--exit-zero", path.name], cwd=cwd, env=env, capture_output=True, text=True,
         timeout=300,
     )  # fmt: skip
     return json.loads(p.stdout)["diagnostics"]
