@@ -17,6 +17,9 @@ from pytest_lsp import LanguageClient, client_capabilities
 from serverkit import ROOT, SERVER, accept_registrations, doc_id, open_doc, pos, wait_until
 
 from mgfe_lsp.lint.engine import geometry_available
+from mgfe_lsp.semantics.resume import Cancelled
+from mgfe_lsp.server.documents import DocumentStore
+from mgfe_lsp.server.findings import Kept, geometry_view
 
 pytestmark = [
     pytest.mark.asyncio(loop_scope="module"),
@@ -207,3 +210,88 @@ async def test_geometry_off_by_setting(client: LanguageClient) -> None:
         types.DidChangeConfigurationParams(settings={"mgfe": {"geometry": True}})
     )
     await geometry_shown(client, uri, "MG617", 1)
+
+
+@pytest_lsp.fixture(scope="module", config=SERVER)
+async def puller(lsp_client: LanguageClient, tmp_path_factory: pytest.TempPathFactory):
+    """A client that pulls diagnostics and takes `workspace/diagnostic/refresh` (pytest-lsp
+    counts them)."""
+    lsp_client.tmp = tmp_path_factory.mktemp("geometry-pull")  # type: ignore[attr-defined]
+    lsp_client.refreshes = 0  # type: ignore[attr-defined]
+    accept_registrations(lsp_client)
+
+    features = lsp_client.protocol.fm.features
+    answer = features[types.WORKSPACE_DIAGNOSTIC_REFRESH]  # pytest-lsp's own, kept
+
+    def _refresh(params: None) -> object:
+        lsp_client.refreshes += 1  # type: ignore[attr-defined]
+        return answer(params)
+
+    features[types.WORKSPACE_DIAGNOSTIC_REFRESH] = _refresh
+
+    caps = client_capabilities("visual_studio_code")
+    caps.text_document.diagnostic = types.DiagnosticClientCapabilities()  # type: ignore[union-attr]
+    caps.workspace.diagnostics = types.DiagnosticWorkspaceClientCapabilities(  # type: ignore[union-attr]
+        refresh_support=True
+    )
+    await lsp_client.initialize_session(
+        types.InitializeParams(
+            capabilities=caps,
+            initialization_options={"diagnosticMode": "pull", "geometryDelay": GEOMETRY_MS},
+        )
+    )
+    yield
+    await lsp_client.shutdown_session()
+
+
+async def test_pulled_diagnostics_get_the_geometry_findings_after_a_refresh(
+    puller: LanguageClient,
+) -> None:
+    path, uri = write(puller, "pulled.mgf", INWARD)
+    open_doc(puller, uri, INWARD)
+    first = await puller.text_document_diagnostic_async(
+        types.DocumentDiagnosticParams(text_document=doc_id(uri))
+    )
+    await wait_until(lambda: puller.diagnostic_refresh_count, "a refresh")
+    again = await puller.text_document_diagnostic_async(
+        types.DocumentDiagnosticParams(
+            text_document=doc_id(uri), previous_result_id=first.result_id
+        )
+    )
+    assert shown(again.items) == lint(path) and codes(again.items) == ["MG617"]
+    everything = await puller.workspace_diagnostic_async(
+        types.WorkspaceDiagnosticParams(previous_result_ids=[])
+    )
+    (mine,) = [r for r in everything.items if r.uri == uri]
+    assert codes(mine.items) == ["MG617"]
+
+
+async def test_a_pass_stops_at_its_next_poll(tmp_path: Path) -> None:
+    """In process: the pass polls `cancel` while it walks and while it analyses primitives,
+    and raises `Cancelled` at the first poll that answers True (nothing is returned)."""
+    text = "".join(f"v c{k} =\n\tp {k} 0 0\nsph c{k} -1\n" for k in range(300))
+    store = DocumentStore()
+    store.open((tmp_path / "many.mgf").as_uri(), text, 1)
+    analysis = store.analyze()
+    ((key, result, _),) = analysis.components
+    assert analysis.resolver is not None
+
+    def run(stop_at: int | None) -> tuple[int, dict[str, Kept] | None]:
+        polls = 0
+
+        def cancel() -> bool:
+            nonlocal polls
+            polls += 1
+            return polls == stop_at
+
+        try:
+            view = geometry_view(key, result, analysis.resolver, analysis.texts, cancel)  # type: ignore[arg-type]
+        except Cancelled:
+            return polls, None
+        return polls, view
+
+    polls, view = run(None)
+    assert view is not None and polls >= 20  # 900 entities and 300 primitives, every 64
+    assert [d.code for d, _ in next(iter(view.values()))].count("MG617") == 300
+    for stop_at in (1, polls // 2, polls):  # in the walk, in the analysis, at the last poll
+        assert run(stop_at) == (stop_at, None)
