@@ -25,6 +25,18 @@ from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.semantics.scene import MaterialState, Primitive
 from mgfe_lsp.util import gc_paused
 
+#: `cancel` is polled every _POLL_MASK + 1 primitives (about a millisecond of analysis), and
+#: between slices of _CANCEL_BATCH faces decided in arrays (a 60k-line scene's took 160 ms).
+_POLL_MASK = 15
+_CANCEL_BATCH = 512
+
+
+def _poll(cancel: Callable[[], bool]) -> None:
+    if cancel():
+        from mgfe_lsp.semantics.resume import Cancelled
+
+        raise Cancelled
+
 
 def _analyse_all(
     prims: Iterable[Primitive],
@@ -46,7 +58,13 @@ def _analyse_all(
     fast_triangles = 0
     # Triangles and quads with nothing to report are decided in arrays; the rest one by one.
     batched: set[int] = set()
-    if checked:
+    if checked and cancel is not None:  # in slices, polled between them: each face is
+        for lo in range(0, len(prim_list), _CANCEL_BATCH):  # decided on its own
+            _poll(cancel)
+            got, made = small_faces(prim_list[lo : lo + _CANCEL_BATCH], transforms)
+            batched.update(i + lo for i in got)
+            fast_triangles += made
+    elif checked:
         batched, fast_triangles = small_faces(prim_list, transforms)
     for i, prim in enumerate(prim_list):
         if cancel is not None and not i & _POLL_MASK:
@@ -63,17 +81,6 @@ def _analyse_all(
         if shape is not None:
             items.append((i, prim, shape))
     return prim_list, items, out, fast_triangles
-
-
-#: `cancel` is polled every _POLL_MASK + 1 primitives (a few milliseconds of analysis).
-_POLL_MASK = 63
-
-
-def _poll(cancel: Callable[[], bool]) -> None:
-    if cancel():
-        from mgfe_lsp.semantics.resume import Cancelled
-
-        raise Cancelled
 
 
 def _once_per_entity(diags: list[Diagnostic]) -> list[Diagnostic]:
