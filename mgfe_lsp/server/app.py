@@ -315,6 +315,7 @@ def folders_changed(ls: MgfeServer, params: types.DidChangeWorkspaceFoldersParam
 @guarded
 def did_open(ls: MgfeServer, params: types.DidOpenTextDocumentParams) -> None:
     td = params.text_document
+    ls.geometry.interrupt()
     ls.store.open(td.uri, td.text, td.version, td.language_id)
     ls.scheduler.poke()
 
@@ -322,6 +323,7 @@ def did_open(ls: MgfeServer, params: types.DidOpenTextDocumentParams) -> None:
 @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
 @guarded
 def did_change(ls: MgfeServer, params: types.DidChangeTextDocumentParams) -> None:
+    ls.geometry.interrupt()  # first: a running pass would slow applying the edit
     # Applied to our own copy (pygls' copy splits lines at form feeds, an MGF blank).
     ls.store.change(params.text_document.uri, params.text_document.version, params.content_changes)
     ls.scheduler.poke()
@@ -339,6 +341,7 @@ def did_save(ls: MgfeServer, params: types.DidSaveTextDocumentParams) -> None:
 @guarded
 def did_close(ls: MgfeServer, params: types.DidCloseTextDocumentParams) -> None:
     uri = params.text_document.uri
+    ls.geometry.interrupt()
     ls.store.close(uri)
     ls.published.pop(uri, None)
     if ls.push:  # the server owns pushed diagnostics: clear them, or they stay forever

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
 
 Kept = list[tuple[Diagnostic, Severity]]
 #: The collecting walk polls `cancel` every _POLL_MASK + 1 entities.
-_POLL_MASK = 63
+_POLL_MASK = 31
 
 
 def _by_path(pairs: Iterable[tuple[Diagnostic, Severity]]) -> dict[str, Kept]:

@@ -291,6 +291,8 @@ class GeometryPasses:
         #: False once the geometry package failed to import.
         self.available = True
         self.closed = False
+        #: Set by `interrupt` (and `close`): the running pass stops.
+        self._stop = False
         #: The last pass's geometry view of each component, with the check it was made from.
         self._views: dict[Key, tuple[CheckResult, dict[str, Kept]]] = {}
         self._timer: asyncio.TimerHandle | None = None
@@ -298,6 +300,8 @@ class GeometryPasses:
         self._task: asyncio.Task[None] | None = None
         #: Seconds the last pass took (for logs and benchmarks).
         self.last_s = 0.0
+        #: The last cancelled pass's exception, holding what it built until the next pass.
+        self._dropped: Cancelled | None = None
 
     @property
     def on(self) -> bool:
@@ -325,9 +329,14 @@ class GeometryPasses:
         wait = max(0.0, self.settings.geometry_delay - (loop.time() - last_edit))
         self._timer = loop.call_later(wait, self._start, analysis)
 
+    def interrupt(self) -> None:
+        """An edit arrived (on the loop, before it is applied): a running pass stops at its
+        next poll, before the edit's own work (which it would slow) bumps the generation."""
+        self._stop = True
+
     def close(self) -> None:
         """At exit: a running pass stops at its next poll (the pool's thread is joined)."""
-        self.closed = True
+        self.closed = self._stop = True
         self.pool.shutdown(wait=False, cancel_futures=True)
 
     def _view(self, key: Key, result: CheckResult) -> dict[str, Kept] | None:
@@ -363,23 +372,34 @@ class GeometryPasses:
     async def _run(self, analysis: Analysis) -> None:
         generation, resolver = analysis.generation, analysis.resolver
         assert resolver is not None
+        self._stop = self.closed  # an interrupt was for an earlier pass: this one is current
         pause = self.pauser()  # requests first, as for checks
 
         def cancel() -> bool:
             pause()
-            return self.closed or self.generation() != generation
+            # Hand the interpreter over at once to a thread that waits for it (the loop, a
+            # check): otherwise it waits for the switch interval, which the kernel's timer
+            # may stretch to several milliseconds, at each hand-over.
+            time.sleep(0)
+            return self._stop or self.generation() != generation
 
         todo = [(k, r) for k, r, _ in analysis.components if k not in analysis.geometry]
 
-        def job() -> dict[Key, dict[str, Kept]]:
-            return {k: geometry_view(k, r, resolver, analysis.texts, cancel,
-                                     analysis.allow_outside) for k, r in todo}  # fmt: skip
+        def job() -> dict[Key, dict[str, Kept]] | None:
+            self._dropped = None  # the last cancelled pass's records: typing has paused
+            try:
+                return {k: geometry_view(k, r, resolver, analysis.texts, cancel,
+                                         analysis.allow_outside) for k, r in todo}  # fmt: skip
+            except Cancelled as stop:
+                # Freeing what the pass built (its walk's records, through the traceback's
+                # frames) takes tens of ms of the interpreter, just when the edit that
+                # cancelled it is being checked: it is freed when the next pass starts.
+                self._dropped = stop
+                return None
 
         t = time.monotonic()
         try:
             views = await asyncio.get_running_loop().run_in_executor(self.pool, job)
-        except Cancelled:
-            return  # superseded: the newer check schedules its own pass
         except ImportError:
             log.warning("the geometry checks are not available", exc_info=True)
             self.available = False
@@ -390,6 +410,8 @@ class GeometryPasses:
             if self.generation() == generation:
                 log.exception("the geometry pass failed")
             return
+        if views is None:
+            return  # superseded: the newer check schedules its own pass
         # Checked on the loop, where edits are applied: nothing can supersede it after this.
         if self.generation() != generation or self.latest() is not analysis or not self.on:
             return
