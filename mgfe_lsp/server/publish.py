@@ -9,6 +9,7 @@ the client.
 from __future__ import annotations
 
 import asyncio
+import gc
 import hashlib
 import json
 import logging
@@ -302,6 +303,8 @@ class GeometryPasses:
         self.last_s = 0.0
         #: The last cancelled pass's exception, holding what it built until the next pass.
         self._dropped: Cancelled | None = None
+        #: A pass turned the cyclic collector off: it is turned on again on the loop.
+        self._collector_off = False
 
     @property
     def on(self) -> bool:
@@ -319,6 +322,7 @@ class GeometryPasses:
 
     def after_check(self, analysis: Analysis, last_edit: float) -> None:
         """After a check's publish: run the pass `geometry_delay` after the last edit."""
+        self._collector_on()  # the check's results are frozen by now
         if not self.on or analysis.config_error or analysis.resolver is None:
             return
         if all(key in analysis.geometry for key, _, _ in analysis.components):
@@ -338,6 +342,11 @@ class GeometryPasses:
         """At exit: a running pass stops at its next poll (the pool's thread is joined)."""
         self.closed = self._stop = True
         self.pool.shutdown(wait=False, cancel_futures=True)
+
+    def _collector_on(self) -> None:
+        if self._collector_off:
+            self._collector_off = False
+            gc.enable()
 
     def _view(self, key: Key, result: CheckResult) -> dict[str, Kept] | None:
         hit = self._views.get(key)
@@ -386,6 +395,12 @@ class GeometryPasses:
         todo = [(k, r) for k, r, _ in analysis.components if k not in analysis.geometry]
 
         def job() -> dict[Key, dict[str, Kept]] | None:
+            # Off for the whole pass, and on again only on the loop, once no check runs: turned
+            # on in this thread (as the geometry's own pauses would) while a check runs, the
+            # collector's next pass would walk everything both allocated meanwhile.
+            if gc.isenabled():
+                gc.disable()
+                self._collector_off = True
             self._dropped = None  # the last cancelled pass's records: typing has paused
             try:
                 return {k: geometry_view(k, r, resolver, analysis.texts, cancel,
@@ -403,18 +418,21 @@ class GeometryPasses:
         except ImportError:
             log.warning("the geometry checks are not available", exc_info=True)
             self.available = False
+            self._collector_on()
             return
         except Exception:
             # A superseded pass may have read nodes an edit was moving: only a current one's
             # failure is a bug.
             if self.generation() == generation:
                 log.exception("the geometry pass failed")
+                self._collector_on()
             return
         if views is None:
             return  # superseded: the newer check schedules its own pass
         # Checked on the loop, where edits are applied: nothing can supersede it after this.
         if self.generation() != generation or self.latest() is not analysis or not self.on:
-            return
+            return  # a check may be running: the collector is turned on after its publish
+        self._collector_on()
         self.last_s = time.monotonic() - t
         log.debug("geometry pass: %d component(s) in %.0f ms", len(todo), self.last_s * 1000)
         current = {k for k, _, _ in analysis.components}
