@@ -317,7 +317,10 @@ class GeometryPasses:
             return
         if analysis.geometry or not self._views or analysis.config_error:
             return
-        if any(self._view(key, result) is not None for key, result, _ in analysis.components):
+        # Only views still true are kept: the others would hold their old checks alive.
+        self._views = {k: hit for k, result, _ in analysis.components
+                       if (hit := self._views.get(k)) is not None and hit[0] is result}  # fmt: skip
+        if self._views:
             self._merge(analysis)
 
     def after_check(self, analysis: Analysis, last_edit: float) -> None:

@@ -197,6 +197,22 @@ async def test_a_burst_of_edits_never_shows_a_stale_geometry_finding(
                 assert d.range.start.line == 2 + (v or 1) - 1, (v, d.range)
 
 
+async def test_an_edit_keeps_the_geometry_findings_of_an_untouched_scene(
+    client: LanguageClient,
+) -> None:
+    _, edited = write(client, "apart/edited.mgf", INWARD)
+    _, other = write(client, "apart/other.mgf", INWARD)
+    open_doc(client, edited, INWARD)
+    open_doc(client, other, INWARD)
+    await geometry_shown(client, edited, "MG617", 1)
+    await geometry_shown(client, other, "MG617", 1)
+    before = len(publishes(client, other))
+    change(client, edited, 2, (0, 0), (0, 0), "# a comment\n")
+    await geometry_shown(client, edited, "MG617", 2)
+    # The other scene was not checked again: its findings, geometry included, still hold.
+    assert publishes(client, other)[before:] == []
+
+
 async def test_geometry_off_by_setting(client: LanguageClient) -> None:
     client.workspace_did_change_configuration(
         types.DidChangeConfigurationParams(settings={"mgfe": {"geometry": False}})
