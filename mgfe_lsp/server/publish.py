@@ -396,6 +396,8 @@ class GeometryPasses:
             return self._stop or self.generation() != generation
 
         todo = [(k, r) for k, r, _ in analysis.components if k not in analysis.geometry]
+        if not todo:
+            return  # a pass asked for again (a save, say) while this analysis's ran
 
         def job() -> dict[Key, dict[str, Kept]] | None:
             # Off for the whole pass, and on again only on the loop, once no check runs: turned
