@@ -23,6 +23,9 @@ export interface ServerSettings {
   /** Formatter options by the formatter's own names; only those the user set. */
   format: { indent?: number | 'tab'; width?: number; max_blank_lines?: number; normalize_numbers?: boolean };
   diagnosticDelay: number;
+  /** The geometry checks (MG6xx) after a pause, and how long that pause is, in ms. */
+  geometry: boolean;
+  geometryDelay: number;
 }
 
 export interface Mapped {
@@ -75,11 +78,21 @@ export function mapSettings(cfg: Getter): Mapped {
   if (typeof norm === 'boolean') format.normalize_numbers = norm;
 
   const delay = intIn(cfg.get('diagnostics.delay'), 0, 5000) ?? 150;
+  const rawGeometry = cfg.get<unknown>('geometry.enable');
+  if (rawGeometry !== undefined && rawGeometry !== null && typeof rawGeometry !== 'boolean') {
+    warnings.push(`mgfe.geometry.enable: ${JSON.stringify(rawGeometry)} is not true or false`);
+  }
+  const geometry = typeof rawGeometry === 'boolean' ? rawGeometry : true;
+  const rawGeometryDelay = cfg.get<unknown>('geometry.delay');
+  const geometryDelay = intIn(rawGeometryDelay, 0, 10_000) ?? 400;
+  if (rawGeometryDelay !== undefined && rawGeometryDelay !== null && intIn(rawGeometryDelay, 0, 10_000) === undefined) {
+    warnings.push(`mgfe.geometry.delay: ${JSON.stringify(rawGeometryDelay)} is not an integer from 0 to 10000`);
+  }
   const tol = cfg.get<unknown>('preview.tolerance');
   const tolerancePx = typeof tol === 'number' && tol > 0 && tol <= 8 ? tol : 0.5;
 
   return {
-    settings: { format, diagnosticDelay: delay },
+    settings: { format, diagnosticDelay: delay, geometry, geometryDelay },
     lint: { ...(select.length ? { select } : {}), ignore, severity },
     previewTolerance: tolerancePx,
     warnings,

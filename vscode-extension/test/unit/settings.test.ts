@@ -7,7 +7,7 @@ const getter = (values: Record<string, unknown>): Getter => ({ get: <T>(key: str
 
 test('defaults: no selection, no format overrides, 150 ms, half a pixel', () => {
   const m = mapSettings(getter({}));
-  assert.deepEqual(m.settings, { format: {}, diagnosticDelay: 150 });
+  assert.deepEqual(m.settings, { format: {}, diagnosticDelay: 150, geometry: true, geometryDelay: 400 });
   assert.deepEqual(m.lint, { ignore: [], severity: {} });
   assert.equal(m.previewTolerance, 0.5);
   assert.deepEqual(m.warnings, []);
@@ -37,4 +37,15 @@ test('formatter options use the formatter\'s own names; null means "the project 
   const n = mapSettings(getter({ 'format.indent': null, 'format.width': null }));
   assert.deepEqual(n.settings.format, {});
   assert.deepEqual(n.warnings, []);
+});
+
+test('the geometry checks: on by default, off when asked, with their own delay', () => {
+  const off = mapSettings(getter({ 'geometry.enable': false, 'geometry.delay': 1200 }));
+  assert.equal(off.settings.geometry, false);
+  assert.equal(off.settings.geometryDelay, 1200);
+  assert.deepEqual(off.warnings, []);
+  const bad = mapSettings(getter({ 'geometry.enable': 'no', 'geometry.delay': 20_000 }));
+  assert.equal(bad.settings.geometry, true);
+  assert.equal(bad.settings.geometryDelay, 400);
+  assert.equal(bad.warnings.length, 2);
 });
