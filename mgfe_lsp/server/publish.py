@@ -26,6 +26,7 @@ from mgfe_lsp.semantics.checker import CheckResult
 from mgfe_lsp.semantics.resume import Cancelled
 from mgfe_lsp.server.documents import Analysis, Key, path_to_uri
 from mgfe_lsp.server.findings import Kept, geometry_view
+from mgfe_lsp.util import printable
 from mgfe_lsp.workspace import files
 
 log = logging.getLogger(__name__)
@@ -100,7 +101,7 @@ def _build(analysis: Analysis, d: Diagnostic, severity: Severity, rules_url: str
             location=types.Location(
                 uri=path_to_uri(r.path), range=analysis.range(r.path, r.start, r.end)
             ),
-            message=r.message,
+            message=printable(r.message),
         )
         for r in d.related
     ]
@@ -117,7 +118,10 @@ def _build(analysis: Analysis, d: Diagnostic, severity: Severity, rules_url: str
     tags = [_TAGS[t] for t in d.rule.tags if t in _TAGS]
     return types.Diagnostic(
         range=rng or analysis.range(d.path, d.start, d.end),
-        message=d.message,
+        # As mgfe-lint shows them: scene text quoted in a message has its control characters,
+        # bidi overrides and lone surrogates spelled out (a NUL cuts some clients' strings, a
+        # surrogate cannot be sent as UTF-8 at all).
+        message=printable(d.message),
         severity=_SEVERITY[severity],
         code=d.code,
         code_description=(

@@ -181,3 +181,19 @@ def test_the_scene_primitive_budget_is_reported_as_the_linter_reports_it(
     store.change(uri, 2, [types.TextDocumentContentChangePartial(range=top, text="sph a 2\n")])
     text = TRI + "sph a 2\n" + "sph a 1\n" * 8  # the resumed check moves the budget's line
     assert budget() == linted(text) == [(len(TRI) + 5 * 8, linted(text)[0][1])]
+
+
+@pytest.mark.parametrize("word", ["\x00", "a\x1b[31m", "\u202eevil", "x\ud800"])
+def test_scene_text_in_a_message_is_spelled_out_as_mgfe_lint_shows_it(
+    tmp_path: Path, word: str
+) -> None:
+    """The ten-minute soak's text once held a NUL where an entity goes: the server sent it raw,
+    mgfe-lint spelled it out (and a lone surrogate cannot be sent as UTF-8 at all)."""
+    from mgfe_lsp.server import publish
+    from mgfe_lsp.util import printable
+
+    store, path = _store(tmp_path, TRI + word + " 1 2\n")
+    shown = [d for d in publish.for_path(store.analyze(), path) if d.code == "MG101"]
+    assert [d.message for d in shown] == [f"unknown entity `{printable(word)}`"]
+    assert printable(word) != word
+    shown[0].message.encode("utf-8")  # a surrogate would raise here
