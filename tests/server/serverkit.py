@@ -64,3 +64,38 @@ def accept_registrations(client: LanguageClient) -> list[types.Registration]:
         got.extend(params.registrations)
 
     return got
+
+
+def record_publishes(
+    client: LanguageClient, note: Callable[[types.PublishDiagnosticsParams], object]
+) -> None:
+    """Call `note` on every publishDiagnostics, in order, keeping pytest-lsp's own handler."""
+    features = client.protocol.fm.features
+    recorded = features[types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS]
+
+    def _record(params: types.PublishDiagnosticsParams) -> None:
+        note(params)
+        recorded(params)
+
+    features[types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS] = _record
+
+
+async def start_session(
+    client: LanguageClient,
+    tmp: Path,
+    note: Callable[[types.PublishDiagnosticsParams], object],
+    options: dict[str, object],
+) -> None:
+    """Initialize as VS Code does, with `options`, `note` called on every publish (see
+    `record_publishes`); `client.tmp` is `tmp`."""
+    from pytest_lsp import client_capabilities
+
+    client.tmp = tmp  # type: ignore[attr-defined]
+    accept_registrations(client)
+    record_publishes(client, note)
+    await client.initialize_session(
+        types.InitializeParams(
+            capabilities=client_capabilities("visual_studio_code"),
+            initialization_options=options,
+        )
+    )

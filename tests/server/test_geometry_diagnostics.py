@@ -14,7 +14,16 @@ import pytest
 import pytest_lsp
 from lsprotocol import types
 from pytest_lsp import LanguageClient, client_capabilities
-from serverkit import ROOT, SERVER, accept_registrations, doc_id, open_doc, pos, wait_until
+from serverkit import (
+    ROOT,
+    SERVER,
+    accept_registrations,
+    doc_id,
+    open_doc,
+    pos,
+    start_session,
+    wait_until,
+)
 
 from mgfe_lsp.lint.engine import geometry_available
 from mgfe_lsp.semantics.resume import Cancelled
@@ -35,24 +44,10 @@ TRI = "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv d =\n\tp 0 1 0\nf a b d\n"
 
 @pytest_lsp.fixture(scope="module", config=SERVER)
 async def client(lsp_client: LanguageClient, tmp_path_factory: pytest.TempPathFactory):
-    lsp_client.tmp = tmp_path_factory.mktemp("geometry")  # type: ignore[attr-defined]
-    lsp_client.log = []  # type: ignore[attr-defined]
-    accept_registrations(lsp_client)
-    # Keep pytest-lsp's own handler, and note every publish in order.
-    features = lsp_client.protocol.fm.features
-    recorded = features[types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS]
-
-    def _record(params: types.PublishDiagnosticsParams) -> None:
-        lsp_client.log.append((params.uri, params.version, list(params.diagnostics)))  # type: ignore[attr-defined]
-        recorded(params)
-
-    features[types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS] = _record
-    await lsp_client.initialize_session(
-        types.InitializeParams(
-            capabilities=client_capabilities("visual_studio_code"),
-            initialization_options={"geometryDelay": GEOMETRY_MS},
-        )
-    )
+    log = lsp_client.log = []  # type: ignore[attr-defined]
+    await start_session(lsp_client, tmp_path_factory.mktemp("geometry"),
+                        lambda p: log.append((p.uri, p.version, list(p.diagnostics))),
+                        {"geometryDelay": GEOMETRY_MS})  # fmt: skip
     yield
     await lsp_client.shutdown_session()
 

@@ -18,8 +18,15 @@ from pathlib import Path
 import pytest
 import pytest_lsp
 from lsprotocol import types
-from pytest_lsp import LanguageClient, client_capabilities
-from serverkit import SERVER, accept_registrations, doc_id, open_doc, pos, wait_until
+from pytest_lsp import LanguageClient
+from serverkit import (
+    SERVER,
+    doc_id,
+    open_doc,
+    pos,
+    start_session,
+    wait_until,
+)
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from synth import synthetic_scene  # noqa: E402
@@ -35,25 +42,10 @@ TRI = "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\nf a b c\n"
 
 @pytest_lsp.fixture(scope="module", config=SERVER)
 async def client(lsp_client: LanguageClient, tmp_path_factory: pytest.TempPathFactory):
-    lsp_client.tmp = tmp_path_factory.mktemp("latency")  # type: ignore[attr-defined]
-    lsp_client.log = []  # type: ignore[attr-defined]
-    accept_registrations(lsp_client)
-
-    # Keep pytest-lsp's own handler, and note each publish's version and arrival time.
-    features = lsp_client.protocol.fm.features
-    recorded = features[types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS]
-
-    def _record(params: types.PublishDiagnosticsParams) -> None:
-        lsp_client.log.append((params.uri, params.version, time.monotonic()))  # type: ignore[attr-defined]
-        recorded(params)
-
-    features[types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS] = _record
-    await lsp_client.initialize_session(
-        types.InitializeParams(
-            capabilities=client_capabilities("visual_studio_code"),
-            initialization_options={"diagnosticDelay": DELAY_MS},
-        )
-    )
+    log = lsp_client.log = []  # type: ignore[attr-defined]
+    await start_session(lsp_client, tmp_path_factory.mktemp("latency"),
+                        lambda params: log.append((params.uri, params.version, time.monotonic())),
+                        {"diagnosticDelay": DELAY_MS})  # fmt: skip
     yield
     await lsp_client.shutdown_session()
 

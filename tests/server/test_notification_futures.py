@@ -15,6 +15,16 @@ from pygls.io_ import StdoutWriter
 from mgfe_lsp.server.app import MgfeServer
 
 
+def _sender(proto):
+    def send(method: str, params: dict | None, rid: int | None = None) -> None:
+        msg = {"jsonrpc": "2.0", "method": method, "params": params}
+        if rid is not None:
+            msg["id"] = rid
+        proto.handle_message(proto.structure_message(msg))
+
+    return send
+
+
 def test_edits_leave_no_futures_behind(tmp_path) -> None:
     uri = (tmp_path / "s.mgf").as_uri()
 
@@ -23,11 +33,7 @@ def test_edits_leave_no_futures_behind(tmp_path) -> None:
         proto = server.protocol
         proto.set_writer(StdoutWriter(io.BytesIO()))
 
-        def send(method: str, params: dict, rid: int | None = None) -> None:
-            msg = {"jsonrpc": "2.0", "method": method, "params": params}
-            if rid is not None:
-                msg["id"] = rid
-            proto.handle_message(proto.structure_message(msg))
+        send = _sender(proto)
 
         send("initialize", {"processId": None, "rootUri": None, "capabilities": {}}, rid=1)
         send("initialized", {})
@@ -61,11 +67,7 @@ def test_shutdown_cancels_a_running_notification_and_answers() -> None:
         out = io.BytesIO()
         proto.set_writer(StdoutWriter(out))
 
-        def send(method: str, params: dict | None, rid: int | None = None) -> None:
-            msg = {"jsonrpc": "2.0", "method": method, "params": params}
-            if rid is not None:
-                msg["id"] = rid
-            proto.handle_message(proto.structure_message(msg))
+        send = _sender(proto)
 
         send("initialize", {"processId": None, "rootUri": None, "capabilities": {}}, rid=1)
         send("initialized", {})
