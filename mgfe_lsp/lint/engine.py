@@ -286,6 +286,21 @@ def _include_chains(result: CheckResult) -> dict[str, tuple[tuple[str, int], ...
     return chains
 
 
+def with_include_chains(found: Iterable[Diagnostic], result: CheckResult) -> list[Diagnostic]:
+    """Geometry findings of `result`'s component, each given the first include chain that
+    reaches its file (geometry reports none), as mgfe-lint and the server show them."""
+    chains = None  # walking every entity for the chains only pays when a finding needs it
+    out = []
+    for d in found:
+        if not d.chain:
+            if chains is None:
+                chains = _include_chains(result)
+            if chains.get(d.path):
+                d.chain = chains[d.path]
+        out.append(d)
+    return out
+
+
 def lint_component(
     inputs: list[str],
     overlays: dict[str, str],
@@ -315,15 +330,8 @@ def _lint_component(
     geo_module = _geometry_module() if geometry else None
     run_geometry = geo_module is not None
     if run_geometry and result.primitives:
-        chains = None  # walking every entity for the chains only pays when a finding needs it
         assert geo_module is not None
-        for d in geo_module.check_primitives(result.primitives):
-            if not d.chain:
-                if chains is None:
-                    chains = _include_chains(result)
-                if chains.get(d.path):
-                    d.chain = chains[d.path]
-            raw.append(d)
+        raw += with_include_chains(geo_module.check_primitives(result.primitives), result)
     kept = apply_settings(raw, result.parses, resolver, geometry_ran=run_geometry)
 
     pos = _Positions(result, loader)

@@ -6,13 +6,15 @@ typed against this base class instead.
 
 from __future__ import annotations
 
+import abc
+
 from pygls.lsp.server import LanguageServer
 
 from mgfe_lsp.server.documents import Analysis, DocumentStore
 from mgfe_lsp.server.publish import Scheduler, ServerSettings
 
 
-class ServerBase(LanguageServer):
+class ServerBase(LanguageServer, abc.ABC):
     store: DocumentStore
     rules_url: str
     #: uri -> result id of the diagnostics last pushed.
@@ -26,6 +28,6 @@ class ServerBase(LanguageServer):
     def waits(self) -> None:
         """The request being answered is about to wait (for a check, a thread, a process)."""
 
+    @abc.abstractmethod
     async def analysis(self) -> Analysis:
         """The analysis of the current generation (computed off the event loop)."""
-        raise NotImplementedError

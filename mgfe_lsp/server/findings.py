@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 
 from mgfe_lsp.diagnostics import Diagnostic, Severity
 from mgfe_lsp.lint.config import Resolver
-from mgfe_lsp.lint.engine import _include_chains, apply_settings
+from mgfe_lsp.lint.engine import apply_settings, with_include_chains
 from mgfe_lsp.semantics.checker import Checker, CheckResult, check_files
 from mgfe_lsp.semantics.resume import Cancelled, LiveLoader
 from mgfe_lsp.syntax.parser import Parser
@@ -65,14 +65,7 @@ def geometry_view(
     from mgfe_lsp.geometry import check_primitives
 
     prims = _primitives(paths, result, resolver, texts, cancel, allow_outside)
-    found = check_primitives(prims, cancel=cancel) if prims else []
-    chains = None  # as the linter gives them: the first include chain that reaches the file
-    for d in found:
-        if not d.chain:
-            if chains is None:
-                chains = _include_chains(result)
-            if chains.get(d.path):
-                d.chain = chains[d.path]
+    found = with_include_chains(check_primitives(prims, cancel=cancel), result) if prims else []
     return _by_path(apply_settings([*result.diagnostics, *found], result.parses, resolver,
                                    geometry_ran=True))  # fmt: skip
 
