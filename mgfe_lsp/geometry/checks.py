@@ -285,8 +285,11 @@ def lint_small_face(
     if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
         return None
     pts = [v.point for v in vs]
-    if not all(math.isfinite(c) for p in pts for c in p) or any(v.normal for v in vs):
-        return None  # normals: the general path checks them for finiteness
+    if not all(math.isfinite(c) for p in pts for c in p):
+        return None
+    for v in vs:  # a normal matters here only for being finite (the general path reports)
+        if v.normal is not None and not all(math.isfinite(c) for c in v.normal):
+            return None
     edges = [
         (b[0] - a[0], b[1] - a[1], b[2] - a[2]) for a, b in zip(pts, pts[1:] + pts[:1], strict=True)
     ]

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mgfe_lsp.geometry import batch, check_primitives
-from mgfe_lsp.geometry.checks import TransformInfo, lint_small_face
+from mgfe_lsp.geometry.checks import TransformInfo, analyse, lint_small_face
 from mgfe_lsp.semantics.checker import check_text
 from mgfe_lsp.semantics.scene import Primitive, Vertex
 
@@ -76,3 +76,50 @@ def test_batch_decides_the_common_faces():
     # The warped quad is left to the scalar path, which still reports it (or not) as before.
     assert len(r.primitives) == 101 and 100 not in handled
     assert check_primitives(r.primitives) == check_primitives(r.primitives[100:])
+
+
+normal = st.one_of(
+    st.none(),
+    st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)),
+    st.sampled_from([(0.0, 0.0, 1.0), (math.nan, 0.0, 1.0), (0.0, math.inf, 0.0)]),
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.tuples(point, normal), min_size=3, max_size=4),
+    st.integers(0, 4),
+    st.sampled_from([1.0, 1e-8, 1e6]),
+)
+def test_the_lint_fast_path_finds_what_the_general_path_finds(corners, kind, s):
+    # Vertex normals (every vertex of a smoothed mesh has one) included: on the lint path a
+    # face's normals count only for being finite.
+    m = _transform(kind, s)
+    vs = [Vertex(f"v{i}", p, n) for i, (p, n) in enumerate(corners)]
+    prim = Primitive("f", vs, [], m, bool(np.linalg.det(m[:3, :3]) < 0), False, "s.mgf", 0, 1)
+    transforms = TransformInfo()
+    fast: list = []
+    if lint_small_face(prim, transforms, fast) is None:
+        return  # left to the general path
+    _, found = analyse(prim, checked=True, transforms=transforms)
+    assert [(d.code, d.message) for d in fast] == [(d.code, d.message) for d in found]
+
+
+def test_faces_with_vertex_normals_are_decided_in_arrays():
+    # A smoothed mesh: every vertex has a normal. Those faces used to take the general path
+    # one by one (about 0.1 ms each); a non-finite normal still does, and is reported.
+    text = "".join(
+        f"v a{i} =\n  p {i} 0 0\n  n 0 0 1\nv b{i} =\n  p {i + 1} 0 0\n  n 0 .1 1\n"
+        f"v c{i} =\n  p {i + 1} 1 0\n  n 0 0 1\nf a{i} b{i} c{i}\n"
+        for i in range(20)
+    )
+    r = check_text(text, "s.mgf")
+    handled, triangles = batch.small_faces(r.primitives, TransformInfo())
+    assert len(handled) == 20 and triangles == 20
+    bad = r.primitives[0]
+    bad.vertices[0] = Vertex("x", (0.0, 0.0, 0.0), (math.nan, 0.0, 1.0))
+    handled, _ = batch.small_faces(r.primitives, TransformInfo())
+    assert 0 not in handled and len(handled) == 19
+    assert lint_small_face(bad, TransformInfo(), []) is None
+    codes = [d.code for d in check_primitives(r.primitives)]
+    assert codes and set(codes) == {analyse(bad, checked=True)[1][0].code}
