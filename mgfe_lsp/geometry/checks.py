@@ -16,12 +16,13 @@ import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.bigpoly import large_convex_polygon
+from mgfe_lsp.geometry.midpoly import MAX_VERTICES, MIN_VERTICES, mid_polygon
 from mgfe_lsp.geometry.polygon import analyse_polygon
 from mgfe_lsp.geometry.shapes import Shape, make_axes, rigid
 from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.rules import media as media_rules
 from mgfe_lsp.rules import values as value_rules
-from mgfe_lsp.rules.geometry import CHECKER_FACE_KINDS, FLOAT32_INFO, MIN_SCALE, Found
+from mgfe_lsp.rules.geometry import CHECKER_FACE_KINDS, FLOAT32_INFO, MAX_COORD, MIN_SCALE, Found
 from mgfe_lsp.semantics.scene import Primitive
 
 __all__ = [
@@ -276,11 +277,16 @@ def lint_small_face(
     finds (repeats, planarity, zero area) the checker reports: only finiteness, the
     transform and precision remain. Returns its triangle count, or None when the face needs
     the full analysis (other sizes, holes, reflex corners, non-finite numbers).
+
+    Faces of 5 to 15 vertices go through `midpoly.mid_polygon` (plain Python too), which
+    proves them simple or leaves them to the full analysis.
     """
     vs = prim.vertices
     k = len(vs)
-    if prim.holes or k not in (3, 4) or prim.keyword not in ("f", "fh"):
+    if prim.holes or prim.keyword not in ("f", "fh"):
         return None
+    if k not in (3, 4):
+        return _lint_mid_face(prim, transforms, out)
     sv, finite_xf, m = transforms.get(prim.transform)
     if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
         return None
@@ -320,6 +326,37 @@ def lint_small_face(
             if w > coord:
                 coord = w
     feature = min(lengths) * float(sv[-1])
+    _precision_ratio(prim, feature, max(coord, feature), out)
+    return k - 2
+
+
+def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnostic]) -> int | None:
+    """`lint_small_face` for a face of 5 to 15 vertices: simple (proved in plain Python) and
+    with nothing but what the checker reports, it has k - 2 triangles and only the transform
+    and precision left to check, measured as for the small faces."""
+    vs = prim.vertices
+    k = len(vs)
+    if not MIN_VERTICES <= k <= MAX_VERTICES:
+        return None
+    sv, finite_xf, m = transforms.get(prim.transform)
+    if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
+        return None
+    for v in vs:
+        if v.normal is not None and not all(math.isfinite(c) for c in v.normal):
+            return None
+    pts = [v.point for v in vs]
+    if not all(abs(c) <= MAX_COORD for p in pts for c in p):
+        return None  # non-finite or overflowing: the full analysis reports it
+    poly = mid_polygon([v.name for v in vs], pts)
+    if poly is None or any(kind not in CHECKER_FACE_KINDS for kind, _ in poly.issues):
+        return None
+    coord = 0.0
+    for p in pts:
+        for row in m:
+            w = abs(row[0] * p[0] + row[1] * p[1] + row[2] * p[2] + row[3])
+            if w > coord:
+                coord = w
+    feature = poly.min_edge * float(sv[-1])
     _precision_ratio(prim, feature, max(coord, feature), out)
     return k - 2
 
