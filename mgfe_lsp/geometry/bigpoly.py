@@ -25,7 +25,7 @@ from mgfe_lsp.geometry.polygon import (
     newell,
 )
 
-#: Faces with fewer vertices take `midpoly` (up to 15) or the general path.
+#: Faces with fewer vertices take `midpoly` or the general path.
 MIN_VERTICES = 16
 #: Clear convexity: every corner turns by more than asin(_TURN) and no edge is shorter than
 #: _EDGES of the longest, so no vertex comes nearer a non-adjacent edge than 1e-7 of the

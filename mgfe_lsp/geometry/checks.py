@@ -278,7 +278,7 @@ def lint_small_face(
     transform and precision remain. Returns its triangle count, or None when the face needs
     the full analysis (other sizes, holes, reflex corners, non-finite numbers).
 
-    Faces of 5 to 15 vertices go through `midpoly.mid_polygon` (plain Python too), which
+    Faces of 5 to 48 vertices go through `midpoly.mid_polygon` (plain Python too), which
     proves them simple or leaves them to the full analysis.
     """
     vs = prim.vertices
@@ -331,7 +331,7 @@ def lint_small_face(
 
 
 def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnostic]) -> int | None:
-    """`lint_small_face` for a face of 5 to 15 vertices: simple (proved in plain Python) and
+    """`lint_small_face` for a face of 5 to 48 vertices: simple (proved in plain Python) and
     with nothing but what the checker reports, it has k - 2 triangles and only the transform
     and precision left to check, measured as for the small faces."""
     vs = prim.vertices

@@ -1,13 +1,14 @@
-"""`analyse_polygon` in plain Python for faces of 5 to 15 distinct vertices that are clearly simple.
+"""`analyse_polygon` in plain Python for faces of 5 to 48 distinct vertices, clearly simple.
 
-The general analysis spends about 0.6 ms on such a face in numpy calls on arrays of a few
-rows: L-shaped rooms, octagonal columns, window walls. Plain floats decide them about five
-times faster. The frame is built exactly as the general path builds it (the centroid, unit
-extent, Newell normal and first edge), and simplicity is proved pair by pair: every two edges
-that share no vertex are clearly apart (no orientation in doubt, no vertex within four times
-the touching tolerance of the other edge), and every corner clearly turns (so two neighbours
-cannot fold back over each other). Anything else, or anything close to a threshold, gets None
-and takes the general path, which decides it exactly; a property test compares the two.
+The general analysis spends 0.6-2 ms on such a face in numpy calls on arrays of a few rows:
+L-shaped rooms, octagonal columns, notched walls. Plain floats decide them about five times
+faster at 6 vertices, three times at 40. The frame is built exactly as the general path
+builds it (the centroid, unit extent, Newell normal and first edge), and simplicity is proved
+pair by pair: every two edges that share no vertex are clearly apart (boxes apart, or no
+crossing and no vertex within four times the touching tolerance of the other edge; signs in
+doubt are decided exactly, as there), and at every corner the two edges clearly do not fold
+back over each other. Anything else, or anything close to a threshold, gets None and takes
+the general path, which decides it exactly; property tests compare the two.
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ from mgfe_lsp.geometry.polygon import (
 from mgfe_lsp.rules.geometry import MAX_COORD
 
 MIN_VERTICES = 5
-#: Larger faces take the general path (pairs grow as n^2) or, when convex, `bigpoly`.
-MAX_VERTICES = 15
+#: Larger faces take the general path (the pairs grow as n^2) or, when convex, `bigpoly`.
+MAX_VERTICES = 48
 #: How far clear of each threshold a decision must be (the thresholds times this).
 _MARGIN = 4.0
 

@@ -305,10 +305,10 @@ def analyse_polygon(
         small = _small_polygon(names, points)
         if small is not None:
             return small
-    elif fast and not holes and 5 <= len(names) <= 15:
+    elif fast and not holes and len(names) >= 5:
         from mgfe_lsp.geometry.midpoly import mid_polygon  # it imports this module
 
-        mid = mid_polygon(names, points)
+        mid = mid_polygon(names, points)  # None beyond its size
         if mid is not None:
             return mid
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)

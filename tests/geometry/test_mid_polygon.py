@@ -1,4 +1,4 @@
-"""The plain-Python path for faces of 5 to 15 vertices agrees with the general analysis
+"""The plain-Python path for faces of 5 to 48 vertices agrees with the general analysis
 wherever it answers, answers for the common shapes, and the lint path built on it finds what
 the full analysis finds (minus the checker's own findings)."""
 
@@ -29,7 +29,7 @@ def _place(rng: random.Random, pts2: np.ndarray) -> np.ndarray:
 
 
 def _random_polygon(rng: random.Random) -> np.ndarray:
-    k = rng.randint(5, 15)
+    k = rng.choice((rng.randint(5, 15), rng.randint(5, 48)))
     kind = rng.random()
     if kind < 0.3:  # convex
         angles = sorted(rng.uniform(0, 2 * np.pi) for _ in range(k))
