@@ -16,7 +16,7 @@ import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.bigpoly import large_convex_polygon
-from mgfe_lsp.geometry.midpoly import MAX_VERTICES, MIN_VERTICES, mid_polygon
+from mgfe_lsp.geometry.midpoly import MAX_VERTICES, mid_polygon
 from mgfe_lsp.geometry.polygon import analyse_polygon
 from mgfe_lsp.geometry.shapes import Shape, make_axes, rigid
 from mgfe_lsp.rules import geometry as geometry_rules
@@ -283,9 +283,9 @@ def lint_small_face(
     """
     vs = prim.vertices
     k = len(vs)
-    if prim.holes or prim.keyword not in ("f", "fh"):
+    if prim.keyword not in ("f", "fh"):
         return None
-    if k not in (3, 4):
+    if prim.holes or k not in (3, 4):
         return _lint_mid_face(prim, transforms, out)
     sv, finite_xf, m = transforms.get(prim.transform)
     if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
@@ -331,12 +331,12 @@ def lint_small_face(
 
 
 def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnostic]) -> int | None:
-    """`lint_small_face` for a face of 5 to 48 vertices: simple (proved in plain Python) and
-    with nothing but what the checker reports, it has k - 2 triangles and only the transform
-    and precision left to check, measured as for the small faces."""
+    """`lint_small_face` for a face of 5 to 48 vertices, or with holes or seams: simple
+    (proved in plain Python) and with nothing but what the checker reports, only the
+    transform and precision are left to check, measured as for the small faces."""
     vs = prim.vertices
     k = len(vs)
-    if not MIN_VERTICES <= k <= MAX_VERTICES:
+    if k > MAX_VERTICES:
         return None
     sv, finite_xf, m = transforms.get(prim.transform)
     if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
@@ -347,7 +347,8 @@ def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnos
     pts = [v.point for v in vs]
     if not all(abs(c) <= MAX_COORD for p in pts for c in p):
         return None  # non-finite or overflowing: the full analysis reports it
-    poly = mid_polygon([v.name for v in vs], pts)
+    holes = prim.holes if prim.keyword == "fh" else None
+    poly = mid_polygon([v.name for v in vs], pts, holes)
     if poly is None or any(kind not in CHECKER_FACE_KINDS for kind, _ in poly.issues):
         return None
     coord = 0.0
@@ -358,7 +359,8 @@ def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnos
                 coord = w
     feature = poly.min_edge * float(sv[-1])
     _precision_ratio(prim, feature, max(coord, feature), out)
-    return k - 2
+    # As `tessellate.predicted_triangles` counts a face: each hole adds two.
+    return sum(map(len, poly.contours)) + 2 * (len(poly.contours) - 1) - 2
 
 
 def _precision_ratio(prim: Primitive, feature: float, coord: float, out: list[Diagnostic]) -> bool:

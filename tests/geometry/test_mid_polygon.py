@@ -85,6 +85,64 @@ def test_mid_path_matches_general_path():
     assert taken > 500 and concave > 100  # it answered, for concave faces too
 
 
+def _holed(rng: random.Random) -> tuple[list[str], np.ndarray, list[int] | None]:
+    """An outline with holes, as `fh` contours or as one `f` with seams into each hole:
+    inside, outside, overlapping or touching the outline, either way round."""
+    n = rng.randint(3, 8)
+    names = [f"o{i}" for i in range(n)]
+    pts = [(np.cos(2 * np.pi * i / n), np.sin(2 * np.pi * i / n)) for i in range(n)]
+    seams = rng.random() < 0.5
+    holes: list[int] = []
+    count = rng.randint(1, 2)
+    if seams:
+        names.append("o0")  # back to the start, then along a seam into each hole
+        pts.append(pts[0])
+    for h in range(count):
+        m = rng.randint(3, 5)
+        r = rng.choice((0.2, 0.2, 0.3, 0.9, 1.2))
+        cx, cy = rng.choice(((0.0, 0.0), (0.35, 0.0), (-0.35, 0.1), (0.8, 0.0), (3.0, 0.0)))
+        ring = [(cx + r * np.cos(2 * np.pi * i / m), cy + r * np.sin(2 * np.pi * i / m))
+                for i in range(m)]  # fmt: skip
+        if rng.random() < 0.8:
+            ring = ring[::-1]  # clockwise, as holes go
+        holes.append(len(names))
+        names += [f"h{h}_{i}" for i in range(m)]
+        pts += ring
+        if seams:
+            names.append(f"h{h}_0")
+            pts.append(ring[0])
+            if h < count - 1:
+                names.append("o0")
+                pts.append(pts[0])
+    xyz = np.array([(x, y, rng.choice((0.0, 0.0, 0.0, 1e-3))) for x, y in pts])
+    return names, _place(rng, xyz), None if seams else holes
+
+
+def test_mid_path_matches_general_path_with_holes_and_seams():
+    rng = random.Random(19)
+    taken = 0
+    kinds: set[str] = set()
+    for _ in range(1500):
+        names, pts, holes = _holed(rng)
+        mid = mid_polygon(names, pts, holes)
+        slow = analyse_polygon(names, pts, holes, fast=False)
+        if mid is None:
+            continue
+        taken += 1
+        kinds |= {kind for kind, _ in mid.issues}
+        assert slow.ok
+        assert mid.issues == slow.issues
+        assert mid.names == slow.names
+        assert [c.tolist() for c in mid.contours] == [c.tolist() for c in slow.contours]
+        for a, b in ((mid.points, slow.points), (mid.axes, slow.axes)):
+            assert np.allclose(a, b, rtol=1e-9, atol=1e-9 * mid.extent)
+        assert np.allclose(mid.local_points, slow.local_points)
+        assert mid.area == pytest.approx(slow.area, rel=1e-9)
+        assert mid.min_edge == pytest.approx(slow.min_edge, rel=1e-9)
+        assert mid.planarity == pytest.approx(slow.planarity, abs=1e-12)
+    assert taken > 250 and "hole-direction" in kinds
+
+
 def _hull_area(xy: np.ndarray) -> float:
     pts = sorted(map(tuple, xy))
     hull: list[tuple[float, float]] = []
@@ -152,3 +210,35 @@ def test_the_lint_path_agrees_with_the_full_analysis():
         assert lint <= full
         assert full - lint <= CHECKER_CODES
     assert compared > 100
+
+
+def test_the_lint_path_agrees_with_the_full_analysis_with_holes_and_seams():
+    rng = random.Random(23)
+    compared = 0
+    for _ in range(300):
+        names, pts, holes = _holed(rng)
+        vs = [vertex(x, name=nm) for nm, x in zip(names, pts, strict=True)]
+        p = prim("fh" if holes else "f", vs, [], closed=False, holes=holes)
+        lint = {d.code for d in check_primitives([p], cache=ConfirmCache())}
+        full = {d.code for d in check_primitives([p], cache=ConfirmCache(), checked=False)}
+        compared += lint_small_face(p, TransformInfo(), []) is not None
+        assert lint <= full
+        assert full - lint <= CHECKER_CODES
+    assert compared > 30
+
+
+def test_a_wall_with_a_window_seam_is_decided_in_plain_python():
+    # A wall with a window, written the way rad2mgf writes holes: one face with a seam.
+    out = [(0, 0, 0), (4, 0, 0), (4, 0, 3), (0, 0, 3)]
+    win = [(1, 0, 1), (1, 0, 2), (3, 0, 2), (3, 0, 1)]
+    names = ["a", "b", "c", "d", "a", "w0", "w1", "w2", "w3", "w0"]
+    pts = np.array([*out, out[0], *win, win[0]], dtype=float)
+    mid = mid_polygon(names, pts)
+    assert mid is not None and mid.ok and len(mid.contours) == 2
+    assert mid.area == pytest.approx(12.0 - 2.0)
+    p = prim("f", [vertex(x, name=n) for n, x in zip(names, pts, strict=True)], [], closed=False)
+    assert lint_small_face(p, TransformInfo(), []) == 8 + 2 - 2  # as tessellation counts
+    m = mesh_scene([p], 0.1)
+    a, b, c = (m.vertices[m.faces[:, i]] for i in range(3))
+    assert len(m.faces) == 8
+    assert 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum() == pytest.approx(10.0)
