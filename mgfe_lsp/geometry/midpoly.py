@@ -74,9 +74,10 @@ def mid_polygon(
         if j is None:
             px, py, pz = pts[i]
             p = ((px - ox) / extent, (py - oy) / extent, (pz - oz) / extent)
-            for q in u:
-                if max(abs(p[0] - q[0]), abs(p[1] - q[1]), abs(p[2] - q[2])) <= _WELD:
-                    return None  # welded (or nearly): the general path identifies them
+            for q in u:  # (the first test fails for nearly every pair)
+                if abs(p[0] - q[0]) <= _WELD and abs(p[1] - q[1]) <= _WELD:
+                    if abs(p[2] - q[2]) <= _WELD:
+                        return None  # welded (or nearly): the general path identifies them
             j = index_of[name] = len(u)
             u.append(p)
             first.append(i)
@@ -193,11 +194,11 @@ def mid_polygon(
     for i in range(m):
         lox, hix, loy, hiy = box[i]
         for j in range(i + 1, m):
-            if j == prev[i] or i == prev[j]:
-                continue  # neighbours: the corner test above
             bl = box[j]
             if bl[0] > hix or lox > bl[1] or bl[2] > hiy or loy > bl[3]:
                 continue
+            if j == prev[i] or i == prev[j]:
+                continue  # neighbours: the corner test above
             if not _clear(xs, ys, edges, ex, ey, dd, i, j):
                 return None
     # With every edge clear of every other, each hole lies wholly inside or outside the

@@ -71,7 +71,7 @@ def _analyse_all(
             _poll(cancel)
         if i in batched:
             continue
-        if checked and prim.keyword == "f":
+        if checked and prim.keyword in ("f", "fh"):
             tris = lint_small_face(prim, transforms, out)
             if tris is not None:
                 fast_triangles += tris

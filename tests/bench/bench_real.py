@@ -16,7 +16,9 @@ this one's, and prints its figures and the CPU ratio above the row.
 
 Rows:
 1. every real scene in corpus/real/ (and in each --extra directory);
-2. a real-shaped 59k-line office scene (`realistic.real_shaped_scene`);
+2. a real-shaped 59k-line office scene (`realistic.real_shaped_scene`), a smoothed mesh
+   whose vertices carry normals and a floor plan of concave rooms and walls with holes
+   (`realistic.smooth_mesh_scene`, `realistic.floor_plan_scene`, about 60k lines each);
 3. the whole pipeline on a 100k-line synthetic scene with primitives, in lines per second;
 4. in-process, one face of 2,000 vertices: parse, check and geometry, beside `str.split`;
 5. with --big, 1e6 vertices (24 MB): time and peak RSS against 15x the file plus the
@@ -39,7 +41,12 @@ REPO = HERE.parents[1]
 sys.path[:0] = [str(HERE), str(HERE.parent), str(REPO)]
 
 from oracle import _radiance_env, radiance_bin  # noqa: E402
-from realistic import primitive_scene, write_real_shaped  # noqa: E402
+from realistic import (  # noqa: E402
+    floor_plan_scene,
+    primitive_scene,
+    smooth_mesh_scene,
+    write_real_shaped,
+)
 from synth import synthetic_scene  # noqa: E402
 
 SPLIT = (
@@ -202,6 +209,14 @@ def main() -> int:
         root = Path(tmp)
         office = Path(write_real_shaped(tmp))
         compare("real-shaped office (59k lines)", office, args.repeat, "<= 500 ms")
+
+        for label, make in (
+            ("smoothed mesh, vertex normals", smooth_mesh_scene),
+            ("floor plan: concave, holes", floor_plan_scene),
+        ):
+            shaped = root / f"{make.__name__}.mgf"
+            shaped.write_text(make())
+            compare(label, shaped, args.repeat)
 
         prims = root / "primitives.mgf"
         prims.write_text(primitive_scene(100_000))

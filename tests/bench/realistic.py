@@ -15,6 +15,7 @@ exported from CAD and Radiance) are made of, in their proportions.
 
 from __future__ import annotations
 
+import math
 import random
 
 FIXTURE = """\
@@ -186,6 +187,74 @@ def primitive_scene(lines: int = 100_000, seed: int = 3) -> str:
             out += [f"sph {c} .3", f"cyl {c} .1 {t}", f"ring {c} .2 .4", f"cone {c} .3 {t} .1"]
         q += 1
     return "\n".join(out[:lines]) + "\n"
+
+
+def smooth_mesh_scene(lines: int = 60_000, seed: int = 11) -> str:
+    """A smoothed triangle mesh as mesh converters write it (obj2mgf, rad2mgf of a smoothed
+    mesh): every vertex has a normal, and each vertex is shared by six triangles."""
+    rng = random.Random(seed)
+    out = ["# smoothed terrain mesh: vertices with normals", "m ground =", "\tc", "\trd .3"]
+    # About 4 lines per grid vertex (v, p, n and two triangles for every three lines).
+    side = max(2, int((lines / 5) ** 0.5))
+    heights = [[rng.uniform(0, 0.3) for _ in range(side)] for _ in range(side)]
+    for j in range(side):
+        for i in range(side):
+            h = heights[j][i]
+            gx = heights[j][min(i + 1, side - 1)] - heights[j][max(i - 1, 0)]
+            gy = heights[min(j + 1, side - 1)][i] - heights[max(j - 1, 0)][i]
+            n = (-gx, -gy, 1.0)
+            out += [f"v g{j}.{i} =", f"\tp {i * 0.5:.4f} {j * 0.5:.4f} {h:.4f}",
+                    f"\tn {n[0]:.4f} {n[1]:.4f} {n[2]:.4f}"]  # fmt: skip
+    for j in range(side - 1):
+        for i in range(side - 1):
+            a, b, c, d = f"g{j}.{i}", f"g{j}.{i + 1}", f"g{j + 1}.{i + 1}", f"g{j + 1}.{i}"
+            out += [f"f {a} {b} {c}", f"f {a} {c} {d}"]
+    return "\n".join(out) + "\n"
+
+
+def floor_plan_scene(lines: int = 60_000, seed: int = 13) -> str:
+    """Rooms as architects' models have them: L- and U-shaped floors and ceilings (6 to 12
+    corners, concave), walls with windows as seam holes and as `fh` holes, octagonal columns
+    (8-corner faces), all planar."""
+    rng = random.Random(seed)
+    w = _Writer(rng)
+    w.out += ["# floor plan: concave rooms, walls with openings", "m plaster =", "\tc",
+              "\trd .7", "m glass =", "\tc", "\trd .05"]  # fmt: skip
+    room = 0
+    while len(w.out) < lines:
+        ox, oy = 15.0 * (room % 20), 15.0 * (room // 20)
+        room += 1
+        w.out += [f"o room{room}", "m plaster"]
+        notches = rng.randint(0, 2)
+        # The floor outline (counter-clockwise), a notch cut from the top edge per step.
+        top = [(10.0, 8.0)]
+        for k in range(notches):
+            right = 8.0 - 4 * k
+            top += [(right, 8.0), (right, 5.0), (right - 2, 5.0), (right - 2, 8.0)]
+        outline = [(0.0, 0.0), (10.0, 0.0), *top, (0.0, 8.0)]
+        for z in (0.0, 3.0):
+            names = [w.vertex(ox + x, oy + y, z) for x, y in outline]
+            w.face(names if z else names[::-1])
+        for k in range(2):  # a wall with a window: one `f` with a seam, or an `fh`
+            x0 = ox + 5 * k
+            o = [w.vertex(x0, oy, 0), w.vertex(x0 + 5, oy, 0), w.vertex(x0 + 5, oy, 3),
+                 w.vertex(x0, oy, 3)]  # fmt: skip
+            h = [w.vertex(x0 + 1, oy, 1), w.vertex(x0 + 1, oy, 2.2),
+                 w.vertex(x0 + 4, oy, 2.2), w.vertex(x0 + 4, oy, 1)]  # fmt: skip
+            if k:
+                w.out.append("fh " + " ".join(o) + " - " + " ".join(h))
+            else:
+                w.face([*o, o[0], *h, h[0]])
+        for c in range(2):  # octagonal columns: a floor and a ceiling cap each
+            cx, cy = ox + 2 + 5 * c, oy + 3
+            for z in (0.01, 2.99):
+                ring = [
+                    w.vertex(cx + 0.2 * math.cos(a), cy + 0.2 * math.sin(a), z)
+                    for a in (math.pi * i / 4 for i in range(8))
+                ]
+                w.face(ring)
+        w.out.append("o")
+    return "\n".join(w.out) + "\n"
 
 
 def defect_scene(n: int = 400, seed: int = 5) -> str:
