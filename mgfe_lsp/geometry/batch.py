@@ -17,6 +17,7 @@ gives the exact verdict and message: the batch only ever says "nothing to report
 from __future__ import annotations
 
 from collections import defaultdict
+from itertools import chain
 from math import isfinite
 
 import numpy as np
@@ -34,9 +35,17 @@ _verdicts: dict[tuple[tuple[float, float, float], ...], float] = {}
 Key = tuple[tuple[float, float, float], ...]
 
 
+def _points(keys: list[Key]) -> np.ndarray:
+    """(n, k, 3) array of n faces of k corners: from one flat run of floats, twice as fast as
+    numpy's conversion of nested tuples."""
+    k = len(keys[0])
+    flat = chain.from_iterable(chain.from_iterable(keys))
+    return np.fromiter(flat, np.float64, len(keys) * k * 3).reshape(len(keys), k, 3)
+
+
 def _decide(keys: list[Key]) -> np.ndarray:
     """Smallest edge length of each face (all of one arity) that is clearly fine, else -1."""
-    p = np.array(keys, dtype=np.float64)  # (n, k, 3)
+    p = _points(keys)
     q = np.roll(p, -1, axis=1)
     with np.errstate(all="ignore"):  # non-finite faces become NaN and fail every test
         e = q - p  # edge i runs from corner i to corner i + 1
@@ -139,7 +148,7 @@ def small_faces(prims: list[Primitive], transforms: TransformInfo) -> tuple[set[
     mats = np.array(rows, dtype=np.float64).reshape(-1, 3, 4)
     lo = np.array(stretch, dtype=np.float64)
     for arity, members in by_arity.items():
-        pts = np.array([g[1] for g in members], dtype=np.float64)  # (n, k, 3)
+        pts = _points([g[1] for g in members])
         which = np.array([g[3] for g in members], dtype=np.intp)
         mat = mats[which]
         world = np.einsum("nij,nkj->nki", mat[:, :, :3], pts) + mat[:, None, :, 3]
