@@ -179,8 +179,27 @@ def _correct_grid(lmin: float, lmax: float, vals: np.ndarray, step: float) -> np
 _OK, _BAD_INPUT, _RULE1, _RULE2, _RULE4, _RULE5 = 0, -1, 1, 2, 4, 5
 
 
-def _analyse(lmin: float, lmax: float, values: Sequence[float]) -> tuple[int, str, np.ndarray]:
+_Analysis = tuple[int, str, np.ndarray]
+#: The last spectrum analysed (its values object, a copy of them, the result): the checker
+#: asks three questions of each `cspec` in a row, with the same list.
+_last: tuple[float, float, Sequence[float], tuple[float, ...], _Analysis] | None = None
+
+
+def _analyse(lmin: float, lmax: float, values: Sequence[float]) -> _Analysis:
     """Rules 1-5 done correctly: (rule that failed or _OK, message, resampled 41-sample grid)."""
+    global _last
+    copy = tuple(values)
+    last = _last
+    # The same object with the same contents (== alone would take -0.0 for 0.0).
+    if last is not None and last[2] is values and last[:2] == (lmin, lmax) and last[3] == copy:
+        rule, msg, grid = last[4]
+        return rule, msg, grid.copy()  # a caller may change its grid
+    found = _analyse_uncached(lmin, lmax, values)
+    _last = (lmin, lmax, values, copy, (found[0], found[1], found[2].copy()))
+    return found
+
+
+def _analyse_uncached(lmin: float, lmax: float, values: Sequence[float]) -> _Analysis:
     empty = np.zeros(0)
     vals_all = np.asarray(values, dtype=float)
     if not (math.isfinite(lmin) and math.isfinite(lmax)) or not np.isfinite(vals_all).all():
@@ -241,18 +260,22 @@ def _mgflib_sset(
     wlmin, wlmax, first, nwl, wlstep = _trim(lmin, lmax, len(vals_all))
     if nwl <= 1 or wlmin >= wlmax:
         return None
-    spec = vals_all[first : first + nwl]
+    # Python floats in the loops (numpy scalars cost ten times as much per operation); the
+    # arithmetic is the same IEEE doubles in the same order.
+    spec = vals_all[first : first + nwl].tolist()
     imax, boxpos, boxstep = nwl, 0.0, 1.0
     if wlstep < STEP_WL:
         imax = int((wlmax - wlmin) / STEP_WL + 1e-7)
         boxpos = (wlmin - MIN_WL) / STEP_WL
         boxstep = wlstep / STEP_WL
         wlstep = STEP_WL
-    ybar = _mgflib_ybar()
-    va = np.zeros(len(GRID_WAVELENGTHS) + 2)
+    ybar_arr = _mgflib_ybar()
+    ybar = ybar_arr.tolist()
+    grid_wl = GRID_WAVELENGTHS.tolist()
+    va = [0.0] * (len(grid_wl) + 2)
     scale = yval = 0.0
     pos = 0
-    for i in range(min(imax, len(GRID_WAVELENGTHS))):
+    for i in range(min(imax, len(grid_wl))):
         total, n = 0.0, 0
         while boxpos < i + 0.5 and pos < nwl:
             total += spec[pos]
@@ -264,10 +287,10 @@ def _mgflib_sset(
         yval += va[i] * ybar[i]  # the bug: box i is always paired with ybar(380 + 10 i)
     if scale <= _SCALE_TINY:
         return None
-    yval /= ybar.sum()
-    out = np.zeros(len(GRID_WAVELENGTHS))
+    yval /= float(ybar_arr.sum())
+    out = [0.0] * len(grid_wl)
     wl0, pos = wlmin, 0
-    for i, wl in enumerate(GRID_WAVELENGTHS):
+    for i, wl in enumerate(grid_wl):
         if wl < wlmin or wl > wlmax:
             continue
         while wl0 + wlstep < wl + 1e-7:
@@ -279,7 +302,7 @@ def _mgflib_sset(
             out[i] = a
         else:
             out[i] = (a * (wl0 + wlstep - wl) + b * (wl - wl0)) / wlstep
-    return yval, out
+    return yval, np.array(out)
 
 
 def _xy_of_grid(grid: np.ndarray) -> tuple[float, float]:

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mgfe_lsp.semantics import colour as ours
 from mgfe_lsp.semantics.colour import (
     GRID_WAVELENGTHS,
     cct_to_xy,
@@ -249,3 +250,18 @@ def test_cspec_functions_never_fail_unexpectedly(lmin, lmax, values):
     if not problems:
         x, y = cspec_to_xy(lmin, lmax, values)
         assert np.isfinite([x, y]).all()
+
+
+def test_each_cspec_is_analysed_once_and_a_changed_list_afresh():
+    # The checker asks three questions of one spectrum in a row; the analysis is kept for the
+    # same list with the same contents, and only then.
+    vals = [0.5] * 41
+    assert cspec_problems(380, 780, vals) == []
+    first = ours._analyse(380, 780, vals)
+    again = ours._analyse(380, 780, vals)
+    assert again[0] == first[0] and np.array_equal(again[2], first[2])
+    again[2][:] = 7.0  # the caller's copy, not the kept one
+    assert np.array_equal(ours._analyse(380, 780, vals)[2], first[2])
+    vals[:] = [0.0] * 41  # the same list, changed: analysed again
+    assert cspec_problems(380, 780, vals) == ["cspec values are all zero"]
+    assert cspec_problems(380, 780, [0.5] * 41) == []  # an equal list, a new object
