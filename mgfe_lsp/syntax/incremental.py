@@ -132,7 +132,10 @@ def reparse(
     moved: dict[tuple[int, tuple[str, ...]], Node] = {}
     stayed: dict[tuple[int, tuple[str, ...]], Node] = {}
     for od in nodes[first:stop]:
-        moved.setdefault((edit.map(od.start), od.words), od)
+        # A line the edit removed whole did not move: its start maps to the edit's start,
+        # where the line after it now begins, which must keep its own node.
+        if not (start <= od.start and od.end <= end):
+            moved.setdefault((edit.map(od.start), od.words), od)
         stayed.setdefault((od.start, od.words), od)
     for nd in new_nodes:
         nd.start += win_start
@@ -142,6 +145,8 @@ def reparse(
     # A line that moved is the same line first; a new line where an old one was, second.
     for table in (moved, stayed):
         for k, nd in enumerate(new_nodes):
+            if id(nd) in reused:
+                continue  # the first table gave this line its node
             found = table.get((nd.start, nd.words))
             if found is None or found.kind is not nd.kind or id(found) in reused or nd is found:
                 continue

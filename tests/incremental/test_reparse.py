@@ -61,3 +61,18 @@ def test_a_continued_closing_brace_does_not_end_a_block_comment() -> None:
     # block comment an edit opens runs to the end of the file, as a fresh parse reads it.
     case = ("v a =\nv a =\nv a =\nsph a 1 \\\n}\nv a =\n", [(1, 13, "\n{")])
     test_reparse_equals_fresh_parse.hypothesis.inner_test(case, "mgf")
+
+
+def test_a_deleted_line_takes_its_node_with_it() -> None:
+    # Deleting one of several identical lines: the lines after it keep their own nodes
+    # (moved), and the deleted line's node is the one that goes. A definition in a checkpoint
+    # holds its node; one the document no longer has is never moved by later edits.
+    parser = Parser()
+    old = parser.parse("v a =\n" * 5 + "v b =\n", path="r.mgf")
+    before = list(old.nodes)
+    got = reparse(parser, old, "v a =\n" * 4 + "v b =\n", 12, 18, 0)
+    assert got is not None
+    new = got[0].nodes
+    assert [n.start for n in new] == [0, 6, 12, 18, 24]
+    assert [before.index(n) for n in new] == [0, 1, 3, 4, 5]
+    assert not any(n is before[2] for n in new)

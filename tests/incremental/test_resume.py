@@ -83,6 +83,20 @@ def test_deleted_identical_redefinition() -> None:
     test_incremental_check_equals_fresh_check.hypothesis.inner_test(DELETED_REDEFINITION)
 
 
+# Found by this test: deleting one of several identical `v a =` lines gave the line after it
+# the deleted line's node, and the kept definition a node the document no longer had; the
+# next edit (before it) moved the document's nodes but not that one: MG211 at a stale offset.
+DELETED_THEN_EDITED_BEFORE = (
+    "v a =\n" * 5 + "v b =\n" * 2,
+    "",
+    [(ROOT, "delete", 2, "v a =", ""), (ROOT, "replace", 0, "p 0 0 0", "")],
+)
+
+
+def test_a_definition_keeps_the_node_of_its_line_through_edits() -> None:
+    test_incremental_check_equals_fresh_check.hypothesis.inner_test(DELETED_THEN_EDITED_BEFORE)
+
+
 @settings(max_examples=150, deadline=None)
 @given(sessions())
 def test_incremental_check_equals_fresh_check(case) -> None:  # noqa: ANN001
