@@ -238,9 +238,13 @@ def _shape(
             add(out, prim, found)
             return None
     names = [v.name for v in prim.vertices]
-    poly = None if prim.holes else large_convex_polygon(names, np.array(pts))
+    holes = prim.holes if kw == "fh" else None
+    corners = np.array(pts)
+    poly = None if prim.holes else large_convex_polygon(names, corners)
     if poly is None:
-        poly = analyse_polygon(names, np.array(pts), prim.holes if kw == "fh" else None)
+        poly = mid_polygon(names, corners, holes)  # None beyond its size, or in doubt
+    if poly is None:
+        poly = analyse_polygon(names, corners, holes)
     for kind, message in poly.issues:
         add(out, prim, geometry_rules.polygon_issue(kind, message, solid, checked))
     if not poly.ok:

@@ -301,16 +301,10 @@ def analyse_polygon(
     each hole contour starts. The outline is CCW about the returned frame's z axis. `fast`
     lets triangles and convex quads take a plain-Python path with the same result.
     """
-    if fast:
-        if not holes and len(names) in (3, 4):
-            small = _small_polygon(names, points)
-            if small is not None:
-                return small
-        from mgfe_lsp.geometry.midpoly import mid_polygon  # it imports this module
-
-        mid = mid_polygon(names, points, holes)  # None beyond its size, or in doubt
-        if mid is not None:
-            return mid
+    if fast and not holes and len(names) in (3, 4):
+        small = _small_polygon(names, points)
+        if small is not None:
+            return small
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     issues: list[tuple[str, str]] = []
     origin0 = pts.mean(axis=0)

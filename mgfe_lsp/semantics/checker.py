@@ -45,7 +45,7 @@ from mgfe_lsp.semantics.transforms import MAX_MAGNITUDE, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
 from mgfe_lsp.workspace import files
-from mgfe_lsp.workspace.files import Scope
+from mgfe_lsp.workspace.files import Refusal, Scope
 from mgfe_lsp.workspace.includes import include_targets, is_absolute, resolve
 from mgfe_lsp.workspace.loader import Loader, norm
 
@@ -162,6 +162,9 @@ class Checker:
         self._redefined: dict[str, tuple[str, object, Diagnostic]] = {}
         #: Primitives recorded so far, counted with or without collecting (the scene budget).
         self.primitive_count = 0
+        #: (resolved path, word, scope) -> (refusal, is a directory): a file included many
+        #: times (a fixture per room) is resolved and checked once per check, not per include.
+        self._file_refs: dict[tuple[str, str, int], tuple[Refusal | None, bool]] = {}
         self._handlers: dict[str, Callable[[Node, tuple[str, ...]], None]] = {}
         for kw in ENTITIES:
             h = getattr(self, f"_e_{_ident(kw)}", None)
@@ -631,7 +634,7 @@ class Checker:
         target = self.file_ref(node, 1, "include")
         if target is None:
             return
-        if self.loader.is_dir(target):
+        if self._is_dir(target, words[1]):
             include_rules.include_directory(self, node, words[1])
             return
         if any(fs.path == target for fs in self.file_stack):
@@ -673,11 +676,22 @@ class Checker:
             return None
         include_rules.non_portable_path(self, node, index, word)
         target = resolve(self.path, word)
-        why = self.loader.refusal(target, self.scope, word)
+        why = self._file_ref(target, word)[0]
         if why is None or why.kind == files.DIRECTORY:
             return target
         include_rules.refused_file(self, node, index, what, word, why.kind, why.message)
         return None
+
+    def _file_ref(self, target: str, word: str) -> tuple[Refusal | None, bool]:
+        key = (target, word, id(self.scope))
+        hit = self._file_refs.get(key)
+        if hit is None:
+            why = self.loader.refusal(target, self.scope, word)
+            hit = self._file_refs[key] = (why, self.loader.is_dir(target))
+        return hit
+
+    def _is_dir(self, target: str, word: str) -> bool:
+        return self._file_ref(target, word)[1]
 
     def _e_ies(self, node: Node, words: tuple[str, ...]) -> None:
         target = self.file_ref(node, 1, "IES")
