@@ -18,7 +18,14 @@ from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.bigpoly import large_convex_polygon
 from mgfe_lsp.geometry.midpoly import MAX_VERTICES, MIN_VERTICES, mid_polygon
 from mgfe_lsp.geometry.polygon import analyse_polygon
-from mgfe_lsp.geometry.shapes import Shape, make_axes, rigid
+from mgfe_lsp.geometry.shapes import (
+    IDENTITY,
+    Shape,
+    axes_rows,
+    curved_world_box,
+    rigid,
+    rigid_rows,
+)
 from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.rules import media as media_rules
 from mgfe_lsp.rules import values as value_rules
@@ -79,13 +86,6 @@ def _ftiny(prim: Primitive, out: list[Diagnostic], what: str, x: float) -> None:
     add(out, prim, geometry_rules.below_ftiny(what, x))
 
 
-def _normal(prim: Primitive, out: list[Diagnostic]) -> np.ndarray | None:
-    n = prim.vertices[0].normal
-    usable = n is not None and float(np.linalg.norm(n)) != 0.0
-    add(out, prim, value_rules.missing_centre_normal(prim.keyword, prim.vertices[0].name, usable))
-    return np.asarray(n, dtype=np.float64) if usable else None
-
-
 def _inward(prim: Primitive, out: list[Diagnostic], what: str, sign: float) -> None:
     add(out, prim, geometry_rules.inward_normals(prim.keyword, what, sign))
 
@@ -128,7 +128,7 @@ def analyse(
     out: list[Diagnostic] = []
     if not _arity_ok(prim):
         return None, out
-    sv, finite_xf, _ = (transforms or TransformInfo()).get(prim.transform)
+    sv, finite_xf, rows = (transforms or TransformInfo()).get(prim.transform)
     found = geometry_rules.non_finite_geometry(prim.keyword, finite_xf and _finite(prim))
     if found is None:
         found = geometry_rules.overflowing_geometry(prim.keyword, _max_coord(prim))
@@ -139,17 +139,32 @@ def analyse(
         return None, out
     for x in prim.numbers:
         add(out, prim, geometry_rules.size_out_of_range(x))
+    if prim.keyword in _CURVED:
+        shape = _curved_shape(prim, dialect_closed, out)
+        if shape is not None and not _curved_precision(prim, shape, sv, rows, out):
+            shape = None
+        return shape, out
     shape = _shape(prim, dialect_closed, out, checked)
     if shape is not None and not _precision(prim, shape, sv, out):
         shape = None
     return shape, out
 
 
-def _shape(
-    prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic], checked: bool = False
+#: Keywords whose shape and precision are computed in plain floats (`_curved_shape`).
+_CURVED = frozenset(("sph", "cyl", "cone", "ring", "torus"))
+
+
+def _curved_shape(
+    prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic]
 ) -> Shape | None:
+    """The shape of a sph, cyl, cone, ring or torus and its findings, in plain floats.
+
+    Numpy costs a few microseconds a call on 3-vectors and 4x4 matrices (a lint meets
+    thousands of cylinders); the arithmetic is the numpy version's, so the findings, the
+    parameters and the frame are the same (tests compare them with that version).
+    """
     kw = prim.keyword
-    pts = [np.asarray(v.point, dtype=np.float64) for v in prim.vertices]
+    centre = prim.vertices[0].point
     if kw == "sph":
         r = prim.numbers[0]
         found = value_rules.geometry_degenerate_sphere(r)
@@ -159,13 +174,15 @@ def _shape(
         _ftiny(prim, out, "sphere radius", r)
         _inward(prim, out, "radius", r)
         sign = 1 if r > 0 else -1
-        return Shape("sph", kw, rigid(np.eye(3), pts[0]), sign, True, {"r": abs(r)}, None, [abs(r)])
+        frame = rigid_rows(IDENTITY, centre)
+        return Shape("sph", kw, frame, sign, True, {"r": abs(r)}, None, [abs(r)])
 
     if kw in ("cyl", "cone"):
         r1, r2 = (prim.numbers[0], prim.numbers[0]) if kw == "cyl" else prim.numbers
         closed = prim.closed if dialect_closed is None else dialect_closed
-        axis = pts[1] - pts[0]
-        h = float(np.linalg.norm(axis))
+        end = prim.vertices[1].point
+        axis = (end[0] - centre[0], end[1] - centre[1], end[2] - centre[2])
+        h = math.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
         degenerate = value_rules.geometry_degenerate_cone(kw, r1, r2, h)
         for found in degenerate:
             add(out, prim, found)
@@ -179,17 +196,23 @@ def _shape(
         _inward(prim, out, "radius", sign)
         params = {"r1": abs(r1), "r2": abs(r2), "h": h}
         feats = [h] + [abs(r) for r in (r1, r2) if r != 0]
-        return Shape("cone", kw, rigid(make_axes(axis), pts[0]), sign, closed, params, None, feats)
+        frame = rigid_rows(axes_rows(axis), centre)
+        return Shape("cone", kw, frame, sign, closed, params, None, feats)
 
+    # ring, torus: the centre vertex's normal is the axis.
+    n = prim.vertices[0].normal
+    # Zero exactly when numpy's norm is (a sum of squares, no cancellation): a normal whose
+    # squares underflow has no direction either.
+    usable = n is not None and (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) != 0.0
+    add(out, prim, value_rules.missing_centre_normal(kw, prim.vertices[0].name, usable))
+    rmin, rmax = prim.numbers
     if kw == "torus":
-        n = _normal(prim, out)
-        rmin, rmax = prim.numbers
         found = value_rules.geometry_degenerate_torus(rmin, rmax)
         if found is not None:
             add(out, prim, found)
             return None
         s = (1 if rmin > 0 else -1) if rmin != 0 else (1 if rmax > 0 else -1)
-        if n is None:
+        if n is None or not usable:
             return None
         _ftiny(prim, out, "torus inner radius", rmin)
         _inward(prim, out, "radii", s)
@@ -200,22 +223,48 @@ def _shape(
             big = small  # exactly, so the inner ring lands on the axis
         feats = [small, big] + ([abs(rmin)] if rmin != 0 else [])
         params = {"R": big, "r": small, "horn": float(horn)}
-        return Shape("torus", kw, rigid(make_axes(n), pts[0]), s, True, params, None, feats)
+        frame = rigid_rows(axes_rows(n), centre)
+        return Shape("torus", kw, frame, s, True, params, None, feats)
 
-    if kw == "ring":
-        n = _normal(prim, out)
-        rmin, rmax = prim.numbers
-        found = value_rules.geometry_degenerate_ring(rmin, rmax)
-        if found is not None:
-            add(out, prim, found)
-            return None
-        if n is None:
-            return None
-        _ftiny(prim, out, "ring inner radius", rmin)
-        feats = [rmax, rmax - rmin] + ([rmin] if rmin > 0 else [])
-        params = {"rmin": rmin, "rmax": rmax}
-        return Shape("ring", kw, rigid(make_axes(n), pts[0]), 1, False, params, None, feats)
+    found = value_rules.geometry_degenerate_ring(rmin, rmax)
+    if found is not None:
+        add(out, prim, found)
+        return None
+    if n is None or not usable:
+        return None
+    _ftiny(prim, out, "ring inner radius", rmin)
+    feats = [rmax, rmax - rmin] + ([rmin] if rmin > 0 else [])
+    params = {"rmin": rmin, "rmax": rmax}
+    frame = rigid_rows(axes_rows(n), centre)
+    return Shape("ring", kw, frame, 1, False, params, None, feats)
 
+
+def _curved_precision(
+    prim: Primitive,
+    shape: Shape,
+    sv: np.ndarray,
+    rows: list[list[float]],
+    out: list[Diagnostic],
+) -> bool:
+    """`_precision` for a curved shape, from its world box in plain floats (`rows`: the
+    transform's 3x4); numpy's version decides when the box overflows."""
+    box = curved_world_box(shape, rows)
+    if box is None:
+        return _precision(prim, shape, sv, out)
+    centre, half = box
+    feature = min(shape.features) * float(sv[-1])
+    if not math.isfinite(feature):
+        return _precision(prim, shape, sv, out)
+    coord = max(abs(centre[0]) + half[0], abs(centre[1]) + half[1], abs(centre[2]) + half[2])
+    return _precision_ratio(prim, feature, max(coord, feature), out)
+
+
+def _shape(
+    prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic], checked: bool = False
+) -> Shape | None:
+    """The canonical shape of a rectprism, prism or face (`_curved_shape` does the rest)."""
+    kw = prim.keyword
+    pts = [np.asarray(v.point, dtype=np.float64) for v in prim.vertices]
     if kw == "rectprism":
         d = pts[1] - pts[0]
         found, built = media_rules.geometry_rectprism_corners(d.tolist())

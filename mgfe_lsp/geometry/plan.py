@@ -13,7 +13,7 @@ import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.checks import TransformInfo, add
-from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
+from mgfe_lsp.geometry.shapes import Shape, curved_world_box, ellipsoid_radius
 from mgfe_lsp.geometry.tessellate import Segments, predicted_triangles
 from mgfe_lsp.geometry.tolerance import (
     _N_CAP,
@@ -166,9 +166,20 @@ def plan(
     transforms = transforms or TransformInfo()
     diagonal = 0.0
     if tol.mode == "relative":
-        bounds = [world_bounds(p, s) for _, p, s in items]
-        lo = np.min([b[0] for b in bounds], axis=0)
-        hi = np.max([b[1] for b in bounds], axis=0)
+        los, his = [], []
+        for _, prim, shape in items:
+            # Curved shapes in plain floats (`world_bounds` costs ~15 us an item in numpy).
+            box = curved_world_box(shape, transforms.get(prim.transform)[2])
+            if box is None:
+                lo, hi = world_bounds(prim, shape)
+                los.append(lo.tolist())
+                his.append(hi.tolist())
+            else:
+                (c0, c1, c2), (e0, e1, e2) = box
+                los.append([c0 - e0, c1 - e1, c2 - e2])
+                his.append([c0 + e0, c1 + e1, c2 + e2])
+        lo = np.min(los, axis=0)
+        hi = np.max(his, axis=0)
         diagonal = float(np.linalg.norm(hi - lo))
     base_eps = []
     for _, prim, shape in items:

@@ -10,6 +10,7 @@ built around the origin and only the final placement meets the large coordinates
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,12 +31,11 @@ KINDS = {
 }
 
 
-def make_axes(w: np.ndarray) -> np.ndarray:
-    """mgflib's `make_axes`: a right-handed frame (u, v, w) as the columns of a 3x3 matrix.
+Rows3 = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
 
-    v starts as the first coordinate axis with |w_i| < 0.6, u = v x w, v = w x u, so our
-    seams sit where mgflib's do.
-    """
+
+def axes_rows(w: Iterable[float]) -> Rows3:
+    """`make_axes` as the rows of its matrix, in plain floats."""
     # Plain floats: np.cross and np.linalg.norm cost ~20 us a call on 3-vectors (one per
     # cylinder, cone and ring of a scene); the arithmetic is the same.
     wx, wy, wz = (float(c) for c in w)
@@ -47,7 +47,16 @@ def make_axes(w: np.ndarray) -> np.ndarray:
     n = math.sqrt(ux * ux + uy * uy + uz * uz)
     ux, uy, uz = ux / n, uy / n, uz / n
     vx, vy, vz = wy * uz - wz * uy, wz * ux - wx * uz, wx * uy - wy * ux
-    return np.array([[ux, vx, wx], [uy, vy, wy], [uz, vz, wz]])
+    return (ux, vx, wx), (uy, vy, wy), (uz, vz, wz)
+
+
+def make_axes(w: np.ndarray) -> np.ndarray:
+    """mgflib's `make_axes`: a right-handed frame (u, v, w) as the columns of a 3x3 matrix.
+
+    v starts as the first coordinate axis with |w_i| < 0.6, u = v x w, v = w x u, so our
+    seams sit where mgflib's do.
+    """
+    return np.array(axes_rows(w), dtype=np.float64)
 
 
 def rigid(rotation: np.ndarray, origin: np.ndarray) -> np.ndarray:
@@ -55,6 +64,64 @@ def rigid(rotation: np.ndarray, origin: np.ndarray) -> np.ndarray:
     m[:3, :3] = rotation
     m[:3, 3] = origin
     return m
+
+
+#: The identity rotation, for `rigid_rows`.
+IDENTITY: Rows3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+def rigid_rows(rotation: Rows3, origin: Sequence[float]) -> np.ndarray:
+    """`rigid` from plain floats: one array built from a list (about 2 us) instead of
+    np.eye and two slice assignments (about 6 us); the same values."""
+    (a, b, c), (d, e, f), (g, h, i) = rotation
+    x, y, z = origin
+    return np.array([[a, b, c, x], [d, e, f, y], [g, h, i, z], [0.0, 0.0, 0.0, 1.0]])
+
+
+#: Above this a placed coordinate is left to numpy's corner-by-corner computation, which
+#: decides (as it always has) whether it overflows to inf or to nan.
+_PLAIN_LIMIT = 1e300
+
+
+def curved_world_box(
+    shape: Shape, transform_rows: Sequence[Sequence[float]]
+) -> tuple[list[float], list[float]] | None:
+    """Centre and half-extents of the world box of a sph, cone, torus or ring, in floats.
+
+    The box of `shape.bounds()` placed by the transform (its 3x4 `transform_rows`), as
+    `plan.world_bounds` computes it from the eight corners, up to rounding: a canonical box
+    symmetric about the z axis, centred at (0, 0, mz) with half-extents (hx, hx, hz), lands
+    at centre P (0, 0, mz) + p with half-extents |P| (hx, hx, hz). None for the other kinds,
+    and when a value passes 1e300 or is not finite (overflow: the caller uses numpy).
+    """
+    p = shape.params
+    kind = shape.kind
+    if kind == "sph":
+        mz, hx, hz = 0.0, p["r"], p["r"]
+    elif kind == "cone":
+        mz = hz = 0.5 * p["h"]
+        hx = max(p["r1"], p["r2"])
+    elif kind == "torus":
+        mz, hx, hz = 0.0, p["R"] + p["r"], p["r"]
+    elif kind == "ring":
+        mz, hx, hz = 0.0, p["rmax"], 0.0
+    else:
+        return None
+    f0, f1, f2 = shape.frame.tolist()[:3]
+    centre = []
+    half = []
+    for t0, t1, t2, t3 in transform_rows:
+        # Row i of placement = transform @ frame, then the box through it.
+        a = t0 * f0[0] + t1 * f1[0] + t2 * f2[0]
+        b = t0 * f0[1] + t1 * f1[1] + t2 * f2[1]
+        c = t0 * f0[2] + t1 * f1[2] + t2 * f2[2]
+        ci = c * mz + (t0 * f0[3] + t1 * f1[3] + t2 * f2[3] + t3)
+        ei = (abs(a) + abs(b)) * hx + abs(c) * hz
+        if not abs(ci) + ei <= _PLAIN_LIMIT:  # also false for nan
+            return None
+        centre.append(ci)
+        half.append(ei)
+    return centre, half
 
 
 def _r(x: float) -> float:
