@@ -252,9 +252,9 @@ def _curved_precision(
     if box is None:
         return _precision(prim, shape, sv, out)
     centre, half = box
+    # Finite: the box, at least the smallest feature times the smallest scale over sqrt 3
+    # wide, is below 1e300.
     feature = min(shape.features) * float(sv[-1])
-    if not math.isfinite(feature):
-        return _precision(prim, shape, sv, out)
     coord = max(abs(centre[0]) + half[0], abs(centre[1]) + half[1], abs(centre[2]) + half[2])
     return _precision_ratio(prim, feature, max(coord, feature), out)
 
