@@ -94,18 +94,30 @@ class TransformInfo:
     """Per-call cache of what the checks need from a transform (shared by a context's prims).
 
     Keyed by object identity: the checker hands every primitive of one `xf` context the same
-    matrix object; the value keeps it alive so an id is never reused within a call.
+    matrix object; the value keeps it alive so an id is never reused within a call. The
+    singular values are also shared by value of the linear part (its bytes, so -0.0 and nan
+    payloads stay apart): each `xf -t` group of a scene is a context of its own (500 in an
+    office of 1500 cylinders) but few of them rotate or scale differently, and an SVD costs
+    about 20 us.
     """
 
     def __init__(self) -> None:
         self._by_id: dict[int, tuple[np.ndarray, np.ndarray, bool, list[list[float]]]] = {}
+        self._sv: dict[bytes, np.ndarray] = {}
 
     def get(self, transform: np.ndarray) -> tuple[np.ndarray, bool, list[list[float]]]:
         hit = self._by_id.get(id(transform))
         if hit is None or hit[0] is not transform:
             m = np.asarray(transform, dtype=np.float64)
             finite = bool(np.all(np.isfinite(m)))
-            sv = np.linalg.svd(m[:3, :3], compute_uv=False) if finite else np.ones(3)
+            if finite:
+                linear = m[:3, :3]
+                key = linear.tobytes()
+                sv = self._sv.get(key)
+                if sv is None:
+                    sv = self._sv[key] = np.linalg.svd(linear, compute_uv=False)
+            else:
+                sv = np.ones(3)
             hit = (transform, sv, finite, m[:3].tolist())
             self._by_id[id(transform)] = hit
         return hit[1], hit[2], hit[3]

@@ -368,3 +368,26 @@ def test_examples_cover_every_outcome() -> None:
         codes.update(d.code for d in analyse(p)[1])
     # The precision warning, the float32 note, degenerate, inward, horn, missing normal.
     assert {"MG614", "MG620", "MG317", "MG617", "MG616", "MG318"} <= codes, codes
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(transforms(), min_size=1, max_size=6), st.data())
+def test_transform_info_shares_singular_values_by_value(
+    ms: list[np.ndarray], data: st.DataObject
+) -> None:
+    """One `TransformInfo` over many matrices (some with one linear part and different
+    translations, some with -0.0 for 0.0) answers what a fresh one answers for each."""
+    for m in list(ms):
+        twin = m.copy()
+        twin[:3, 3] += data.draw(st.sampled_from([0.0, 1.0, 1e9]))
+        ms.append(twin)
+        neg = m.copy()
+        neg[:3, :3][neg[:3, :3] == 0] = -0.0
+        ms.append(neg)
+    shared = TransformInfo()
+    for m in data.draw(st.permutations(ms)):
+        sv, finite, rows = shared.get(m)
+        ref_sv, ref_finite, ref_rows = TransformInfo().get(m)
+        assert finite == ref_finite
+        assert np.array(rows).tobytes() == np.array(ref_rows).tobytes()
+        assert sv.tobytes() == ref_sv.tobytes()
