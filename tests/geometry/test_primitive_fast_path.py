@@ -12,6 +12,7 @@ from typing import Any
 from unittest import mock
 
 import numpy as np
+import pytest
 from geomkit import prim, vertex
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -37,6 +38,9 @@ from mgfe_lsp.geometry.tolerance import Tolerance
 from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.rules import values as value_rules
 from mgfe_lsp.semantics.scene import Primitive
+
+# numpy warns when the extreme cases overflow, as it always has on them.
+pytestmark = pytest.mark.filterwarnings("ignore:.*encountered in:RuntimeWarning")
 
 # ---------------------------------------------------------------- the numpy reference
 
