@@ -156,6 +156,17 @@ class Shape:
     @property
     def size(self) -> float:
         """Largest extent, the unit of the normalised shape."""
+        p = self.params
+        # The curved kinds in floats (the confirmation cache keys every solid by its size):
+        # the same values as hi - lo of their bounds, which double a radius exactly.
+        if self.kind == "sph":
+            return 2.0 * p["r"]
+        if self.kind == "cone":
+            return max(2.0 * max(p["r1"], p["r2"]), p["h"])
+        if self.kind == "torus":
+            return max(2.0 * (p["R"] + p["r"]), 2.0 * p["r"])
+        if self.kind == "ring":
+            return 2.0 * p["rmax"]
         lo, hi = self.bounds()
         return float(np.max(hi - lo))
 

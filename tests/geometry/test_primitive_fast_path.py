@@ -271,6 +271,9 @@ def _assert_same(p: Primitive, dialect_closed: bool | None) -> None:
     for x, y in zip(got_shape.features, ref_shape.features, strict=True):
         assert _close(x, y)
     assert got_shape.frame.shape == (4, 4) and got_shape.frame.dtype == np.float64
+    lo, hi = ref_shape.bounds()  # the confirmation cache's key, from the size in floats
+    assert got_shape.size == float(np.max(hi - lo))
+    assert got_shape.key() == ref_shape.key()
     for x, y in zip(got_shape.frame.ravel(), ref_shape.frame.ravel(), strict=True):
         assert _close(float(x), float(y))
     # The world box plan's relative tolerance takes, against the corner-by-corner one.
