@@ -22,7 +22,6 @@ from mgfe_lsp.geometry.shapes import (
     IDENTITY,
     Shape,
     axes_rows,
-    curved_world_box,
     rigid,
     rigid_rows,
 )
@@ -260,7 +259,7 @@ def _curved_precision(
 ) -> bool:
     """`_precision` for a curved shape, from its world box in plain floats (`rows`: the
     transform's 3x4); numpy's version decides when the box overflows."""
-    box = curved_world_box(shape, rows)
+    box = shape.world_box(prim.transform, rows)
     if box is None:
         return _precision(prim, shape, sv, out)
     centre, half = box

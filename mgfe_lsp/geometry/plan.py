@@ -13,7 +13,7 @@ import numpy as np
 
 from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.checks import TransformInfo, add
-from mgfe_lsp.geometry.shapes import Shape, curved_world_box, ellipsoid_radius
+from mgfe_lsp.geometry.shapes import Shape, ellipsoid_radius
 from mgfe_lsp.geometry.tessellate import Segments, predicted_triangles
 from mgfe_lsp.geometry.tolerance import (
     _N_CAP,
@@ -168,8 +168,9 @@ def plan(
     if tol.mode == "relative":
         los, his = [], []
         for _, prim, shape in items:
-            # Curved shapes in plain floats (`world_bounds` costs ~15 us an item in numpy).
-            box = curved_world_box(shape, transforms.get(prim.transform)[2])
+            # Curved shapes in plain floats, as the precision check left them (`world_bounds`
+            # costs ~15 us an item in numpy).
+            box = shape.world_box(prim.transform, transforms.get(prim.transform)[2])
             if box is None:
                 lo, hi = world_bounds(prim, shape)
                 los.append(lo.tolist())

@@ -148,6 +148,23 @@ class Shape:
     poly: PolygonAnalysis | None = None
     #: Characteristic lengths (canonical units) whose loss would change the shape.
     features: list[float] = field(default_factory=list)
+    #: `world_box`'s last answer and the transform object it was for.
+    _world: tuple[np.ndarray, tuple[list[float], list[float]] | None] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
+
+    def world_box(
+        self, transform: np.ndarray, transform_rows: Sequence[Sequence[float]]
+    ) -> tuple[list[float], list[float]] | None:
+        """`curved_world_box` under `transform` (`transform_rows`: its 3x4 as lists),
+        remembered for that matrix object: the precision check computes it and the plan of a
+        relative tolerance asks again."""
+        cached = self._world
+        if cached is not None and cached[0] is transform:
+            return cached[1]
+        box = curved_world_box(self, transform_rows)
+        self._world = (transform, box)
+        return box
 
     @property
     def solid(self) -> bool:

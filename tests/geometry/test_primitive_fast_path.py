@@ -307,7 +307,7 @@ def test_check_primitives_matches_numpy_pipeline(prims: list[Primitive]) -> None
     got_plan = _plan(prims)
     with (
         mock.patch("mgfe_lsp.geometry.pipeline.analyse", _reference_for_pipeline),
-        mock.patch.object(plan_module, "curved_world_box", lambda *_: None),
+        mock.patch.object(Shape, "world_box", lambda *_: None),
     ):
         ref = check_primitives(prims, cache=ConfirmCache())
         ref_plan = _plan(prims)
@@ -322,7 +322,8 @@ def test_check_primitives_matches_numpy_pipeline(prims: list[Primitive]) -> None
     for g, r in zip(got_plan, ref_plan, strict=True):
         smax = float(np.linalg.svd(r.prim.transform[:3, :3], compute_uv=False)[0])
         slack = 1e-12 * (abs(r.eps_local) + 1e-3 * far / smax)
-        assert abs(g.eps_local - r.eps_local) <= slack, (g.eps_local, r.eps_local)
+        same = g.eps_local == r.eps_local  # also where a box overflowed (slack nan)
+        assert same or abs(g.eps_local - r.eps_local) <= slack, (g.eps_local, r.eps_local)
         assert g.segments == r.segments
 
 
@@ -398,3 +399,20 @@ def test_transform_info_shares_singular_values_by_value(
         assert finite == ref_finite
         assert np.array(rows).tobytes() == np.array(ref_rows).tobytes()
         assert sv.tobytes() == ref_sv.tobytes()
+
+
+def test_world_box_is_remembered_per_transform_object() -> None:
+    """The box the precision check left on a shape is the plan's only for that very matrix."""
+    t = np.eye(4)
+    t[:3, 3] = (5.0, 0.0, 0.0)
+    p = prim("cyl", [vertex((0, 0, 0)), vertex((0, 0, 2))], [0.5], transform=t)
+    tr = TransformInfo()
+    shape, _ = analyse(p, transforms=tr)
+    assert shape is not None
+    assert shape.world_box(t, tr.get(t)[2]) == ([5.0, 0.0, 1.0], [0.5, 0.5, 1.0])
+    other = t.copy()
+    other[:3, 3] = (0.0, 7.0, 0.0)  # equal to `t` in nothing but shape: computed afresh
+    assert shape.world_box(other, tr.get(other)[2]) == ([0.0, 7.0, 1.0], [0.5, 0.5, 1.0])
+    with mock.patch("mgfe_lsp.geometry.shapes.curved_world_box") as compute:
+        shape.world_box(other, tr.get(other)[2])
+    compute.assert_not_called()
