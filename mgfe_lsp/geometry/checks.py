@@ -45,21 +45,25 @@ def add(out: list[Diagnostic], prim: Primitive, found: Found | None) -> None:
                               severity=severity))  # fmt: skip
 
 
+#: (vertices, numbers) of the fixed-arity keywords.
+_NEED = {
+    "sph": (1, 1),
+    "cyl": (2, 1),
+    "cone": (2, 2),
+    "ring": (1, 2),
+    "torus": (1, 2),
+    "rectprism": (2, 0),
+}
+
+
 def _arity_ok(prim: Primitive) -> bool:
     nv, nn = len(prim.vertices), len(prim.numbers)
-    need = {
-        "sph": (1, 1),
-        "cyl": (2, 1),
-        "cone": (2, 2),
-        "ring": (1, 2),
-        "torus": (1, 2),
-        "rectprism": (2, 0),
-    }
     if prim.keyword == "cyl":
         # The checker records a cylinder as the cone it is: both radii, equal.
         return nv == 2 and (nn == 1 or (nn == 2 and prim.numbers[0] == prim.numbers[1]))
-    if prim.keyword in need:
-        return (nv, nn) == need[prim.keyword]
+    need = _NEED.get(prim.keyword)
+    if need is not None:
+        return (nv, nn) == need
     if prim.keyword == "prism":
         return nv >= 3 and nn == 1
     if prim.keyword in ("f", "fh"):
@@ -68,17 +72,31 @@ def _arity_ok(prim: Primitive) -> bool:
 
 
 def _finite(prim: Primitive) -> bool:
-    vals = list(prim.numbers)
+    # Loops rather than generators: a microsecond a primitive.
+    isfinite = math.isfinite
+    for x in prim.numbers:
+        if not isfinite(x):
+            return False
     for v in prim.vertices:
-        vals.extend(v.point)
+        for x in v.point:
+            if not isfinite(x):
+                return False
         if v.normal is not None:
-            vals.extend(v.normal)
-    return all(math.isfinite(x) for x in vals)
+            for x in v.normal:
+                if not isfinite(x):
+                    return False
+    return True
 
 
 def _max_coord(prim: Primitive) -> float:
     """The largest vertex coordinate magnitude: distances, axes and polygon frames square it."""
-    return max((abs(c) for v in prim.vertices for c in v.point), default=0.0)
+    top = 0.0
+    for v in prim.vertices:
+        for c in v.point:
+            a = abs(c)
+            if a > top:
+                top = a
+    return top
 
 
 def _ftiny(prim: Primitive, out: list[Diagnostic], what: str, x: float) -> None:

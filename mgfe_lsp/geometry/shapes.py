@@ -10,7 +10,7 @@ built around the origin and only the final placement meets the large coordinates
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,29 +34,31 @@ KINDS = {
 Rows3 = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
 
 
-def axes_rows(w: Iterable[float]) -> Rows3:
-    """`make_axes` as the rows of its matrix, in plain floats."""
-    # Plain floats: np.cross and np.linalg.norm cost ~20 us a call on 3-vectors (one per
-    # cylinder, cone and ring of a scene); the arithmetic is the same.
-    wx, wy, wz = (float(c) for c in w)
+def axes_rows(w: Sequence[float]) -> Rows3:
+    """mgflib's `make_axes`: a right-handed frame (u, v, w), the columns of the rows returned.
+
+    v starts as the first coordinate axis with |w_i| < 0.6, u = v x w, v = w x u, so our
+    seams sit where mgflib's do.
+    """
+    # Plain floats, no generators: np.cross and np.linalg.norm cost ~20 us a call on
+    # 3-vectors (one per cylinder, cone, ring and torus of a scene); the arithmetic is the same.
+    wx, wy, wz = float(w[0]), float(w[1]), float(w[2])
     n = math.sqrt(wx * wx + wy * wy + wz * wz)
     wx, wy, wz = wx / n, wy / n, wz / n
-    i = next(i for i, c in enumerate((wx, wy, wz)) if abs(c) < 0.6)
-    vx, vy, vz = (1.0 if i == 0 else 0.0), (1.0 if i == 1 else 0.0), (1.0 if i == 2 else 0.0)
+    if abs(wx) < 0.6:
+        vx, vy, vz = 1.0, 0.0, 0.0
+    elif abs(wy) < 0.6:
+        vx, vy, vz = 0.0, 1.0, 0.0
+    elif abs(wz) < 0.6:
+        vx, vy, vz = 0.0, 0.0, 1.0
+    else:
+        raise ValueError(f"no axis of ({wx}, {wy}, {wz}) is below 0.6")
+    # The full products, zeros included: they fix the signs of the frame's zeros.
     ux, uy, uz = vy * wz - vz * wy, vz * wx - vx * wz, vx * wy - vy * wx
     n = math.sqrt(ux * ux + uy * uy + uz * uz)
     ux, uy, uz = ux / n, uy / n, uz / n
     vx, vy, vz = wy * uz - wz * uy, wz * ux - wx * uz, wx * uy - wy * ux
     return (ux, vx, wx), (uy, vy, wy), (uz, vz, wz)
-
-
-def make_axes(w: np.ndarray) -> np.ndarray:
-    """mgflib's `make_axes`: a right-handed frame (u, v, w) as the columns of a 3x3 matrix.
-
-    v starts as the first coordinate axis with |w_i| < 0.6, u = v x w, v = w x u, so our
-    seams sit where mgflib's do.
-    """
-    return np.array(axes_rows(w), dtype=np.float64)
 
 
 def rigid(rotation: np.ndarray, origin: np.ndarray) -> np.ndarray:
