@@ -285,7 +285,12 @@ def _curved_precision(
     # wide, is below 1e300.
     feature = min(shape.features) * float(sv[-1])
     coord = max(abs(centre[0]) + half[0], abs(centre[1]) + half[1], abs(centre[2]) + half[2])
-    return _precision_ratio(prim, feature, max(coord, feature), out)
+    coord = max(coord, feature)
+    if coord > 0 and feature / coord >= FLOAT32_INFO:
+        # The rule's ratio at or above its largest threshold: nothing to report, and the
+        # rule would format its message (a microsecond and a half) before deciding that.
+        return True
+    return _precision_ratio(prim, feature, coord, out)
 
 
 def _shape(
