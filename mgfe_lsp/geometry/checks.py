@@ -18,7 +18,13 @@ from mgfe_lsp.diagnostics import Diagnostic
 from mgfe_lsp.geometry.bigpoly import large_convex_polygon
 from mgfe_lsp.geometry.midpoly import MAX_VERTICES, mid_polygon
 from mgfe_lsp.geometry.polygon import analyse_polygon
-from mgfe_lsp.geometry.shapes import Shape, make_axes, rigid
+from mgfe_lsp.geometry.shapes import (
+    IDENTITY,
+    Shape,
+    axes_rows,
+    rigid,
+    rigid_rows,
+)
 from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.rules import media as media_rules
 from mgfe_lsp.rules import values as value_rules
@@ -39,21 +45,25 @@ def add(out: list[Diagnostic], prim: Primitive, found: Found | None) -> None:
                               severity=severity))  # fmt: skip
 
 
+#: (vertices, numbers) of the fixed-arity keywords.
+_NEED = {
+    "sph": (1, 1),
+    "cyl": (2, 1),
+    "cone": (2, 2),
+    "ring": (1, 2),
+    "torus": (1, 2),
+    "rectprism": (2, 0),
+}
+
+
 def _arity_ok(prim: Primitive) -> bool:
     nv, nn = len(prim.vertices), len(prim.numbers)
-    need = {
-        "sph": (1, 1),
-        "cyl": (2, 1),
-        "cone": (2, 2),
-        "ring": (1, 2),
-        "torus": (1, 2),
-        "rectprism": (2, 0),
-    }
     if prim.keyword == "cyl":
         # The checker records a cylinder as the cone it is: both radii, equal.
         return nv == 2 and (nn == 1 or (nn == 2 and prim.numbers[0] == prim.numbers[1]))
-    if prim.keyword in need:
-        return (nv, nn) == need[prim.keyword]
+    need = _NEED.get(prim.keyword)
+    if need is not None:
+        return (nv, nn) == need
     if prim.keyword == "prism":
         return nv >= 3 and nn == 1
     if prim.keyword in ("f", "fh"):
@@ -62,28 +72,35 @@ def _arity_ok(prim: Primitive) -> bool:
 
 
 def _finite(prim: Primitive) -> bool:
-    vals = list(prim.numbers)
+    # Loops rather than generators: a microsecond a primitive.
+    isfinite = math.isfinite
+    for x in prim.numbers:
+        if not isfinite(x):
+            return False
     for v in prim.vertices:
-        vals.extend(v.point)
+        for x in v.point:
+            if not isfinite(x):
+                return False
         if v.normal is not None:
-            vals.extend(v.normal)
-    return all(math.isfinite(x) for x in vals)
+            for x in v.normal:
+                if not isfinite(x):
+                    return False
+    return True
 
 
 def _max_coord(prim: Primitive) -> float:
     """The largest vertex coordinate magnitude: distances, axes and polygon frames square it."""
-    return max((abs(c) for v in prim.vertices for c in v.point), default=0.0)
+    top = 0.0
+    for v in prim.vertices:
+        for c in v.point:
+            a = abs(c)
+            if a > top:
+                top = a
+    return top
 
 
 def _ftiny(prim: Primitive, out: list[Diagnostic], what: str, x: float) -> None:
     add(out, prim, geometry_rules.below_ftiny(what, x))
-
-
-def _normal(prim: Primitive, out: list[Diagnostic]) -> np.ndarray | None:
-    n = prim.vertices[0].normal
-    usable = n is not None and float(np.linalg.norm(n)) != 0.0
-    add(out, prim, value_rules.missing_centre_normal(prim.keyword, prim.vertices[0].name, usable))
-    return np.asarray(n, dtype=np.float64) if usable else None
 
 
 def _inward(prim: Primitive, out: list[Diagnostic], what: str, sign: float) -> None:
@@ -94,18 +111,30 @@ class TransformInfo:
     """Per-call cache of what the checks need from a transform (shared by a context's prims).
 
     Keyed by object identity: the checker hands every primitive of one `xf` context the same
-    matrix object; the value keeps it alive so an id is never reused within a call.
+    matrix object; the value keeps it alive so an id is never reused within a call. The
+    singular values are also shared by value of the linear part (its bytes, so -0.0 and nan
+    payloads stay apart): each `xf -t` group of a scene is a context of its own (500 in an
+    office of 1500 cylinders) but few of them rotate or scale differently, and an SVD costs
+    about 20 us.
     """
 
     def __init__(self) -> None:
         self._by_id: dict[int, tuple[np.ndarray, np.ndarray, bool, list[list[float]]]] = {}
+        self._sv: dict[bytes, np.ndarray] = {}
 
     def get(self, transform: np.ndarray) -> tuple[np.ndarray, bool, list[list[float]]]:
         hit = self._by_id.get(id(transform))
         if hit is None or hit[0] is not transform:
             m = np.asarray(transform, dtype=np.float64)
             finite = bool(np.all(np.isfinite(m)))
-            sv = np.linalg.svd(m[:3, :3], compute_uv=False) if finite else np.ones(3)
+            if finite:
+                linear = m[:3, :3]
+                key = linear.tobytes()
+                sv = self._sv.get(key)
+                if sv is None:
+                    sv = self._sv[key] = np.linalg.svd(linear, compute_uv=False)
+            else:
+                sv = np.ones(3)
             hit = (transform, sv, finite, m[:3].tolist())
             self._by_id[id(transform)] = hit
         return hit[1], hit[2], hit[3]
@@ -128,7 +157,7 @@ def analyse(
     out: list[Diagnostic] = []
     if not _arity_ok(prim):
         return None, out
-    sv, finite_xf, _ = (transforms or TransformInfo()).get(prim.transform)
+    sv, finite_xf, rows = (transforms or TransformInfo()).get(prim.transform)
     found = geometry_rules.non_finite_geometry(prim.keyword, finite_xf and _finite(prim))
     if found is None:
         found = geometry_rules.overflowing_geometry(prim.keyword, _max_coord(prim))
@@ -139,17 +168,32 @@ def analyse(
         return None, out
     for x in prim.numbers:
         add(out, prim, geometry_rules.size_out_of_range(x))
+    if prim.keyword in _CURVED:
+        shape = _curved_shape(prim, dialect_closed, out)
+        if shape is not None and not _curved_precision(prim, shape, sv, rows, out):
+            shape = None
+        return shape, out
     shape = _shape(prim, dialect_closed, out, checked)
     if shape is not None and not _precision(prim, shape, sv, out):
         shape = None
     return shape, out
 
 
-def _shape(
-    prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic], checked: bool = False
+#: Keywords whose shape and precision are computed in plain floats (`_curved_shape`).
+_CURVED = frozenset(("sph", "cyl", "cone", "ring", "torus"))
+
+
+def _curved_shape(
+    prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic]
 ) -> Shape | None:
+    """The shape of a sph, cyl, cone, ring or torus and its findings, in plain floats.
+
+    Numpy costs a few microseconds a call on 3-vectors and 4x4 matrices (a lint meets
+    thousands of cylinders); the arithmetic is the numpy version's, so the findings, the
+    parameters and the frame are the same (tests compare them with that version).
+    """
     kw = prim.keyword
-    pts = [np.asarray(v.point, dtype=np.float64) for v in prim.vertices]
+    centre = prim.vertices[0].point
     if kw == "sph":
         r = prim.numbers[0]
         found = value_rules.geometry_degenerate_sphere(r)
@@ -159,13 +203,15 @@ def _shape(
         _ftiny(prim, out, "sphere radius", r)
         _inward(prim, out, "radius", r)
         sign = 1 if r > 0 else -1
-        return Shape("sph", kw, rigid(np.eye(3), pts[0]), sign, True, {"r": abs(r)}, None, [abs(r)])
+        frame = rigid_rows(IDENTITY, centre)
+        return Shape("sph", kw, frame, sign, True, {"r": abs(r)}, None, [abs(r)])
 
     if kw in ("cyl", "cone"):
         r1, r2 = (prim.numbers[0], prim.numbers[0]) if kw == "cyl" else prim.numbers
         closed = prim.closed if dialect_closed is None else dialect_closed
-        axis = pts[1] - pts[0]
-        h = float(np.linalg.norm(axis))
+        end = prim.vertices[1].point
+        axis = (end[0] - centre[0], end[1] - centre[1], end[2] - centre[2])
+        h = math.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
         degenerate = value_rules.geometry_degenerate_cone(kw, r1, r2, h)
         for found in degenerate:
             add(out, prim, found)
@@ -179,17 +225,23 @@ def _shape(
         _inward(prim, out, "radius", sign)
         params = {"r1": abs(r1), "r2": abs(r2), "h": h}
         feats = [h] + [abs(r) for r in (r1, r2) if r != 0]
-        return Shape("cone", kw, rigid(make_axes(axis), pts[0]), sign, closed, params, None, feats)
+        frame = rigid_rows(axes_rows(axis), centre)
+        return Shape("cone", kw, frame, sign, closed, params, None, feats)
 
+    # ring, torus: the centre vertex's normal is the axis.
+    n = prim.vertices[0].normal
+    # Zero exactly when numpy's norm is (a sum of squares, no cancellation): a normal whose
+    # squares underflow has no direction either.
+    usable = n is not None and (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) != 0.0
+    add(out, prim, value_rules.missing_centre_normal(kw, prim.vertices[0].name, usable))
+    rmin, rmax = prim.numbers
     if kw == "torus":
-        n = _normal(prim, out)
-        rmin, rmax = prim.numbers
         found = value_rules.geometry_degenerate_torus(rmin, rmax)
         if found is not None:
             add(out, prim, found)
             return None
         s = (1 if rmin > 0 else -1) if rmin != 0 else (1 if rmax > 0 else -1)
-        if n is None:
+        if n is None or not usable:
             return None
         _ftiny(prim, out, "torus inner radius", rmin)
         _inward(prim, out, "radii", s)
@@ -200,22 +252,53 @@ def _shape(
             big = small  # exactly, so the inner ring lands on the axis
         feats = [small, big] + ([abs(rmin)] if rmin != 0 else [])
         params = {"R": big, "r": small, "horn": float(horn)}
-        return Shape("torus", kw, rigid(make_axes(n), pts[0]), s, True, params, None, feats)
+        frame = rigid_rows(axes_rows(n), centre)
+        return Shape("torus", kw, frame, s, True, params, None, feats)
 
-    if kw == "ring":
-        n = _normal(prim, out)
-        rmin, rmax = prim.numbers
-        found = value_rules.geometry_degenerate_ring(rmin, rmax)
-        if found is not None:
-            add(out, prim, found)
-            return None
-        if n is None:
-            return None
-        _ftiny(prim, out, "ring inner radius", rmin)
-        feats = [rmax, rmax - rmin] + ([rmin] if rmin > 0 else [])
-        params = {"rmin": rmin, "rmax": rmax}
-        return Shape("ring", kw, rigid(make_axes(n), pts[0]), 1, False, params, None, feats)
+    found = value_rules.geometry_degenerate_ring(rmin, rmax)
+    if found is not None:
+        add(out, prim, found)
+        return None
+    if n is None or not usable:
+        return None
+    _ftiny(prim, out, "ring inner radius", rmin)
+    feats = [rmax, rmax - rmin] + ([rmin] if rmin > 0 else [])
+    params = {"rmin": rmin, "rmax": rmax}
+    frame = rigid_rows(axes_rows(n), centre)
+    return Shape("ring", kw, frame, 1, False, params, None, feats)
 
+
+def _curved_precision(
+    prim: Primitive,
+    shape: Shape,
+    sv: np.ndarray,
+    rows: list[list[float]],
+    out: list[Diagnostic],
+) -> bool:
+    """`_precision` for a curved shape, from its world box in plain floats (`rows`: the
+    transform's 3x4); numpy's version decides when the box overflows."""
+    box = shape.world_box(prim.transform, rows)
+    if box is None:
+        return _precision(prim, shape, sv, out)
+    centre, half = box
+    # Finite: the box, at least the smallest feature times the smallest scale over sqrt 3
+    # wide, is below 1e300.
+    feature = min(shape.features) * float(sv[-1])
+    coord = max(abs(centre[0]) + half[0], abs(centre[1]) + half[1], abs(centre[2]) + half[2])
+    coord = max(coord, feature)
+    if coord > 0 and feature / coord >= FLOAT32_INFO:
+        # The rule's ratio at or above its largest threshold: nothing to report, and the
+        # rule would format its message (a microsecond and a half) before deciding that.
+        return True
+    return _precision_ratio(prim, feature, coord, out)
+
+
+def _shape(
+    prim: Primitive, dialect_closed: bool | None, out: list[Diagnostic], checked: bool = False
+) -> Shape | None:
+    """The canonical shape of a rectprism, prism or face (`_curved_shape` does the rest)."""
+    kw = prim.keyword
+    pts = [np.asarray(v.point, dtype=np.float64) for v in prim.vertices]
     if kw == "rectprism":
         d = pts[1] - pts[0]
         found, built = media_rules.geometry_rectprism_corners(d.tolist())

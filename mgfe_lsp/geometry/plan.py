@@ -166,9 +166,21 @@ def plan(
     transforms = transforms or TransformInfo()
     diagonal = 0.0
     if tol.mode == "relative":
-        bounds = [world_bounds(p, s) for _, p, s in items]
-        lo = np.min([b[0] for b in bounds], axis=0)
-        hi = np.max([b[1] for b in bounds], axis=0)
+        los, his = [], []
+        for _, prim, shape in items:
+            # Curved shapes in plain floats, as the precision check left them (`world_bounds`
+            # costs ~15 us an item in numpy).
+            box = shape.world_box(prim.transform, transforms.get(prim.transform)[2])
+            if box is None:
+                lo, hi = world_bounds(prim, shape)
+                los.append(lo.tolist())
+                his.append(hi.tolist())
+            else:
+                (c0, c1, c2), (e0, e1, e2) = box
+                los.append([c0 - e0, c1 - e1, c2 - e2])
+                his.append([c0 + e0, c1 + e1, c2 + e2])
+        lo = np.min(los, axis=0)
+        hi = np.max(his, axis=0)
         diagonal = float(np.linalg.norm(hi - lo))
     base_eps = []
     for _, prim, shape in items:
