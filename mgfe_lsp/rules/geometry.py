@@ -182,6 +182,8 @@ def precision(feature: float, coord: float) -> tuple[Found | None, bool]:
     """The smallest feature (world units) against the largest world coordinate: the finding
     (MG605 or MG615) and whether the shape can still be meshed."""
     ratio = feature / coord if coord > 0 else 1.0
+    if not ratio < FLOAT32_INFO:  # (NaN included) nearly every face: no message to format
+        return None, True
     where = f"a {feature:.3g} feature at coordinates near {coord:.3g} (ratio {ratio:.1e})"
     if ratio < PRECISION_ERROR:
         msg = f"{where} cannot be represented in float64; not meshed"
