@@ -3,8 +3,8 @@
     python tests/bench/bench_lint_tradeoff.py [--repeat 3]
 
 For every scene of corpus/real, the scenes of corpus/valid and of corpus/invalid (each set as
-one point) and three generated ones (a real-shaped office, a scene full of primitives, and one
-of geometry defects only the geometry checks see), it times the lint's work in-process (the
+one point) and five generated ones (a real-shaped office, a smoothed mesh, a floor plan, a
+scene full of primitives, and one of geometry defects only the geometry checks see), it times the lint's work in-process (the
 checker, then the geometry checks at a tessellation tolerance of 1e-2 ... 1e-5 of the scene
 diagonal, or none) and counts the findings. The time of `str.split` over the same files is
 measured beside each, so the chart's x axis is comparable between machines. Prints a table and
@@ -29,7 +29,13 @@ import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from realistic import defect_scene, primitive_scene, write_real_shaped  # noqa: E402
+from realistic import (  # noqa: E402
+    defect_scene,
+    floor_plan_scene,
+    primitive_scene,
+    smooth_mesh_scene,
+    write_real_shaped,
+)
 
 from mgfe_lsp.geometry import Tolerance, batch, check_primitives  # noqa: E402
 from mgfe_lsp.geometry.confirm import ConfirmCache  # noqa: E402
@@ -88,6 +94,11 @@ def main() -> int:
         prims = Path(tmp) / "primitives.mgf"
         prims.write_text(primitive_scene(20_000))
         scenes.append(("primitives, 20k lines", [prims]))
+        for label, make in (("smoothed mesh, 20k lines", smooth_mesh_scene),
+                            ("floor plan, 20k lines", floor_plan_scene)):  # fmt: skip
+            shaped = Path(tmp) / f"{make.__name__}.mgf"
+            shaped.write_text(make(20_000))
+            scenes.append((label, [shaped]))
         defects = Path(tmp) / "defects.mgf"
         defects.write_text(defect_scene())
         scenes.append(("geometry defects", [defects]))
