@@ -333,7 +333,6 @@ class _Located:
     __slots__ = ()
     node: Node
     word: int
-    _span: tuple[int, int] | None
 
     def _name_span(self) -> tuple[int, int]:
         # Not cached: an incremental re-parse moves the node in place (and drops its spans).
@@ -352,8 +351,7 @@ class _Located:
 class Definition(_Located, Generic[V]):
     """A named context as defined by one entity."""
 
-    __slots__ = ("space", "name", "path", "node", "word", "value", "used", "in_root", "_span",
-                 "epoch")  # fmt: skip
+    __slots__ = ("space", "name", "path", "node", "word", "value", "used", "in_root", "epoch")
 
     def __init__(self, space: str, name: str, path: str, node: Node, word: int, value: V,
                  in_root: bool = True, epoch: int = 0) -> None:  # fmt: skip
@@ -361,14 +359,12 @@ class Definition(_Located, Generic[V]):
         self.value = value
         self.used = False
         self.in_root = in_root
-        self._span: tuple[int, int] | None = None
         self.epoch = epoch
 
     def fork(self, value: V, epoch: int) -> Definition[V]:
         d = Definition(self.space, self.name, self.path, self.node, self.word, value,
                        self.in_root, epoch)  # fmt: skip
         d.used = self.used
-        d._span = self._span
         return d
 
     def __eq__(self, other: object) -> bool:
@@ -394,8 +390,8 @@ class VertexDef(Vertex, _Located):
     already emitted).
     """
 
-    __slots__ = ("path", "node", "word", "used", "in_root", "_span", "has_point", "shared",
-                 "epoch")  # fmt: skip
+    # No more slots than these: a scene of a million vertices holds a million of them.
+    __slots__ = ("path", "node", "word", "used", "in_root", "has_point", "shared", "epoch")
     space = "vertex"
 
     def __init__(self, name: str, path: str, node: Node, word: int, in_root: bool,
@@ -405,7 +401,6 @@ class VertexDef(Vertex, _Located):
         self.name, self.point, self.normal = name, point, normal
         self.path, self.node, self.word, self.in_root = path, node, word, in_root
         self.used = False
-        self._span = None
         self.has_point = has_point
         self.shared = False
         self.epoch = epoch
@@ -422,7 +417,6 @@ class VertexDef(Vertex, _Located):
         v = VertexDef(self.name, self.path, self.node, self.word, self.in_root, self.point,
                       self.normal, self.has_point, epoch)  # fmt: skip
         v.used = self.used
-        v._span = self._span
         return v
 
     def __eq__(self, other: object) -> bool:
