@@ -40,7 +40,7 @@ from mgfe_lsp.semantics.contexts import (
     VertexVal,
     World,
 )
-from mgfe_lsp.semantics.scene import Primitive, Vertex
+from mgfe_lsp.semantics.scene import NO_HOLES, Primitive, Vertex
 from mgfe_lsp.semantics.transforms import MAX_MAGNITUDE, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
@@ -162,6 +162,9 @@ class Checker:
         self._redefined: dict[str, tuple[str, object, Diagnostic]] = {}
         #: Primitives recorded so far, counted with or without collecting (the scene budget).
         self.primitive_count = 0
+        #: The words and the value of the last `p` (see `_e_p`).
+        self._p_words: tuple[str, str, str] = ("", "", "")
+        self._p_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self._handlers: dict[str, Callable[[Node, tuple[str, ...]], None]] = {}
         for kw in ENTITIES:
             h = getattr(self, f"_e_{_ident(kw)}", None)
@@ -510,7 +513,21 @@ class Checker:
     def _e_p(self, node: Node, words: tuple[str, ...]) -> None:
         vs = self.ctx.vertex
         v = vs.writable()
-        v.point = (float(words[1]), float(words[2]), float(words[3]))
+        # Consecutive vertices share coordinates (the corners of a quad, the points along a
+        # wall): a coordinate written as in the point before is that point's float object, and
+        # a repeated point its tuple (a float costs 24 bytes, a point 136, a million of each).
+        wx, wy, wz = words[1], words[2], words[3]
+        ox, oy, oz = self._p_words
+        if wx == ox and wy == oy and wz == oz:
+            v.point = self._p_point
+        else:
+            px, py, pz = self._p_point
+            v.point = self._p_point = (
+                px if wx == ox else float(wx),
+                py if wy == oy else float(wy),
+                pz if wz == oz else float(wz),
+            )
+            self._p_words = (wx, wy, wz)
         v.has_point = True
         if vs.name is None:  # the rule's one case (a call less for each of a scene's vertices)
             reference_rules.unnamed_vertex_edit(self, node, False)
@@ -731,7 +748,7 @@ class Checker:
         append = self.ctx.out.primitives.append
         for m, inst, mirrored in world:
             append(Primitive(keyword, vertices, numbers, m, mirrored, closed, path, start, end,
-                             objects, mat, medium, [] if holes is None else holes,
+                             objects, mat, medium, NO_HOLES if holes is None else holes,
                              inst))  # fmt: skip
 
     # ------------------------------------------------------------------ MGFE

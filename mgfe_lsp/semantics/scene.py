@@ -62,6 +62,12 @@ class MediumState:
     r: float = 0.0
 
 
+#: The `numbers` and the `holes` of every primitive that has none: shared, so never to be
+#: mutated (a scene of a million faces would otherwise hold two million empty lists).
+NO_NUMBERS: list[float] = []
+NO_HOLES: list[int] = []
+
+
 @dataclass(slots=True)
 class Primitive:
     """One geometric entity (`f fh sph cyl cone prism ring torus rectprism fullspace`).

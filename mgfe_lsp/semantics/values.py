@@ -25,7 +25,7 @@ from mgfe_lsp.rules.host import Reporter
 from mgfe_lsp.rules.values import FTINY
 from mgfe_lsp.semantics import colour
 from mgfe_lsp.semantics.contexts import CamVal, Channel, Contexts, CurveVal, Value
-from mgfe_lsp.semantics.scene import MediumState, Vertex
+from mgfe_lsp.semantics.scene import NO_HOLES, NO_NUMBERS, MediumState, Vertex
 from mgfe_lsp.syntax.tree import Node
 
 
@@ -277,10 +277,11 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         return
     check_material_use(ch, node)
     if kw in ("f", "fh"):
-        holes: list[int] = []
+        holes = NO_HOLES
         if kw == "f":
             idx: list[int] | range = range(1, len(words))
         else:
+            holes = []
             roles = node.roles
             idx = [i for i in range(1, len(words)) if roles[i] == "VREF"]
             k = 0
@@ -297,7 +298,7 @@ def geometry(ch: Host, node: Node, words: tuple[str, ...]) -> None:
         if verts is None:
             return
         if value_rules.face(ch, node, verts, holes):
-            ch.emit(node, kw, verts, [], False, holes)
+            ch.emit(node, kw, verts, NO_NUMBERS, False, holes)
         return
     roles = node.roles
     # The entity table says in which dialects a primitive encloses a volume.
