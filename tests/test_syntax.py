@@ -288,7 +288,7 @@ def test_one_word_span_equals_the_full_list_without_keeping_it() -> None:
     for node in nodes:
         n = len(node.words)
         singles = [node.word_span(i) for i in range(n)]
-        assert node._spans is None  # asking for one word keeps no list
+        assert not isinstance(node._words, list)  # asking for one word keeps no list
         assert singles == node.word_spans()
         assert node.word_span(n - 1) == singles[-1]  # now read from the kept list
         with pytest.raises(IndexError):

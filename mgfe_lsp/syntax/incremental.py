@@ -137,7 +137,6 @@ def reparse(
     for nd in new_nodes:
         nd.start += win_start
         nd.line += base_line
-        nd._spans = None  # computed (for a message) at the window's offsets
     reused: set[int] = set()
     # A line that moved is the same line first; a new line where an old one was, second.
     for table in (moved, stayed):
@@ -154,20 +153,18 @@ def reparse(
             inner[od.start], inner[od.end] = nd.start, nd.end
             od.start, od.text, od.line, od.nlines, od.shape = (nd.start, nd.text, nd.line,
                                                               nd.nlines, nd.shape)  # fmt: skip
-            od._spans = None
             new_nodes[k] = od
     new_lines = sum(nd.nlines for nd in new_nodes)
     dline = new_lines - old_lines
     tail = islice(nodes, stop, None)  # moved in place, not copied
+    # (Word spans a moved node keeps are at its old offsets: `Node.word_spans` knows.)
     if dline:
         for nd in tail:
             nd.start += delta
             nd.line += dline
-            nd._spans = None
     elif delta:
         for nd in tail:
             nd.start += delta
-            nd._spans = None
     # Syntax diagnostics: before the window kept, the window's own, after it moved.
     kept = [d for d in old.diagnostics if d.start < keep_from]
     kept += [_shift(d, win_start) for d in part.diagnostics if d.start >= skip]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import bisect
 import re
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from enum import IntEnum
 from operator import attrgetter
@@ -73,6 +73,18 @@ _NO_WORDS: tuple[object, tuple[str, ...]] = (None, ())
 _last_words = _NO_WORDS
 
 
+class _Spans(list[Word]):
+    """A node's word spans, kept in `Node._words`, as computed when the node started at `base`:
+    a node moved in place since (the lines after an edit) has other offsets, and the list is
+    then stale without anyone visiting the node to say so."""
+
+    __slots__ = ("base",)
+
+    def __init__(self, words: Iterable[Word], base: int) -> None:
+        super().__init__(words)
+        self.base = base
+
+
 class Node:
     """One logical line (or block comment) of a document: a compact view of its source.
 
@@ -82,8 +94,10 @@ class Node:
     (`word_spans`) are computed once, on demand.
     """
 
-    __slots__ = ("kind", "start", "line", "nlines", "shape", "_src", "_lo", "_hi", "_words",
-                 "_spans")  # fmt: skip
+    # One node per line of every document: each slot costs 8 bytes a line. `_words` is None
+    # (the words are the text's), `PLAIN_WORDS`, a tuple (words given explicitly: block
+    # comments keep their first line's) or `_Spans` (the text's word spans, once computed).
+    __slots__ = ("kind", "start", "line", "nlines", "shape", "_src", "_lo", "_hi", "_words")
 
     def __init__(
         self,
@@ -105,9 +119,7 @@ class Node:
         self._src = text
         self._lo = 0
         self._hi = len(text)
-        #: Words given explicitly (block comments keep their first line's); None: from the text.
-        self._words = words
-        self._spans: list[Word] | None = None
+        self._words: tuple[str, ...] | _Spans | None = words
 
     @classmethod
     def view(
@@ -120,7 +132,6 @@ class Node:
         node.kind, node.start, node.line, node.nlines, node.shape = kind, start, line, nlines, shape
         node._src, node._lo, node._hi = source, start, end
         node._words = PLAIN_WORDS if plain else None
-        node._spans = None
         return node
 
     def __repr__(self) -> str:
@@ -148,7 +159,8 @@ class Node:
 
     def _forget(self) -> None:
         global _last_words
-        self._spans = None
+        if type(self._words) is _Spans:
+            self._words = None
         if _last_words[0] is self:
             _last_words = _NO_WORDS
 
@@ -157,12 +169,12 @@ class Node:
         """Words of the logical line (keyword first), continuation backslashes removed."""
         global _last_words
         given = self._words
-        if given is not None and given is not PLAIN_WORDS:
+        if type(given) is tuple and given is not PLAIN_WORDS:
             return given
         last = _last_words
         if last[0] is self:
             return last[1]
-        if given is not None:
+        if given is PLAIN_WORDS:
             words = tuple(self._src[self._lo : self._hi].split())
         elif self.kind is Kind.BLANK:
             return ()
@@ -188,20 +200,34 @@ class Node:
         return self.shape.roles if self.shape is not None else ()
 
     def word_spans(self) -> list[Word]:
-        """Words with absolute offsets (computed on demand, once: most nodes never need them)."""
-        if self._spans is None:
-            base = self.start
-            self._spans = [
+        """Words with absolute offsets (computed on demand, once: most nodes never need them;
+        a node with words given explicitly, a rare one, computes them each time)."""
+        kept = self._words
+        base = self.start
+        if type(kept) is _Spans:
+            if kept.base == base:
+                return kept
+        elif kept is not None and kept is not PLAIN_WORDS:
+            return self._spans()  # words given: no room to keep the spans
+        spans = self._words = self._spans()  # the words: then the careful split's, the same
+        return spans
+
+    def _spans(self) -> _Spans:
+        base = self.start
+        return _Spans(
+            (
                 Word(m.group(), base + m.start(), base + m.end())
                 for m in _WORD_RE.finditer(blank_continuations(self.text))
-            ]
-        return self._spans
+            ),
+            base,
+        )
 
     def word_span(self, index: int) -> Word:
         """Word `index` with absolute offsets, without keeping the others: a scene of a million
         vertex names asks for one word of each, and the full lists cost more than the nodes."""
-        if self._spans is not None:
-            return self._spans[index]
+        kept = self._words
+        if type(kept) is _Spans and kept.base == self.start:
+            return kept[index]
         base = self.start
         for i, m in enumerate(_WORD_RE.finditer(blank_continuations(self.text))):
             if i == index:
