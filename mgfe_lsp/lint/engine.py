@@ -325,7 +325,8 @@ def _lint_component(
         files.Scopes(settings=resolver.scope_settings),
     )
     loader.named = set(inputs)
-    result = check_files(inputs, loader=loader)
+    # The findings need no table of definitions (a copy of every name the scene defines).
+    result = check_files(inputs, loader=loader, definitions=False)
     raw: list[Diagnostic] = list(result.diagnostics)
     geo_module = _geometry_module() if geometry else None
     run_geometry = geo_module is not None

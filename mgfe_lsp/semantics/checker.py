@@ -808,10 +808,13 @@ def check_files(
     loader: Loader | None = None,
     collect: bool = True,
     make: Callable[[], Checker] | None = None,
+    definitions: bool = True,
 ) -> CheckResult:
     """Check a set of files together: includers first, fragments in their context.
 
-    Each diagnostic appears once, however many includers reach the file.
+    Each diagnostic appears once, however many includers reach the file. `definitions`:
+    fill `CheckResult.definitions` (False leaves it empty: a copy of every name space, a
+    million vertices for a large scene, that a caller who only reports does not need).
     """
     loader = loader or Loader()
     files = sorted({norm(p) for p in paths})
@@ -849,7 +852,7 @@ def check_files(
             prims.extend(ch.prims)
             parses.update(ch.parses)
             reached.update(ch.parses)
-            for space, d in ch.definitions().items():
+            for space, d in ch.definitions().items() if definitions else ():
                 mine = defs.get(space)
                 if mine is None:
                     defs[space] = d  # already a copy: a million vertices are not copied twice
