@@ -31,6 +31,8 @@ from mgfe_lsp.rules import references as reference_rules
 from mgfe_lsp.rules import values as value_rules
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.contexts import (
+    IN_ROOT,
+    USED,
     CamVal,
     Contexts,
     Frame,
@@ -367,7 +369,7 @@ class Checker:
             self._settle(space)
         V.check_phf_params(self)
         for v in ctx.vertex.defs.values():
-            if not v.used and v.in_root:
+            if v.flags & (USED | IN_ROOT) == IN_ROOT:  # in the root file, never used
                 self.diags.append(
                     reference_rules.unused_definition("vertex", v.name, v.start, v.end, v.path)
                 )

@@ -381,6 +381,11 @@ class Definition(_Located, Generic[V]):
     __hash__ = object.__hash__
 
 
+#: The bits of `VertexDef.flags`; `HELD`: used and shared, as every vertex a face uses is.
+USED, SHARED, IN_ROOT, HAS_POINT = 1, 2, 4, 8
+HELD = USED | SHARED
+
+
 class VertexDef(Vertex, _Located):
     """A named vertex: its definition and its current value in one object.
 
@@ -390,8 +395,9 @@ class VertexDef(Vertex, _Located):
     already emitted).
     """
 
-    # No more slots than these: a scene of a million vertices holds a million of them.
-    __slots__ = ("path", "node", "word", "used", "in_root", "has_point", "shared", "epoch")
+    # No more slots than these: a scene of a million vertices holds a million of them, so
+    # the four flags (`used`, `shared`, `in_root`, `has_point`) share one (24 bytes less each).
+    __slots__ = ("path", "node", "word", "epoch", "flags")
     space = "vertex"
 
     def __init__(self, name: str, path: str, node: Node, word: int, in_root: bool,
@@ -399,11 +405,42 @@ class VertexDef(Vertex, _Located):
                  normal: tuple[float, float, float] | None = None,
                  has_point: bool = False, epoch: int = 0) -> None:  # fmt: skip
         self.name, self.point, self.normal = name, point, normal
-        self.path, self.node, self.word, self.in_root = path, node, word, in_root
-        self.used = False
-        self.has_point = has_point
-        self.shared = False
+        self.path, self.node, self.word = path, node, word
+        self.flags = (IN_ROOT if in_root else 0) | (HAS_POINT if has_point else 0)
         self.epoch = epoch
+
+    @property
+    def used(self) -> bool:
+        return self.flags & USED != 0
+
+    @used.setter
+    def used(self, on: bool) -> None:
+        self.flags = self.flags | USED if on else self.flags & ~USED
+
+    @property
+    def shared(self) -> bool:
+        """Geometry holds the vertex (the next `p` or `n` forks it)."""
+        return self.flags & SHARED != 0
+
+    @shared.setter
+    def shared(self, on: bool) -> None:
+        self.flags = self.flags | SHARED if on else self.flags & ~SHARED
+
+    @property
+    def in_root(self) -> bool:
+        return self.flags & IN_ROOT != 0
+
+    @in_root.setter
+    def in_root(self, on: bool) -> None:
+        self.flags = self.flags | IN_ROOT if on else self.flags & ~IN_ROOT
+
+    @property
+    def has_point(self) -> bool:
+        return self.flags & HAS_POINT != 0
+
+    @has_point.setter
+    def has_point(self, on: bool) -> None:
+        self.flags = self.flags | HAS_POINT if on else self.flags & ~HAS_POINT
 
     @property
     def value(self) -> VertexDef:
@@ -586,7 +623,7 @@ class VertexSpace:
     def writable(self) -> VertexDef | VertexVal:
         """The current vertex, forked first if geometry or a snapshot holds it."""
         v = self.value
-        if type(v) is VertexDef and (v.shared or v.epoch != self._epoch.now):
+        if type(v) is VertexDef and (v.flags & SHARED or v.epoch != self._epoch.now):
             v = v.fork(self._epoch.now)
             self.defs[v.name] = v
             self.value = v
@@ -598,7 +635,8 @@ class VertexSpace:
 
     def use(self, d: VertexDef, share: bool = False) -> VertexDef:
         """Mark a vertex used; `share`: geometry holds it from now on (copied on write)."""
-        if d.used and (d.shared or not share):
+        flags = d.flags
+        if flags & USED and (flags & SHARED or not share):
             return d
         if d.epoch != self._epoch.now and self.defs.get(d.name) is d:
             nd = d.fork(self._epoch.now)
@@ -607,9 +645,7 @@ class VertexSpace:
             if self.value is d:
                 self.value = nd
             d = nd
-        d.used = True
-        if share:
-            d.shared = True
+        d.flags |= HELD if share else USED
         return d
 
     def freeze(self) -> NamespaceSnapshot:

@@ -24,7 +24,7 @@ from mgfe_lsp.rules import values as value_rules
 from mgfe_lsp.rules.host import Reporter
 from mgfe_lsp.rules.values import FTINY
 from mgfe_lsp.semantics import colour
-from mgfe_lsp.semantics.contexts import CamVal, Channel, Contexts, CurveVal, Value
+from mgfe_lsp.semantics.contexts import HELD, CamVal, Channel, Contexts, CurveVal, Value
 from mgfe_lsp.semantics.scene import NO_HOLES, NO_NUMBERS, MediumState, Vertex
 from mgfe_lsp.syntax.tree import Node
 
@@ -189,7 +189,7 @@ def _vertices(ch: Host, node: Node, indices: Sequence[int]) -> list[Vertex] | No
             ch.lookup("vertex", name, node, i)
             ok = False
             continue
-        if not (d.used and d.shared):
+        if d.flags & HELD != HELD:
             d = vs.use(d, share=True)
         out.append(d)
     return out if ok else None

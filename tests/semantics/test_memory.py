@@ -15,7 +15,7 @@ from mgfe_lsp.syntax.tree import Node
 def test_records_hold_no_more_references_than_they_need() -> None:
     # Each reference is 8 bytes per line (nodes) or per vertex (definitions).
     assert Node.__basicsize__ - object.__basicsize__ <= 9 * 8
-    assert VertexDef.__basicsize__ - object.__basicsize__ <= 11 * 8
+    assert VertexDef.__basicsize__ - object.__basicsize__ <= 8 * 8
 
 
 def test_neighbouring_points_share_their_coordinates() -> None:
