@@ -31,6 +31,7 @@ from mgfe_lsp.rules import references as reference_rules
 from mgfe_lsp.rules import values as value_rules
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.contexts import (
+    HAS_POINT,
     IN_ROOT,
     USED,
     CamVal,
@@ -530,7 +531,10 @@ class Checker:
                 pz if wz == oz else float(wz),
             )
             self._p_words = (wx, wy, wz)
-        v.has_point = True
+        if type(v) is VertexDef:
+            v.flags |= HAS_POINT  # `has_point`, without the property's call
+        else:
+            v.has_point = True
         if vs.name is None:  # the rule's one case (a call less for each of a scene's vertices)
             reference_rules.unnamed_vertex_edit(self, node, False)
 

@@ -169,7 +169,7 @@ class Node:
         """Words of the logical line (keyword first), continuation backslashes removed."""
         global _last_words
         given = self._words
-        if type(given) is tuple and given is not PLAIN_WORDS:
+        if given is not PLAIN_WORDS and type(given) is tuple:  # (most lines are plain)
             return given
         last = _last_words
         if last[0] is self:
