@@ -31,6 +31,9 @@ from mgfe_lsp.rules import references as reference_rules
 from mgfe_lsp.rules import values as value_rules
 from mgfe_lsp.semantics import values as V
 from mgfe_lsp.semantics.contexts import (
+    HAS_POINT,
+    IN_ROOT,
+    USED,
     CamVal,
     Contexts,
     Frame,
@@ -40,7 +43,7 @@ from mgfe_lsp.semantics.contexts import (
     VertexVal,
     World,
 )
-from mgfe_lsp.semantics.scene import Primitive, Vertex
+from mgfe_lsp.semantics.scene import NO_HOLES, Primitive, Vertex
 from mgfe_lsp.semantics.transforms import MAX_MAGNITUDE, Xform, parse_xform
 from mgfe_lsp.syntax.tree import Kind, Node, ParseResult
 from mgfe_lsp.util import gc_paused
@@ -165,6 +168,9 @@ class Checker:
         #: (resolved path, word, scope) -> (refusal, is a directory): a file included many
         #: times (a fixture per room) is resolved and checked once per check, not per include.
         self._file_refs: dict[tuple[str, str, int], tuple[Refusal | None, bool]] = {}
+        #: The words and the value of the last `p` (see `_e_p`).
+        self._p_words: tuple[str, str, str] = ("", "", "")
+        self._p_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self._handlers: dict[str, Callable[[Node, tuple[str, ...]], None]] = {}
         for kw in ENTITIES:
             h = getattr(self, f"_e_{_ident(kw)}", None)
@@ -367,7 +373,7 @@ class Checker:
             self._settle(space)
         V.check_phf_params(self)
         for v in ctx.vertex.defs.values():
-            if not v.used and v.in_root:
+            if v.flags & (USED | IN_ROOT) == IN_ROOT:  # in the root file, never used
                 self.diags.append(
                     reference_rules.unused_definition("vertex", v.name, v.start, v.end, v.path)
                 )
@@ -513,8 +519,25 @@ class Checker:
     def _e_p(self, node: Node, words: tuple[str, ...]) -> None:
         vs = self.ctx.vertex
         v = vs.writable()
-        v.point = (float(words[1]), float(words[2]), float(words[3]))
-        v.has_point = True
+        # Consecutive vertices share coordinates (the corners of a quad, the points along a
+        # wall): a coordinate written as in the point before is that point's float object, and
+        # a repeated point its tuple (a float costs 24 bytes, a point 136, a million of each).
+        wx, wy, wz = words[1], words[2], words[3]
+        ox, oy, oz = self._p_words
+        if wx == ox and wy == oy and wz == oz:
+            v.point = self._p_point
+        else:
+            px, py, pz = self._p_point
+            v.point = self._p_point = (
+                px if wx == ox else float(wx),
+                py if wy == oy else float(wy),
+                pz if wz == oz else float(wz),
+            )
+            self._p_words = (wx, wy, wz)
+        if type(v) is VertexDef:
+            v.flags |= HAS_POINT  # `has_point`, without the property's call
+        else:
+            v.has_point = True
         if vs.name is None:  # the rule's one case (a call less for each of a scene's vertices)
             reference_rules.unnamed_vertex_edit(self, node, False)
 
@@ -745,7 +768,7 @@ class Checker:
         append = self.ctx.out.primitives.append
         for m, inst, mirrored in world:
             append(Primitive(keyword, vertices, numbers, m, mirrored, closed, path, start, end,
-                             objects, mat, medium, [] if holes is None else holes,
+                             objects, mat, medium, NO_HOLES if holes is None else holes,
                              inst))  # fmt: skip
 
     # ------------------------------------------------------------------ MGFE
@@ -805,10 +828,13 @@ def check_files(
     loader: Loader | None = None,
     collect: bool = True,
     make: Callable[[], Checker] | None = None,
+    definitions: bool = True,
 ) -> CheckResult:
     """Check a set of files together: includers first, fragments in their context.
 
-    Each diagnostic appears once, however many includers reach the file.
+    Each diagnostic appears once, however many includers reach the file. `definitions`:
+    fill `CheckResult.definitions` (False leaves it empty: a copy of every name space, a
+    million vertices for a large scene, that a caller who only reports does not need).
     """
     loader = loader or Loader()
     files = sorted({norm(p) for p in paths})
@@ -846,7 +872,7 @@ def check_files(
             prims.extend(ch.prims)
             parses.update(ch.parses)
             reached.update(ch.parses)
-            for space, d in ch.definitions().items():
+            for space, d in ch.definitions().items() if definitions else ():
                 mine = defs.get(space)
                 if mine is None:
                     defs[space] = d  # already a copy: a million vertices are not copied twice

@@ -333,7 +333,6 @@ class _Located:
     __slots__ = ()
     node: Node
     word: int
-    _span: tuple[int, int] | None
 
     def _name_span(self) -> tuple[int, int]:
         # Not cached: an incremental re-parse moves the node in place (and drops its spans).
@@ -352,8 +351,7 @@ class _Located:
 class Definition(_Located, Generic[V]):
     """A named context as defined by one entity."""
 
-    __slots__ = ("space", "name", "path", "node", "word", "value", "used", "in_root", "_span",
-                 "epoch")  # fmt: skip
+    __slots__ = ("space", "name", "path", "node", "word", "value", "used", "in_root", "epoch")
 
     def __init__(self, space: str, name: str, path: str, node: Node, word: int, value: V,
                  in_root: bool = True, epoch: int = 0) -> None:  # fmt: skip
@@ -361,14 +359,12 @@ class Definition(_Located, Generic[V]):
         self.value = value
         self.used = False
         self.in_root = in_root
-        self._span: tuple[int, int] | None = None
         self.epoch = epoch
 
     def fork(self, value: V, epoch: int) -> Definition[V]:
         d = Definition(self.space, self.name, self.path, self.node, self.word, value,
                        self.in_root, epoch)  # fmt: skip
         d.used = self.used
-        d._span = self._span
         return d
 
     def __eq__(self, other: object) -> bool:
@@ -385,6 +381,11 @@ class Definition(_Located, Generic[V]):
     __hash__ = object.__hash__
 
 
+#: The bits of `VertexDef.flags`; `HELD`: used and shared, as every vertex a face uses is.
+USED, SHARED, IN_ROOT, HAS_POINT = 1, 2, 4, 8
+HELD = USED | SHARED
+
+
 class VertexDef(Vertex, _Located):
     """A named vertex: its definition and its current value in one object.
 
@@ -394,8 +395,9 @@ class VertexDef(Vertex, _Located):
     already emitted).
     """
 
-    __slots__ = ("path", "node", "word", "used", "in_root", "_span", "has_point", "shared",
-                 "epoch")  # fmt: skip
+    # No more slots than these: a scene of a million vertices holds a million of them, so
+    # the four flags (`used`, `shared`, `in_root`, `has_point`) share one (24 bytes less each).
+    __slots__ = ("path", "node", "word", "epoch", "flags")
     space = "vertex"
 
     def __init__(self, name: str, path: str, node: Node, word: int, in_root: bool,
@@ -403,12 +405,42 @@ class VertexDef(Vertex, _Located):
                  normal: tuple[float, float, float] | None = None,
                  has_point: bool = False, epoch: int = 0) -> None:  # fmt: skip
         self.name, self.point, self.normal = name, point, normal
-        self.path, self.node, self.word, self.in_root = path, node, word, in_root
-        self.used = False
-        self._span = None
-        self.has_point = has_point
-        self.shared = False
+        self.path, self.node, self.word = path, node, word
+        self.flags = (IN_ROOT if in_root else 0) | (HAS_POINT if has_point else 0)
         self.epoch = epoch
+
+    @property
+    def used(self) -> bool:
+        return self.flags & USED != 0
+
+    @used.setter
+    def used(self, on: bool) -> None:
+        self.flags = self.flags | USED if on else self.flags & ~USED
+
+    @property
+    def shared(self) -> bool:
+        """Geometry holds the vertex (the next `p` or `n` forks it)."""
+        return self.flags & SHARED != 0
+
+    @shared.setter
+    def shared(self, on: bool) -> None:
+        self.flags = self.flags | SHARED if on else self.flags & ~SHARED
+
+    @property
+    def in_root(self) -> bool:
+        return self.flags & IN_ROOT != 0
+
+    @in_root.setter
+    def in_root(self, on: bool) -> None:
+        self.flags = self.flags | IN_ROOT if on else self.flags & ~IN_ROOT
+
+    @property
+    def has_point(self) -> bool:
+        return self.flags & HAS_POINT != 0
+
+    @has_point.setter
+    def has_point(self, on: bool) -> None:
+        self.flags = self.flags | HAS_POINT if on else self.flags & ~HAS_POINT
 
     @property
     def value(self) -> VertexDef:
@@ -422,7 +454,6 @@ class VertexDef(Vertex, _Located):
         v = VertexDef(self.name, self.path, self.node, self.word, self.in_root, self.point,
                       self.normal, self.has_point, epoch)  # fmt: skip
         v.used = self.used
-        v._span = self._span
         return v
 
     def __eq__(self, other: object) -> bool:
@@ -592,7 +623,7 @@ class VertexSpace:
     def writable(self) -> VertexDef | VertexVal:
         """The current vertex, forked first if geometry or a snapshot holds it."""
         v = self.value
-        if type(v) is VertexDef and (v.shared or v.epoch != self._epoch.now):
+        if type(v) is VertexDef and (v.flags & SHARED or v.epoch != self._epoch.now):
             v = v.fork(self._epoch.now)
             self.defs[v.name] = v
             self.value = v
@@ -604,7 +635,8 @@ class VertexSpace:
 
     def use(self, d: VertexDef, share: bool = False) -> VertexDef:
         """Mark a vertex used; `share`: geometry holds it from now on (copied on write)."""
-        if d.used and (d.shared or not share):
+        flags = d.flags
+        if flags & USED and (flags & SHARED or not share):
             return d
         if d.epoch != self._epoch.now and self.defs.get(d.name) is d:
             nd = d.fork(self._epoch.now)
@@ -613,9 +645,7 @@ class VertexSpace:
             if self.value is d:
                 self.value = nd
             d = nd
-        d.used = True
-        if share:
-            d.shared = True
+        d.flags |= HELD if share else USED
         return d
 
     def freeze(self) -> NamespaceSnapshot:
