@@ -4,12 +4,13 @@
 
 For every scene of corpus/real, the scenes of corpus/valid and of corpus/invalid (each set as
 one point) and five generated ones (a real-shaped office, a smoothed mesh, a floor plan, a
-scene full of primitives, and one of geometry defects only the geometry checks see), it times the lint's work in-process (the
-checker, then the geometry checks at a tessellation tolerance of 1e-2 ... 1e-5 of the scene
-diagonal, or none) and counts the findings. The time of `str.split` over the same files is
-measured beside each, so the chart's x axis is comparable between machines. Prints a table and
-writes docs/lint-speed-vs-findings.png: each point is one scene (or set) at one setting, so
-a user can read off what a finer tolerance costs and what it buys.
+scene full of primitives, and one of geometry defects only the geometry checks see), it
+times the lint's work in-process (the checker, then the geometry checks at a tessellation
+tolerance of 1e-2 ... 1e-5 of the scene diagonal, or none) and counts the findings. The time
+of `str.split` over the same files is measured beside each, so the chart's x axis is
+comparable between machines. Prints a table and writes docs/lint-speed-vs-findings.png: each
+point is one scene (or set) at one setting, so a user can read off what a finer tolerance
+costs and what it buys.
 """
 
 from __future__ import annotations
