@@ -44,6 +44,13 @@ def axes_rows(w: Sequence[float]) -> Rows3:
     # 3-vectors (one per cylinder, cone, ring and torus of a scene); the arithmetic is the same.
     wx, wy, wz = float(w[0]), float(w[1]), float(w[2])
     n = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if not 0.0 < n < math.inf:
+        # The squares overflow (a normal of 1e200 is a direction too) or underflow: scale by
+        # the largest component first. Only then, so that every other frame stays as it was.
+        s = max(abs(wx), abs(wy), abs(wz))
+        if 0.0 < s < math.inf:
+            wx, wy, wz = wx / s, wy / s, wz / s
+            n = math.sqrt(wx * wx + wy * wy + wz * wz)
     wx, wy, wz = wx / n, wy / n, wz / n
     if abs(wx) < 0.6:
         vx, vy, vz = 1.0, 0.0, 0.0

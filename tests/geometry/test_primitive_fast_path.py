@@ -416,3 +416,15 @@ def test_world_box_is_remembered_per_transform_object() -> None:
     with mock.patch("mgfe_lsp.geometry.shapes.curved_world_box") as compute:
         shape.world_box(other, tr.get(other)[2])
     compute.assert_not_called()
+
+
+@pytest.mark.parametrize("kw, numbers", [("ring", [0.0, 1.0]), ("torus", [0.2, 1.0])])
+@pytest.mark.parametrize("scale", [1e200, 1e-160])
+def test_a_normal_whose_squares_overflow_or_underflow_is_still_a_direction(kw, numbers, scale):
+    # Built through the API (the checker reads numbers above 1e30 as 1): the frame used to
+    # divide by a zero length, a traceback instead of the verdict of the unit normal.
+    for n in ((1.0, 0.0, 0.0), (1.0, 1.0, 0.0), (0.3, -0.4, 1.0)):
+        big = tuple(c * scale for c in n)
+        got = check_primitives([prim(kw, [vertex((0, 0, 0), normal=big)], numbers)])
+        unit = check_primitives([prim(kw, [vertex((0, 0, 0), normal=n)], numbers)])
+        assert [(d.code, d.message) for d in got] == [(d.code, d.message) for d in unit]
