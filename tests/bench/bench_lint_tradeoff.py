@@ -128,15 +128,18 @@ def main() -> int:
                    alpha=0.7)  # fmt: skip
     ax.set_xscale("log")
     ax.set_yscale("symlog")
+    ax.set_ylim(bottom=0)  # counts: no negative half of the symmetric log scale
     ax.set_xlabel("lint time per scene, in-process (ms, log)")
     ax.set_ylabel("findings per scene (or set)")
     ax.set_title("each scene at each setting")
     ax.legend(fontsize=8)
     totals = [(sum(r[1] for r in rows[s]) * 1000, sum(r[2] for r in rows[s])) for s, _ in SETTINGS]
-    ax2.plot([t for t, _ in totals], [f for _, f in totals], "-o")
-    for k, ((label, _), (t, f)) in enumerate(zip(SETTINGS, totals, strict=True)):
-        ax2.annotate(label, (t, f), textcoords="offset points", xytext=(6, -12 - 11 * (k % 2)),
-                     fontsize=8)  # fmt: skip
+    # Markers only: the settings are not an ordered series in time (a finer tolerance only
+    # changes the plan's counts), and a line between them suggested a trend.
+    for (label, _), (t, f), marker in zip(SETTINGS, totals, "os^Dv", strict=True):
+        ax2.scatter([t], [f], marker=marker, label=label, alpha=0.8)
+    ax2.legend(fontsize=8, loc="center right")
+    ax2.margins(x=0.15, y=0.15)
     ax2.set_xlabel("lint time over all scenes (ms)")
     ax2.set_ylabel("findings over all scenes")
     ax2.set_title("totals: what a finer tolerance costs and finds")
