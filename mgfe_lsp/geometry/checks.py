@@ -374,9 +374,10 @@ def lint_small_face(
         return None
     if prim.holes or k not in (3, 4):
         return _lint_mid_face(prim, transforms, out)
-    sv, finite_xf, m = transforms.get(prim.transform)
-    if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
+    got = _usable_transform(transforms, prim.transform)
+    if got is None:
         return None
+    sv, m = got
     pts = [v.point for v in vs]
     if not all(math.isfinite(c) for p in pts for c in p):
         return None
@@ -406,12 +407,7 @@ def lint_small_face(
         )
         if turn <= 1e-9 * nlen * size * size:
             return None
-    coord = 0.0
-    for p in pts:
-        for row in m:
-            w = abs(row[0] * p[0] + row[1] * p[1] + row[2] * p[2] + row[3])
-            if w > coord:
-                coord = w
+    coord = _world_extent(pts, m)
     feature = min(lengths) * float(sv[-1])
     _precision_ratio(prim, feature, max(coord, feature), out)
     return k - 2
@@ -425,9 +421,10 @@ def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnos
     k = len(vs)
     if k > MAX_VERTICES:
         return None
-    sv, finite_xf, m = transforms.get(prim.transform)
-    if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
+    got = _usable_transform(transforms, prim.transform)
+    if got is None:
         return None
+    sv, m = got
     for v in vs:
         if v.normal is not None and not all(math.isfinite(c) for c in v.normal):
             return None
@@ -438,16 +435,33 @@ def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnos
     poly = mid_polygon([v.name for v in vs], pts, holes)
     if poly is None or any(kind not in CHECKER_FACE_KINDS for kind, _ in poly.issues):
         return None
+    coord = _world_extent(pts, m)
+    feature = poly.min_edge * float(sv[-1])
+    _precision_ratio(prim, feature, max(coord, feature), out)
+    # As `tessellate.predicted_triangles` counts a face: each hole adds two.
+    return sum(map(len, poly.contours)) + 2 * (len(poly.contours) - 1) - 2
+
+
+def _usable_transform(
+    transforms: TransformInfo, transform: np.ndarray
+) -> tuple[np.ndarray, list[list[float]]] | None:
+    """(singular values, 3x4 rows) of a finite, clearly non-singular transform: what the
+    lint's face paths take; anything else is left to the full analysis."""
+    sv, finite_xf, m = transforms.get(transform)
+    if not finite_xf or sv[0] == 0 or sv[-1] <= 1e-12 * sv[0] or sv[-1] < MIN_SCALE:
+        return None
+    return sv, m
+
+
+def _world_extent(pts: list[tuple[float, float, float]], m: list[list[float]]) -> float:
+    """The largest |world coordinate| of the points under the transform's 3x4 rows."""
     coord = 0.0
     for p in pts:
         for row in m:
             w = abs(row[0] * p[0] + row[1] * p[1] + row[2] * p[2] + row[3])
             if w > coord:
                 coord = w
-    feature = poly.min_edge * float(sv[-1])
-    _precision_ratio(prim, feature, max(coord, feature), out)
-    # As `tessellate.predicted_triangles` counts a face: each hole adds two.
-    return sum(map(len, poly.contours)) + 2 * (len(poly.contours) - 1) - 2
+    return coord
 
 
 def _precision_ratio(prim: Primitive, feature: float, coord: float, out: list[Diagnostic]) -> bool:

@@ -28,6 +28,8 @@ from mgfe_lsp.geometry.polygon import (
     _exact_orient_sign,
     _split_pinches,
     _split_seams,
+    centre_extent,
+    plane_frame,
 )
 from mgfe_lsp.rules.geometry import MAX_COORD
 
@@ -57,10 +59,7 @@ def mid_polygon(
     pts = [(float(p[0]), float(p[1]), float(p[2])) for p in points]
     if not all(abs(c) <= MAX_COORD for p in pts for c in p):
         return None  # non-finite or overflowing (squares of differences would overflow)
-    ox = sum(p[0] for p in pts) / k
-    oy = sum(p[1] for p in pts) / k
-    oz = sum(p[2] for p in pts) / k
-    extent = max(math.sqrt((x - ox) ** 2 + (y - oy) ** 2 + (z - oz) ** 2) for x, y, z in pts)
+    (ox, oy, oz), extent = centre_extent(pts)
     if not extent > 0:
         return None
     # Identify by name; distinct names must be clearly apart (the general path would weld
@@ -100,23 +99,11 @@ def mid_polygon(
     if nlen <= _MARGIN * 2 * AREA_EPS:
         return None
     z = (nx / nlen, ny / nlen, nz / nlen)
-    u0, u1 = u[outline[0]], u[outline[1]]
-    e = (u1[0] - u0[0], u1[1] - u0[1], u1[2] - u0[2])
-    d = e[0] * z[0] + e[1] * z[1] + e[2] * z[2]
-    x = (e[0] - d * z[0], e[1] - d * z[1], e[2] - d * z[2])
-    xl = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
-    if xl < 1e-6:
-        return None  # the general path picks another axis below 1e-9
-    x = (x[0] / xl, x[1] / xl, x[2] / xl)
-    y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
-    fp = [
-        (
-            p[0] * x[0] + p[1] * x[1] + p[2] * x[2],
-            p[0] * y[0] + p[1] * y[1] + p[2] * y[2],
-            p[0] * z[0] + p[1] * z[1] + p[2] * z[2],
-        )
-        for p in u
-    ]
+    # Clear of 1e-9, below which the general path picks another axis.
+    frame = plane_frame(z, u[outline[0]], u[outline[1]], u, 1e-6)
+    if frame is None:
+        return None
+    x, y, fp = frame
     planarity = max(abs(p[2]) for p in fp)
     if abs(planarity - PLANAR_WARN) <= 1e-9:
         return None

@@ -452,6 +452,45 @@ def analyse_polygon(
     )
 
 
+Vec3 = tuple[float, float, float]
+
+
+def centre_extent(pts: list[Vec3]) -> tuple[Vec3, float]:
+    """The centroid of the points and their largest distance from it, in plain floats (the
+    general path's `origin0` and `extent0`)."""
+    k = len(pts)
+    ox = sum(p[0] for p in pts) / k
+    oy = sum(p[1] for p in pts) / k
+    oz = sum(p[2] for p in pts) / k
+    extent = max(math.sqrt((x - ox) ** 2 + (y - oy) ** 2 + (z - oz) ** 2) for x, y, z in pts)
+    return (ox, oy, oz), extent
+
+
+def plane_frame(
+    z: Vec3, a: Vec3, b: Vec3, points: list[Vec3], min_x: float
+) -> tuple[Vec3, Vec3, list[Vec3]] | None:
+    """`_frame` in plain floats: the x axis along the edge a -> b projected off the unit
+    normal z (None when that projection is shorter than `min_x`), y = z x x, and `points`
+    in the frame."""
+    e = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+    d = e[0] * z[0] + e[1] * z[1] + e[2] * z[2]
+    x = (e[0] - d * z[0], e[1] - d * z[1], e[2] - d * z[2])
+    xl = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+    if xl < min_x:
+        return None
+    x = (x[0] / xl, x[1] / xl, x[2] / xl)
+    y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
+    fp = [
+        (
+            p[0] * x[0] + p[1] * x[1] + p[2] * x[2],
+            p[0] * y[0] + p[1] * y[1] + p[2] * y[2],
+            p[0] * z[0] + p[1] * z[1] + p[2] * z[2],
+        )
+        for p in points
+    ]
+    return x, y, fp
+
+
 def _small_polygon(names: list[str], points: np.ndarray) -> PolygonAnalysis | None:
     """`analyse_polygon` for a triangle or strictly convex quad, in plain Python.
 
@@ -464,10 +503,7 @@ def _small_polygon(names: list[str], points: np.ndarray) -> PolygonAnalysis | No
         return None
     pts = [(float(p[0]), float(p[1]), float(p[2])) for p in points]
     k = len(pts)
-    ox = sum(p[0] for p in pts) / k
-    oy = sum(p[1] for p in pts) / k
-    oz = sum(p[2] for p in pts) / k
-    extent = max(math.sqrt((x - ox) ** 2 + (y - oy) ** 2 + (z - oz) ** 2) for x, y, z in pts)
+    (ox, oy, oz), extent = centre_extent(pts)
     if not extent > 0:
         return None
     u = [((x - ox) / extent, (y - oy) / extent, (z - oz) / extent) for x, y, z in pts]
@@ -486,22 +522,10 @@ def _small_polygon(names: list[str], points: np.ndarray) -> PolygonAnalysis | No
     if nlen <= 2 * AREA_EPS:
         return None
     z = (nx / nlen, ny / nlen, nz / nlen)
-    e = (u[1][0] - u[0][0], u[1][1] - u[0][1], u[1][2] - u[0][2])
-    d = e[0] * z[0] + e[1] * z[1] + e[2] * z[2]
-    x = (e[0] - d * z[0], e[1] - d * z[1], e[2] - d * z[2])
-    xl = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
-    if xl < 1e-9:
-        return None  # the general path picks another axis
-    x = (x[0] / xl, x[1] / xl, x[2] / xl)
-    y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
-    fp = [
-        (
-            p[0] * x[0] + p[1] * x[1] + p[2] * x[2],
-            p[0] * y[0] + p[1] * y[1] + p[2] * y[2],
-            p[0] * z[0] + p[1] * z[1] + p[2] * z[2],
-        )
-        for p in u
-    ]
+    frame = plane_frame(z, u[0], u[1], u, 1e-9)  # below: the general path picks another axis
+    if frame is None:
+        return None
+    x, y, fp = frame
     area = 0.0
     for i in range(k):
         area += fp[i][0] * fp[(i + 1) % k][1] - fp[(i + 1) % k][0] * fp[i][1]
