@@ -438,3 +438,19 @@ def test_plain_lines_take_the_short_split():
     assert [n._words is PLAIN_WORDS for n in nodes] == [True, True, True, False]
     assert [n.words for n in nodes] == [("v", "a", "="), ("p", "0", "0", "0"), ("#", "note"),
                                         ("p", "1", "2", "3")]  # fmt: skip
+
+
+def test_the_word_cache_keeps_its_newer_half_past_its_bound(monkeypatch) -> None:  # noqa: ANN001
+    # A mesh exporter writes every vertex before the faces that name them: a cache that
+    # forgot everything at its bound made every face past it classify its names again.
+    from mgfe_lsp.syntax import grammar as G
+
+    g = G.Grammar()
+    monkeypatch.setattr(G, "_WORD_CACHE", 10)
+    names = [f"name{i}" for i in range(25)]
+    for w in names:
+        g.signature(w)
+    kept = [w for w in names if w in g._word_sig]
+    assert len(g._word_sig) <= 11
+    assert kept == names[-len(kept) :] and len(kept) >= 5  # the newest, in order
+    assert all(g.signature(w) == g.signature("other") for w in names)  # same class, same id

@@ -197,6 +197,40 @@ def map_offset(edits: list[TextEdit], offset: int) -> int:
     return offset
 
 
+def _replaced(edits: dict[str, list[TextEdit]], path: str, start: int, end: int) -> bool:
+    """Whether [start, end) of `path` (before the edits) reaches into text an edit replaced."""
+    for e in edits.get(path, ()):
+        if start < e.end and end > e.start or e.start < start < e.end:
+            return True
+        start, end = e.map(start), e.map(end)
+    return False
+
+
+def _stale(d: Diagnostic, edits: dict[str, list[TextEdit]]) -> bool:
+    """Whether a finding's related places, fix or include chain reach into replaced text."""
+    return (
+        any(_replaced(edits, r.path, r.start, r.end) for r in d.related)
+        or any(_replaced(edits, p, o, o + 1) for p, o in d.chain)
+        or (d.fix is not None and any(_replaced(edits, d.path, x.start, x.end)
+                                      for x in d.fix.edits))
+    )  # fmt: skip
+
+
+def _first_safe(prev: Run, edits: dict[str, list[TextEdit]]) -> tuple[int, int]:
+    """Where the previous run may be reused from: (the number of its findings, the index of
+    its checkpoint) up to which some finding or pending redefinition is stale."""
+    found = -1
+    for i, d in enumerate(prev.diagnostics):
+        if _stale(d, edits):
+            found = i
+    cps = [*prev.checkpoints, *([prev.end] if prev.end is not None else [])]
+    at = -1
+    for j, cp in enumerate(cps):
+        if any(_stale(d, edits) for _, _, d in cp.pending.values()):
+            at = j
+    return found, at
+
+
 def map_diagnostic(d: Diagnostic, edits: dict[str, list[TextEdit]]) -> Diagnostic:
     """`d` moved through the edits of its file (and of the files its related places and
     include chain point into); `d` itself when no edit comes before it."""
@@ -299,6 +333,15 @@ class ResumableChecker(C.Checker):
         i = start
         converged: Checkpoint | None = None
         patch: dict[str, Any] | None = None
+        # Findings of the previous run that point into text the edits replaced (a related
+        # "previous definition" on a deleted line) would point at the edit's start if reused:
+        # the walk converges only where everything it reuses comes after them.
+        stale, stale_cp = -1, -1
+        order: dict[int, int] = {}
+        if prev is not None and edits:
+            stale, stale_cp = _first_safe(prev, edits)
+            if stale_cp >= 0:
+                order = {id(c): k for k, c in enumerate(prev.checkpoints)}
         while i < n:
             node = nodes[i]
             kind = node.kind
@@ -317,7 +360,9 @@ class ResumableChecker(C.Checker):
                     checkpoints.append(cp)
                     if self.cancel is not None and self.cancel():
                         raise Cancelled
-                    if old is not None:
+                    # Reused: the findings from `old` on and the later checkpoints' pending
+                    # redefinitions (its own are compared).
+                    if old is not None and old.found > stale and order.get(id(old), 0) >= stale_cp:
                         patch = self._same(cp, old, edits)
                         if patch is not None and self._same_budget(cp, old):
                             converged = old

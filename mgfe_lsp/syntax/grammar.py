@@ -15,6 +15,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
+from itertools import islice
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -190,9 +191,9 @@ class Shape:
 _NOT_GENERIC = Shape(False, (), -2)
 #: A persistent LALR state stack: (state, rest of the stack), None at the bottom.
 _Stack = tuple[int, "_Stack | None"]
-#: Words whose class is remembered: a scene names each vertex once and uses it a few lines
-#: later, so a short memory catches the repeats without keeping every name of a big file.
-_WORD_CACHE = 20_000
+#: Words whose class is remembered. A mesh exporter writes every vertex before the faces
+#: that name them, so the memory must span a large mesh; past the bound the older half goes.
+_WORD_CACHE = 200_000
 #: Distinct line shapes (word signature tuples) whose verdicts are kept.
 _VERDICT_CACHE = 100_000
 #: Parser feeds one line's search may spend (lines are short; this only bounds pathologies).
@@ -291,7 +292,9 @@ class Grammar:
             if cls == "int" or cls == "num":
                 return sid
         if len(self._word_sig) > _WORD_CACHE:
-            self._word_sig.clear()
+            # The older half, in insertion order (every word of a mesh's faces came later).
+            for gone in list(islice(self._word_sig, _WORD_CACHE // 2)):
+                del self._word_sig[gone]
         self._word_sig[word] = sid
         return sid
 

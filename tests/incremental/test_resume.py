@@ -97,6 +97,20 @@ def test_a_definition_keeps_the_node_of_its_line_through_edits() -> None:
     test_incremental_check_equals_fresh_check.hypothesis.inner_test(DELETED_THEN_EDITED_BEFORE)
 
 
+# Found by this test: deleting the first of two `m red = red` lines (the second only selects
+# the first) left the later redefinition's "previous definition" pointing into the deleted
+# line; reused, it pointed at the edit's start (0, 0) instead of the line now first.
+RELATED_IN_DELETED_LINE = (
+    "m red = red\nm red = red\n" + "v a =\n" * 19 + "f a b c\nm red =\nrd .5\n",
+    "",
+    [(ROOT, "delete", 0, "v a =", "")],
+)
+
+
+def test_a_reused_finding_never_points_into_deleted_text() -> None:
+    test_incremental_check_equals_fresh_check.hypothesis.inner_test(RELATED_IN_DELETED_LINE)
+
+
 @settings(max_examples=150, deadline=None)
 @given(sessions())
 def test_incremental_check_equals_fresh_check(case) -> None:  # noqa: ANN001
