@@ -18,13 +18,12 @@ from __future__ import annotations
 
 from collections import defaultdict
 from itertools import chain
-from math import isfinite
 
 import numpy as np
 
-from mgfe_lsp.geometry.checks import FLOAT32_INFO, TransformInfo
+from mgfe_lsp.geometry.checks import FLOAT32_INFO, TransformInfo, normals_finite
 from mgfe_lsp.rules.geometry import MIN_SCALE
-from mgfe_lsp.semantics.scene import Primitive, Vertex
+from mgfe_lsp.semantics.scene import Primitive
 
 #: The scalar thresholds (`lint_small_face`) times this margin: closer calls go scalar.
 _MARGIN = 4.0
@@ -96,16 +95,6 @@ def _verdicts_for(keys: list[Key]) -> list[float]:
     return found
 
 
-def _normals_finite(vs: list[Vertex]) -> bool:
-    """Whether every vertex normal given is finite: on the lint path a face's normals
-    matter for nothing else (smoothed meshes give every vertex one)."""
-    for v in vs:
-        n = v.normal
-        if n is not None and not (isfinite(n[0]) and isfinite(n[1]) and isfinite(n[2])):
-            return False
-    return True
-
-
 def small_faces(prims: list[Primitive], transforms: TransformInfo) -> tuple[set[int], int]:
     """Indices of the checked triangles and quads with nothing to report, and their triangles.
 
@@ -117,7 +106,7 @@ def small_faces(prims: list[Primitive], transforms: TransformInfo) -> tuple[set[
         vs = prim.vertices
         if prim.keyword != "f" or prim.holes or not 3 <= len(vs) <= 4:
             continue
-        if not _normals_finite(vs):
+        if not normals_finite(vs):
             continue  # the general path reports a non-finite normal
         index.append(i)
         keys.append(tuple([v.point for v in vs]))

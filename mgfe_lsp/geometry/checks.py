@@ -11,6 +11,7 @@ self-intersection for every primitive: no mesh-level test is needed (or availabl
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -29,7 +30,7 @@ from mgfe_lsp.rules import geometry as geometry_rules
 from mgfe_lsp.rules import media as media_rules
 from mgfe_lsp.rules import values as value_rules
 from mgfe_lsp.rules.geometry import CHECKER_FACE_KINDS, FLOAT32_INFO, MAX_COORD, MIN_SCALE, Found
-from mgfe_lsp.semantics.scene import Primitive
+from mgfe_lsp.semantics.scene import Primitive, Vertex
 
 __all__ = [
     "CHECKER_FACE_KINDS", "FLOAT32_INFO", "TransformInfo", "add", "analyse",
@@ -370,20 +371,17 @@ def lint_small_face(
     """
     vs = prim.vertices
     k = len(vs)
-    if prim.keyword not in ("f", "fh"):
-        return None
-    if prim.holes or k not in (3, 4):
-        return _lint_mid_face(prim, transforms, out)
+    if prim.keyword not in ("f", "fh") or not normals_finite(vs):
+        return None  # a non-finite normal: the general path reports it
     got = _usable_transform(transforms, prim.transform)
     if got is None:
         return None
     sv, m = got
+    if prim.holes or k not in (3, 4):
+        return _lint_mid_face(prim, sv, m, out)
     pts = [v.point for v in vs]
     if not all(math.isfinite(c) for p in pts for c in p):
         return None
-    for v in vs:  # a normal matters here only for being finite (the general path reports)
-        if v.normal is not None and not all(math.isfinite(c) for c in v.normal):
-            return None
     edges = [
         (b[0] - a[0], b[1] - a[1], b[2] - a[2]) for a, b in zip(pts, pts[1:] + pts[:1], strict=True)
     ]
@@ -413,21 +411,15 @@ def lint_small_face(
     return k - 2
 
 
-def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnostic]) -> int | None:
+def _lint_mid_face(
+    prim: Primitive, sv: np.ndarray, m: list[list[float]], out: list[Diagnostic]
+) -> int | None:
     """`lint_small_face` for a face of 5 to 48 vertices, or with holes or seams: simple
     (proved in plain Python) and with nothing but what the checker reports, only the
     transform and precision are left to check, measured as for the small faces."""
     vs = prim.vertices
-    k = len(vs)
-    if k > MAX_VERTICES:
+    if len(vs) > MAX_VERTICES:
         return None
-    got = _usable_transform(transforms, prim.transform)
-    if got is None:
-        return None
-    sv, m = got
-    for v in vs:
-        if v.normal is not None and not all(math.isfinite(c) for c in v.normal):
-            return None
     pts = [v.point for v in vs]
     if not all(abs(c) <= MAX_COORD for p in pts for c in p):
         return None  # non-finite or overflowing: the full analysis reports it
@@ -438,8 +430,19 @@ def _lint_mid_face(prim: Primitive, transforms: TransformInfo, out: list[Diagnos
     coord = _world_extent(pts, m)
     feature = poly.min_edge * float(sv[-1])
     _precision_ratio(prim, feature, max(coord, feature), out)
-    # As `tessellate.predicted_triangles` counts a face: each hole adds two.
-    return sum(map(len, poly.contours)) + 2 * (len(poly.contours) - 1) - 2
+    return poly.cap_triangles
+
+
+def normals_finite(vs: Sequence[Vertex]) -> bool:
+    """Whether every vertex normal given is finite: on the lint path a face's normals matter
+    for nothing else (a smoothed mesh gives every vertex one)."""
+    for v in vs:
+        n = v.normal
+        if n is not None and not (
+            math.isfinite(n[0]) and math.isfinite(n[1]) and math.isfinite(n[2])
+        ):
+            return False
+    return True
 
 
 def _usable_transform(

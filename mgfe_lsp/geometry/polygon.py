@@ -57,6 +57,11 @@ class PolygonAnalysis:
     convex: bool = False
 
     @property
+    def cap_triangles(self) -> int:
+        """Triangles in a triangulation of the contours: each hole adds two."""
+        return sum(len(c) for c in self.contours) + 2 * (len(self.contours) - 1) - 2
+
+    @property
     def ok(self) -> bool:
         bad = {"degenerate", "self-intersecting", "holes"}
         return not any(kind in bad for kind, _ in self.issues)

@@ -276,8 +276,8 @@ def predicted_triangles(shape: Shape, seg: Segments) -> int:
     if shape.kind == "box":
         return 12
     assert shape.poly is not None
+    cap = shape.poly.cap_triangles
     verts = sum(len(c) for c in shape.poly.contours)
-    cap = verts + 2 * (len(shape.poly.contours) - 1) - 2
     return cap if shape.kind == "face" else 2 * cap + 2 * verts
 
 
