@@ -108,7 +108,8 @@ def test_the_lint_fast_path_finds_what_the_general_path_finds(corners, kind, s):
     world = [m[:3, :3] @ np.array(p) + m[:3, 3] for p, _ in corners]
     pts = [np.array(p) for p, _ in corners]
     edge = min(float(np.linalg.norm(b - a)) for a, b in zip(pts, pts[1:] + pts[:1], strict=True))
-    ratio = edge * s / max(float(np.abs(w).max()) for w in world)
+    stretch = s if kind == 2 else 1.0  # the transform's smallest singular value
+    ratio = edge * stretch / max(float(np.abs(w).max()) for w in world)
     near = any(0.1 < ratio / th < 10 for th in (PRECISION_ERROR, PRECISION_WARN, FLOAT32_INFO))
     skip = {"MG614", "MG620"} if near else set()
     assert [(d.code, d.message) for d in fast if d.code not in skip] == [
