@@ -216,19 +216,17 @@ def _stale(d: Diagnostic, edits: dict[str, list[TextEdit]]) -> bool:
     )  # fmt: skip
 
 
-def _first_safe(prev: Run, edits: dict[str, list[TextEdit]]) -> tuple[int, int]:
-    """Where the previous run may be reused from: (the number of its findings, the index of
-    its checkpoint) up to which some finding or pending redefinition is stale."""
-    found = -1
-    for i, d in enumerate(prev.diagnostics):
-        if _stale(d, edits):
-            found = i
-    cps = [*prev.checkpoints, *([prev.end] if prev.end is not None else [])]
-    at = -1
-    for j, cp in enumerate(cps):
+def _reusable_from(prev: Run, edits: dict[str, list[TextEdit]]) -> int:
+    """The first of the previous run's checkpoints its rest may be reused from: what a reuse
+    takes (the findings from the checkpoint on, the later checkpoints' pending redefinitions)
+    must not point into text the edits replaced."""
+    last = max((i for i, d in enumerate(prev.diagnostics) if _stale(d, edits)), default=-1)
+    cps = prev.checkpoints
+    first = next((j for j, cp in enumerate(cps) if cp.found > last), len(cps))
+    for j, cp in enumerate([*cps, *([prev.end] if prev.end is not None else [])]):
         if any(_stale(d, edits) for _, _, d in cp.pending.values()):
-            at = j
-    return found, at
+            first = max(first, j)
+    return first
 
 
 def map_diagnostic(d: Diagnostic, edits: dict[str, list[TextEdit]]) -> Diagnostic:
@@ -336,12 +334,8 @@ class ResumableChecker(C.Checker):
         # Findings of the previous run that point into text the edits replaced (a related
         # "previous definition" on a deleted line) would point at the edit's start if reused:
         # the walk converges only where everything it reuses comes after them.
-        stale, stale_cp = -1, -1
-        order: dict[int, int] = {}
-        if prev is not None and edits:
-            stale, stale_cp = _first_safe(prev, edits)
-            if stale_cp >= 0:
-                order = {id(c): k for k, c in enumerate(prev.checkpoints)}
+        first = _reusable_from(prev, edits) if prev is not None and edits else 0
+        order = {id(c): k for k, c in enumerate(prev.checkpoints)} if first and prev else {}
         while i < n:
             node = nodes[i]
             kind = node.kind
@@ -360,9 +354,7 @@ class ResumableChecker(C.Checker):
                     checkpoints.append(cp)
                     if self.cancel is not None and self.cancel():
                         raise Cancelled
-                    # Reused: the findings from `old` on and the later checkpoints' pending
-                    # redefinitions (its own are compared).
-                    if old is not None and old.found > stale and order.get(id(old), 0) >= stale_cp:
+                    if old is not None and (not first or order.get(id(old), -1) >= first):
                         patch = self._same(cp, old, edits)
                         if patch is not None and self._same_budget(cp, old):
                             converged = old
