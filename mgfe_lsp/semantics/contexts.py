@@ -40,7 +40,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Generic, Protocol, Self, TypeVar
+from typing import TYPE_CHECKING, Any, Generic, Protocol, Self, TypeVar, overload
 
 import numpy as np
 
@@ -386,6 +386,25 @@ USED, SHARED, IN_ROOT, HAS_POINT = 1, 2, 4, 8
 HELD = USED | SHARED
 
 
+class _Bit:
+    """A bool kept as one bit of its instance's `flags`."""
+
+    __slots__ = ("bit",)
+
+    def __init__(self, bit: int) -> None:
+        self.bit = bit
+
+    @overload
+    def __get__(self, obj: None, owner: type) -> _Bit: ...
+    @overload
+    def __get__(self, obj: VertexDef, owner: type) -> bool: ...
+    def __get__(self, obj: VertexDef | None, owner: type) -> _Bit | bool:
+        return self if obj is None else obj.flags & self.bit != 0
+
+    def __set__(self, obj: VertexDef, on: bool) -> None:
+        obj.flags = obj.flags | self.bit if on else obj.flags & ~self.bit
+
+
 class VertexDef(Vertex, _Located):
     """A named vertex: its definition and its current value in one object.
 
@@ -409,38 +428,11 @@ class VertexDef(Vertex, _Located):
         self.flags = (IN_ROOT if in_root else 0) | (HAS_POINT if has_point else 0)
         self.epoch = epoch
 
-    @property
-    def used(self) -> bool:
-        return self.flags & USED != 0
-
-    @used.setter
-    def used(self, on: bool) -> None:
-        self.flags = self.flags | USED if on else self.flags & ~USED
-
-    @property
-    def shared(self) -> bool:
-        """Geometry holds the vertex (the next `p` or `n` forks it)."""
-        return self.flags & SHARED != 0
-
-    @shared.setter
-    def shared(self, on: bool) -> None:
-        self.flags = self.flags | SHARED if on else self.flags & ~SHARED
-
-    @property
-    def in_root(self) -> bool:
-        return self.flags & IN_ROOT != 0
-
-    @in_root.setter
-    def in_root(self, on: bool) -> None:
-        self.flags = self.flags | IN_ROOT if on else self.flags & ~IN_ROOT
-
-    @property
-    def has_point(self) -> bool:
-        return self.flags & HAS_POINT != 0
-
-    @has_point.setter
-    def has_point(self, on: bool) -> None:
-        self.flags = self.flags | HAS_POINT if on else self.flags & ~HAS_POINT
+    used = _Bit(USED)
+    #: Geometry holds the vertex (the next `p` or `n` forks it).
+    shared = _Bit(SHARED)
+    in_root = _Bit(IN_ROOT)
+    has_point = _Bit(HAS_POINT)
 
     @property
     def value(self) -> VertexDef:
