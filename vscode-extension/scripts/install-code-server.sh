@@ -14,12 +14,13 @@ if [ -x "$bin" ] && "$bin" --version >/dev/null 2>&1; then
   exit 0
 fi
 rg=$(command -v rg) || { echo "ripgrep (rg) is required" >&2; exit 1; }
-rm -rf "$dir" && mkdir -p "$dir/tmp/vscode-ripgrep-cache-1.15.11"
-tar czf "$dir/tmp/vscode-ripgrep-cache-1.15.11/ripgrep-v13.0.0-10-x86_64-unknown-linux-musl.tar.gz" \
+scratch=$dir/scratch  # npm's TMPDIR, where vscode-ripgrep looks for its download cache
+rm -rf "$dir" && mkdir -p "$scratch/vscode-ripgrep-cache-1.15.11"
+tar czf "$scratch/vscode-ripgrep-cache-1.15.11/ripgrep-v13.0.0-10-x86_64-unknown-linux-musl.tar.gz" \
   -C "$(dirname "$rg")" rg
 cd "$dir"
 echo '{"name":"code-server-cache","private":true}' > package.json
-export TMPDIR=$dir/tmp HOME=$dir/home npm_config_nodedir=/usr npm_config_unsafe_perm=true \
+export TMPDIR=$scratch HOME=$dir/home npm_config_nodedir=/usr npm_config_unsafe_perm=true \
   npm_config_yes=true npm_config_cache=$cache/npm
 npm install --no-audit --no-fund --loglevel=error "code-server@$VERSION" >"$dir/install.log" 2>&1 \
   || { tail -40 "$dir/install.log" >&2; exit 1; }
